@@ -1,0 +1,27 @@
+# Libraries, lowest layer first. Each folder is one library (coopnav_<name>, alias
+# coopnav::<name>) with include/coopnav/<name>/, src/ and its own CMakeLists.txt.
+# Only middleware/ links a DDS vendor, only config/ links yaml-cpp.
+set(COOPNAV_LIBRARIES
+  core        # L0 ids, SE2 geometry, simulation clock            (Eigen)
+  kinematics  # L1 car-like model and control bounds
+  map         # L1 OSM / grid city -> GG and TG, itineraries      (libosmium)
+  routing     # L2 A*, D* Lite over the TG
+  tiji        # L2 Tiji and DL-Tiji trajectory generation
+  conflict    # L3 conflict regions, non-return points, windows
+  priority    # L4 crossing order over k!, time slots
+  platoon     # L2 l-psi leader-follower control
+  occupancy   # L2 OctoMap wrapper
+  escape      # L3 OMPL kinodynamic escape
+  config      # yaml-cpp -> validated configuration              (processes only)
+  middleware  # typed pub/sub interface + Fast DDS / Cyclone DDS backends + faults
+  runtime     # process support: CLI, logging, signals, summary
+)
+set(COOPNAV_PROCESS_LIBRARIES config middleware runtime)
+foreach(lib IN LISTS COOPNAV_LIBRARIES)
+  if(NOT COOPNAV_WITH_PROCESSES AND lib IN_LIST COOPNAV_PROCESS_LIBRARIES)
+    continue()
+  endif()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
+    add_subdirectory(${lib})
+  endif()
+endforeach()
