@@ -17,7 +17,11 @@ set(COOPNAV_LIBRARIES
   runtime     # process support: CLI, logging, signals, summary
 )
 set(COOPNAV_PROCESS_LIBRARIES config middleware runtime)
+set(COOPNAV_SKIP "" CACHE STRING "Libraries (and their tests) left out of this build, e.g. \"tiji;escape\"")
 foreach(lib IN LISTS COOPNAV_LIBRARIES)
+  if(lib IN_LIST COOPNAV_SKIP)
+    continue()
+  endif()
   if(NOT COOPNAV_WITH_PROCESSES AND lib IN_LIST COOPNAV_PROCESS_LIBRARIES)
     continue()
   endif()

@@ -1,0 +1,55 @@
+# The schema of every configuration key: type, range, unit, meaning. Defaults live only in
+# default.yaml. docs/CONFIG.md is generated from both (coopnav-config --markdown) and a test
+# keeps it in step. Types: int, double, bool, string, enum (values), doubles (list, length),
+# strings (list). A key not listed here is an error wherever it appears.
+
+map:
+  type: string
+  description: >-
+    City the fleet drives in: "grid:RxC" (built-in generated city of R x C crossroads, runs
+    anywhere) or the path of an OpenStreetMap extract (.osm, .osm.gz, .osm.pbf).
+
+fleet.vehicles: {type: int, min: 1, max: 1000, description: "Vehicles started (agents plus dynamic obstacles), one OS process each."}
+fleet.dynamic_ratio: {type: double, min: 0.0, max: 1.0, description: "Share of the vehicles that are uncontrolled dynamic obstacles (rounded down)."}
+fleet.infrastructure: {type: int, min: 1, max: 64, description: "Infrastructure processes; the crossroads are partitioned among them."}
+fleet.seed: {type: int, min: 0, max: 4294967295, description: "Seed of every random choice of a run (start/goal pairs, fault injection streams)."}
+fleet.time_scale: {type: double, min: 0.01, max: 100.0, unit: "sim s / wall s", description: "Simulation speed: sim_time = (wall - epoch) * time_scale. Below 1 runs a large fleet slower than real time."}
+fleet.epoch_unix_s: {type: double, min: 0.0, unit: s, description: "Wall instant (Unix time) at which sim time is 0; 0 = now. Set by deploy/fleet so that all processes share one clock."}
+fleet.timeout_s: {type: double, min: 1.0, max: 86400.0, unit: "wall s", description: "deploy/fleet stops the run after this long even if vehicles are still driving (then the run fails)."}
+fleet.state_rate_hz: {type: double, min: 1.0, max: 100.0, unit: "Hz (sim)", description: "Rate at which each vehicle publishes its VehicleState."}
+fleet.start_spacing_s: {type: double, min: 0.0, max: 10.0, unit: "wall s", description: "Pause between process starts, so that discovery is not hit by all participants at once."}
+
+dds.vendor: {type: enum, values: [fastdds, cyclonedds, mixed], description: "DDS implementation. mixed: processes alternate vendors on one domain (even vehicle id and infrastructure id -> fastdds, odd -> cyclonedds, observer -> cyclonedds). Environment COOPNAV_DDS_VENDOR overrides it."}
+dds.domain_id: {type: int, min: 0, max: 232, description: "DDS domain of the run; parallel runs on one host need different domains."}
+dds.fastdds_profiles: {type: string, description: "Fast DDS XML profiles file whose participant profile is \"coopnav_participant\"; \"\" = Fast DDS defaults. deploy/fleet passes deploy/dds/fastdds.xml."}
+dds.cyclonedds_uri: {type: string, description: "Cyclone DDS configuration as CYCLONEDDS_URI takes it (file://... or inline XML); \"\" = Cyclone defaults. deploy/fleet passes deploy/dds/cyclonedds.xml."}
+
+faults.drop: {type: double, min: 0.0, max: 1.0, description: "Probability that a received sample is discarded (per reader, seeded)."}
+faults.delay_ms: {type: doubles, length: 2, min: 0.0, max: 60000.0, unit: "wall ms", description: "[min, max]: each received sample is delivered late by a uniform draw in this window; [0, 0] = on time."}
+faults.duplicate: {type: double, min: 0.0, max: 1.0, description: "Probability that a received sample is delivered twice."}
+faults.reorder: {type: double, min: 0.0, max: 1.0, description: "Probability that a received sample is held back behind the next one."}
+faults.seed: {type: int, min: 0, max: 4294967295, description: "Seed of the fault streams (mixed with the process identity)."}
+faults.topics: {type: strings, values: [vehicle_state, route, order, ack, slots, release, platoon, ownership], description: "Topics the faults apply to; [] = every topic."}
+
+vehicle.id: {type: int, min: 0, max: 65535, description: "This vehicle's id (unique in the fleet). Set per process by deploy/fleet."}
+vehicle.kind: {type: enum, values: [agent, dynamic], description: "agent: coopnav-controlled, obeys orders and ACKs. dynamic: uncontrolled obstacle, broadcasts state and intent only."}
+vehicle.start_node: {type: int, min: -1, description: "TG node to start from; -1 = drawn from fleet.seed and vehicle.id."}
+vehicle.goal_node: {type: int, min: -1, description: "TG node to reach; -1 = drawn from fleet.seed and vehicle.id."}
+vehicle.v_max_mps: {type: double, min: 0.5, max: 40.0, unit: m/s, description: "Top speed."}
+vehicle.a_max_mps2: {type: double, min: 0.1, max: 10.0, unit: m/s^2, description: "Largest acceleration and braking."}
+vehicle.length_m: {type: double, min: 1.0, max: 20.0, unit: m, description: "Footprint length (collision checks, conflict regions)."}
+vehicle.width_m: {type: double, min: 0.5, max: 4.0, unit: m, description: "Footprint width."}
+vehicle.control_rate_hz: {type: double, min: 1.0, max: 200.0, unit: "Hz (sim)", description: "Rate of the onboard control loop that integrates the car."}
+vehicle.ack_timeout_s: {type: double, min: 0.05, max: 30.0, unit: "s (sim)", description: "Time an infrastructure waits for an ACK before treating the vehicle as a dynamic obstacle."}
+
+infrastructure.id: {type: int, min: 0, max: 63, description: "This infrastructure process's index in [0, fleet.infrastructure). Set per process by deploy/fleet."}
+infrastructure.heartbeat_hz: {type: double, min: 0.5, max: 50.0, unit: "Hz (wall)", description: "Rate of the CrossroadOwnership heartbeat."}
+infrastructure.approach_distance_m: {type: double, min: 5.0, max: 1000.0, unit: m, description: "A vehicle this close to an owned crossroad is watched for conflicts."}
+
+observer.collision_margin_m: {type: double, min: 0.0, max: 5.0, unit: m, description: "Footprints are grown by this margin before the ground-truth collision test."}
+observer.trace: {type: bool, description: "Write every received state to trace.jsonl for replay."}
+observer.settle_s: {type: double, min: 0.0, max: 60.0, unit: "wall s", description: "After the last agent ended, keep listening this long for late states."}
+
+log.level: {type: enum, values: [trace, debug, info, warn, error, off], description: "spdlog level of every process."}
+
+run.out_dir: {type: string, description: "Folder for this process's outputs (stats, summary, trace); \"\" = none. Set by deploy/fleet."}
