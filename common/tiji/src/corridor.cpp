@@ -159,9 +159,11 @@ Corridor::Projection Corridor::project(const core::Vec2 & p, double s_lo_m, doub
 bool Corridor::contains_footprint(const kinematics::Footprint & footprint, double x_m, double y_m,
                                   double theta_rad, double s_hint_m, double margin_m) const
 {
-  const double reach = footprint.length_m + 10.0;
-  const double lo = s_hint_m - reach;
-  const double hi = s_hint_m + reach;
+  // Every footprint point projects within this window of the rear axle's arc length, unless
+  // the lane bends back on itself within a car length (not a road).
+  const double slack = footprint.width_m + 1.0;
+  const double lo = s_hint_m - footprint.rear_axle_offset_m - slack;
+  const double hi = s_hint_m + footprint.length_m - footprint.rear_axle_offset_m + slack;
   const core::Vec2 o{x_m, y_m};
   const core::Vec2 f{std::cos(theta_rad), std::sin(theta_rad)};
   const core::Vec2 l{-f.y(), f.x()};

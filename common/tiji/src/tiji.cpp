@@ -285,9 +285,11 @@ Coefficients Solver::initial_guess(const Problem & problem) const
   return p;
 }
 
-Result Solver::solve(const Problem & problem) const
+Result Solver::solve(const Problem & problem) const { return solve(problem, default_weights()); }
+
+Result Solver::solve(const Problem & problem, const Weights & weights) const
 {
-  Result best = solve(problem, initial_guess(problem), default_weights());
+  Result best = solve_from(problem, initial_guess(problem), weights);
   if (best.success || problem.mode != TimeMode::kFree) {
     return best;
   }
@@ -296,7 +298,7 @@ Result Solver::solve(const Problem & problem) const
   for (const double factor : {1.3, 0.8, 1.7}) {
     Problem restart = problem;
     restart.t_g_s = problem.t_g_s * factor;
-    Result r = solve(restart, initial_guess(restart), default_weights());
+    Result r = solve_from(restart, initial_guess(restart), weights);
     r.iterations += best.iterations;
     if (r.cost < best.cost) {
       best = r;
@@ -310,12 +312,8 @@ Result Solver::solve(const Problem & problem) const
   return best;
 }
 
-Result Solver::solve(const Problem & problem, const Coefficients & p0) const
-{
-  return solve(problem, p0, default_weights());
-}
-
-Result Solver::solve(const Problem & problem, const Coefficients & p0, const Weights & weights) const
+Result Solver::solve_from(const Problem & problem, const Coefficients & p0,
+                          const Weights & weights) const
 {
   const bool free_time = problem.mode == TimeMode::kFree;
   const Vec5 sqrt_w = weights.array().sqrt();

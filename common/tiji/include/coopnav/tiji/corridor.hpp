@@ -51,7 +51,7 @@ public:
 
   /// True if every sampled point of the footprint (corners and points along the long sides)
   /// lies within lane_width / 2 - margin of the centreline. `s_hint_m` is the rear axle's
-  /// arc length; segments within +-(length + 10 m) of it are searched.
+  /// arc length; only segments within a car length (plus width + 1 m) of it are searched.
   bool contains_footprint(const kinematics::Footprint & footprint, double x_m, double y_m,
                           double theta_rad, double s_hint_m, double margin_m) const;
 

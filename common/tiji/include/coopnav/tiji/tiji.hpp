@@ -63,12 +63,13 @@ class Solver
 public:
   explicit Solver(kinematics::CarParams car = {}, Params params = {});
 
-  /// Runs Algorithm 1 from InitialGuess (a clothoid-like path with a smooth speed profile).
+  /// Runs Algorithm 1 from InitialGuess (a cubic-curvature path with a smooth speed profile).
+  /// In kFree mode a failed run is restarted from t_g x {1.3, 0.8, 1.7}; the best is returned.
   Result solve(const Problem & problem) const;
-  /// Runs Algorithm 1 from the given coefficients (warm start, e.g. the previous plan).
-  Result solve(const Problem & problem, const Coefficients & p0) const;
   /// Same with explicit weights (DL-Tiji relaxes v and phi at split states).
-  Result solve(const Problem & problem, const Coefficients & p0, const Weights & weights) const;
+  Result solve(const Problem & problem, const Weights & weights) const;
+  /// One run of Algorithm 1 from the given coefficients (warm start, e.g. the previous plan).
+  Result solve_from(const Problem & problem, const Coefficients & p0, const Weights & weights) const;
 
   /// InitialGuess(s0, sg, tg) of Algorithm 1.
   Coefficients initial_guess(const Problem & problem) const;
