@@ -1,0 +1,186 @@
+#include "coopnav/escape/kinodynamic_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/control/SimpleSetup.h>
+#include <ompl/control/planners/rrt/RRT.h>
+#include <ompl/control/planners/sst/SST.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include "coopnav/core/angles.hpp"
+
+namespace ob = ompl::base;
+namespace oc = ompl::control;
+
+namespace coopnav::escape
+{
+namespace
+{
+
+kinematics::State to_state(const ob::State * s)
+{
+  const auto * cs = s->as<ob::CompoundState>();
+  const auto * se2 = cs->as<ob::SE2StateSpace::StateType>(0);
+  const auto * rv = cs->as<ob::RealVectorStateSpace::StateType>(1);
+  return {se2->getX(), se2->getY(), se2->getYaw(), rv->values[0], rv->values[1]};
+}
+
+void from_state(const kinematics::State & k, ob::State * s)
+{
+  auto * cs = s->as<ob::CompoundState>();
+  auto * se2 = cs->as<ob::SE2StateSpace::StateType>(0);
+  auto * rv = cs->as<ob::RealVectorStateSpace::StateType>(1);
+  se2->setXY(k.x_m, k.y_m);
+  se2->setYaw(core::wrap_angle(k.theta_rad));
+  rv->values[0] = k.phi_rad;
+  rv->values[1] = k.v_mps;
+}
+
+// Goal region: position, heading and speed within tolerance; distance normalised so that the
+// region is distanceGoal <= 1.
+class CarGoal : public ob::GoalSampleableRegion
+{
+public:
+  CarGoal(const ob::SpaceInformationPtr & si, const kinematics::State & goal,
+          const EscapeParams & p)
+  : ob::GoalSampleableRegion(si), goal_(goal), p_(p)
+  {
+    setThreshold(1.0);
+  }
+
+  double distanceGoal(const ob::State * st) const override
+  {
+    const kinematics::State s = to_state(st);
+    const double dp = std::hypot(s.x_m - goal_.x_m, s.y_m - goal_.y_m) / p_.goal_position_tolerance_m;
+    const double dh =
+      std::abs(core::angle_diff(s.theta_rad, goal_.theta_rad)) / p_.goal_heading_tolerance_rad;
+    const double dv = std::abs(s.v_mps - goal_.v_mps) / p_.goal_speed_tolerance_mps;
+    return std::max({dp, dh, dv});
+  }
+
+  void sampleGoal(ob::State * st) const override { from_state(goal_, st); }
+  unsigned int maxSampleCount() const override { return 1; }
+
+private:
+  kinematics::State goal_;
+  EscapeParams p_;
+};
+
+}  // namespace
+
+KinodynamicPlanner::KinodynamicPlanner(kinematics::CarParams car, EscapeParams params)
+: car_(car), params_(params)
+{
+}
+
+void KinodynamicPlanner::set_seed(unsigned long seed) { ompl::RNG::setSeed(seed); }
+
+EscapeResult KinodynamicPlanner::solve(const EscapeProblem & problem) const
+{
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  auto se2 = std::make_shared<ob::SE2StateSpace>();
+  ob::RealVectorBounds xy(2);
+  xy.setLow(0, problem.x_min_m);
+  xy.setHigh(0, problem.x_max_m);
+  xy.setLow(1, problem.y_min_m);
+  xy.setHigh(1, problem.y_max_m);
+  se2->setBounds(xy);
+  auto pv = std::make_shared<ob::RealVectorStateSpace>(2);
+  ob::RealVectorBounds pvb(2);
+  pvb.setLow(0, -car_.phi_max_rad);
+  pvb.setHigh(0, car_.phi_max_rad);
+  pvb.setLow(1, 0.0);
+  pvb.setHigh(1, car_.v_max_mps);
+  pv->setBounds(pvb);
+  // Weights of the metric used for nearest neighbours: 1 m ~ 1 rad ~ 0.1 rad steer ~ 1 m/s.
+  ob::StateSpacePtr space = se2 + pv;
+  auto * compound = space->as<ob::CompoundStateSpace>();
+  compound->setSubspaceWeight(0, 1.0);
+  compound->setSubspaceWeight(1, 0.5);
+
+  auto cspace = std::make_shared<oc::RealVectorControlSpace>(space, 2);
+  ob::RealVectorBounds cb(2);
+  cb.setLow(0, -car_.a_max_mps2);
+  cb.setHigh(0, car_.a_max_mps2);
+  cb.setLow(1, -car_.zeta_max_radps);
+  cb.setHigh(1, car_.zeta_max_radps);
+  cspace->setBounds(cb);
+
+  oc::SimpleSetup ss(cspace);
+  const oc::SpaceInformationPtr & si = ss.getSpaceInformation();
+  const kinematics::CarParams car = car_;
+  const int substeps = params_.integration_substeps;
+  ss.setStatePropagator([car, substeps](const ob::State * from, const oc::Control * c,
+                                        double duration, ob::State * to) {
+    const double * u = c->as<oc::RealVectorControlSpace::ControlType>()->values;
+    const kinematics::State s = to_state(from);
+    const kinematics::Control applied =
+      kinematics::admissible_control(s, {u[0], u[1]}, duration, car);
+    kinematics::State n = kinematics::integrate(s, applied, duration, substeps, car);
+    from_state(n, to);
+  });
+  const auto is_valid = problem.is_valid;
+  ss.setStateValidityChecker([si_raw = si.get(), is_valid](const ob::State * st) {
+    if (!si_raw->satisfiesBounds(st)) {
+      return false;
+    }
+    const kinematics::State s = to_state(st);
+    return !is_valid || is_valid(s.x_m, s.y_m, s.theta_rad);
+  });
+  si->setPropagationStepSize(params_.propagation_step_s);
+  si->setMinMaxControlDuration(static_cast<unsigned>(params_.min_control_steps),
+                               static_cast<unsigned>(params_.max_control_steps));
+
+  ob::ScopedState<> start(space);
+  from_state(problem.start, start.get());
+  ss.setStartState(start);
+  ss.setGoal(std::make_shared<CarGoal>(si, problem.goal, params_));
+
+  if (params_.planner == PlannerType::kSst) {
+    auto planner = std::make_shared<oc::SST>(si);
+    planner->setGoalBias(params_.goal_bias);
+    ss.setPlanner(planner);
+  } else {
+    auto planner = std::make_shared<oc::RRT>(si);
+    planner->setGoalBias(params_.goal_bias);
+    ss.setPlanner(planner);
+  }
+
+  EscapeResult result;
+  const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(params_.solve_time_s));
+  if (status != ob::PlannerStatus::EXACT_SOLUTION && status != ob::PlannerStatus::APPROXIMATE_SOLUTION) {
+    return result;
+  }
+  result.success = status == ob::PlannerStatus::EXACT_SOLUTION;
+  result.approximate = !result.success;
+  const oc::PathControl & path = ss.getSolutionPath();
+
+  // Re-simulate the path with the planner's own propagation, recording the applied controls.
+  const double h = params_.propagation_step_s;
+  kinematics::State s = to_state(path.getState(0));
+  double t = 0.0;
+  for (std::size_t i = 0; i < path.getControlCount(); ++i) {
+    const double * u = path.getControl(i)->as<oc::RealVectorControlSpace::ControlType>()->values;
+    const int steps = static_cast<int>(std::lround(path.getControlDuration(i) / h));
+    for (int k = 0; k < steps; ++k) {
+      const kinematics::Control applied = kinematics::admissible_control(s, {u[0], u[1]}, h, car_);
+      result.trajectory.push_back({t, s, applied});
+      s = kinematics::integrate(s, applied, h, substeps, car_);
+      t += h;
+    }
+  }
+  result.trajectory.push_back({t, s, kinematics::Control{}});
+  ob::ScopedState<> end(space);
+  from_state(s, end.get());
+  result.goal_distance = ss.getGoal()->as<CarGoal>()->distanceGoal(end.get());
+  return result;
+}
+
+}  // namespace coopnav::escape

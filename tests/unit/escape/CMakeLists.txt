@@ -1,0 +1,1 @@
+coopnav_add_gtest(test_kinodynamic_planner SOURCES test_kinodynamic_planner.cpp LIBS coopnav::escape)

@@ -1,0 +1,186 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "coopnav/core/angles.hpp"
+#include "coopnav/tiji/corridor_builder.hpp"
+#include "coopnav/tiji/dl_tiji.hpp"
+#include "coopnav/tiji/setup.hpp"
+
+namespace tiji = coopnav::tiji;
+namespace kin = coopnav::kinematics;
+using coopnav::core::kPi;
+
+namespace
+{
+
+// 20 m straight, 90-degree left turn of radius 10 m, 25 m straight; lane 3.5 m.
+tiji::Corridor turn_corridor()
+{
+  return tiji::build_corridor({}, {{20, 0}, {kPi / 2 * 10, 0.1}, {25, 0}}, 3.5);
+}
+
+// S-curve: 60 degrees left then 60 degrees right, radius 12 m.
+tiji::Corridor s_curve_corridor()
+{
+  return tiji::build_corridor(
+    {}, {{10, 0}, {kPi / 3 * 12, 1.0 / 12}, {kPi / 3 * 12, -1.0 / 12}, {20, 0}}, 3.5);
+}
+
+// Independent check, denser than the library's: every interval re-simulated with 5 sub-steps,
+// 9 points per long side, global projection (no search window).
+bool footprint_stays_inside(const kin::Trajectory & tr, const tiji::Corridor & c,
+                            const kin::CarParams & car)
+{
+  auto inside = [&](const kin::State & s) {
+    const coopnav::core::Vec2 f{std::cos(s.theta_rad), std::sin(s.theta_rad)};
+    const coopnav::core::Vec2 l{-f.y(), f.x()};
+    for (int k = 0; k < 9; ++k) {
+      const double along = -car.rear_axle_offset_m + car.length_m * k / 8.0;
+      for (const double side : {-0.5 * car.width_m, 0.5 * car.width_m}) {
+        const auto pr = c.project(s.position() + along * f + side * l);
+        if (std::abs(pr.lateral_m) > 0.5 * c.lane_width_m(pr.s_m) + 0.02) {
+          return false;
+        }
+      }
+    }
+    return true;
+  };
+  for (std::size_t i = 0; i + 1 < tr.size(); ++i) {
+    kin::State s = tr[i].state;
+    const double h = (tr[i + 1].t_s - tr[i].t_s) / 5.0;
+    for (int k = 0; k < 5; ++k) {
+      if (!inside(s)) {
+        return false;
+      }
+      s = kin::step_rk4(s, tr[i].control, h, car);
+    }
+  }
+  return inside(tr.back().state);
+}
+
+struct Sweep
+{
+  int plans{0};
+  int successes{0};
+  int split{0};
+};
+
+// MDL sweep: start on the centreline at many arc lengths and speeds, phi matching the lane
+// curvature, speed not above the lateral-acceleration limit (what the MDL itself would drive).
+Sweep sweep(const tiji::Corridor & c)
+{
+  const tiji::Setup setup(c);
+  const auto & car = setup.car();
+  Sweep out;
+  for (double s0 = 0.0; s0 < c.length_m() - 10.0; s0 += 2.5) {
+    const double kappa = c.max_abs_curvature_1pm(s0 - 3.0, s0 + 3.0);
+    const double v_cap = kappa > 1e-6 ? std::sqrt(setup.params().a_lat_max_mps2 / kappa) : 13.9;
+    for (double v0 : {0.0, 2.0, 4.0, 6.0, 8.0}) {
+      if (v0 > v_cap + 1e-9) {
+        continue;
+      }
+      const auto p = c.position(s0);
+      const tiji::State st{p.x(), p.y(), c.heading_rad(s0),
+                           std::atan(car.wheelbase_m * c.curvature_1pm(s0)), v0};
+      const tiji::Plan plan = setup.plan_free(st);
+      ++out.plans;
+      EXPECT_EQ(plan.result.inside_corridor,
+                tiji::inside_corridor(plan.trajectory(), c, kin::Footprint::from(car),
+                                      plan.local.s_start_m, 0.0));
+      for (const auto & smp : plan.trajectory()) {
+        EXPECT_TRUE(kin::within_bounds(smp.state, smp.control, car, 1e-9));
+      }
+      if (plan.success()) {
+        ++out.successes;
+        EXPECT_TRUE(footprint_stays_inside(plan.trajectory(), c, car))
+          << "s0=" << s0 << " v0=" << v0;
+        EXPECT_LE(plan.result.cost, setup.params().epsilon);
+        out.split += plan.result.n_used > 1 ? 1 : 0;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(DlTiji, NinetyDegreeTurnStaysInLane)
+{
+  const Sweep r = sweep(turn_corridor());
+  std::printf("90-degree turn: %d/%d plans succeeded, %d needed a split\n", r.successes, r.plans,
+              r.split);
+  EXPECT_GE(r.successes, r.plans * 95 / 100);
+  EXPECT_GT(r.split, 0) << "the turn must need splitting at least once";
+}
+
+TEST(DlTiji, SCurveStaysInLane)
+{
+  const Sweep r = sweep(s_curve_corridor());
+  std::printf("S-curve: %d/%d plans succeeded, %d needed a split\n", r.successes, r.plans, r.split);
+  EXPECT_GE(r.successes, r.plans * 95 / 100);
+  EXPECT_GT(r.split, 0);
+}
+
+// A stretch across the whole turn: plain Tiji cuts the corner and leaves the lane, DL-Tiji splits.
+TEST(DlTiji, SplitsWhenTijiLeavesTheRoad)
+{
+  const tiji::Corridor c = turn_corridor();
+  const tiji::Solver solver;
+  const tiji::DlSolver dl(solver);
+  const double s0 = 15.0;
+  const double sg = 15.0 + 28.0;
+  const auto p0 = c.position(s0);
+  const auto pg = c.position(sg);
+  const tiji::Problem pb{{p0.x(), p0.y(), c.heading_rad(s0), 0.0, 5.0},
+                         {pg.x(), pg.y(), c.heading_rad(sg), 0.0, 5.0},
+                         28.0 / 5.0,
+                         tiji::TimeMode::kFree};
+  const tiji::Result plain = solver.solve(pb);
+  ASSERT_TRUE(plain.success);
+  EXPECT_FALSE(tiji::inside_corridor(plain.trajectory, c, kin::Footprint::from(solver.car()), s0, 0.0));
+  const tiji::DlResult r = dl.solve(pb, c);
+  ASSERT_TRUE(r.success);
+  EXPECT_GT(r.n_used, 1);
+  EXPECT_GE(r.pieces.size(), 2u);
+  EXPECT_TRUE(footprint_stays_inside(r.trajectory, c, solver.car()));
+  // Pieces are chained: each starts where the previous one ended.
+  for (std::size_t i = 1; i < r.pieces.size(); ++i) {
+    EXPECT_NEAR(r.pieces[i].start.x_m, r.pieces[i - 1].result.final_state.x_m, 1e-12);
+    EXPECT_NEAR(r.pieces[i].t_offset_s,
+                r.pieces[i - 1].t_offset_s + r.pieces[i - 1].result.t_g_s, 1e-9);
+  }
+}
+
+// CDL slot through the turn: fixed t_g is met exactly, speed and position within tolerance.
+TEST(DlTiji, FixedTimeSlotThroughTheTurn)
+{
+  const tiji::Corridor c = turn_corridor();
+  const tiji::Setup setup(c);
+  int ok = 0;
+  int total = 0;
+  for (double s0 = 5.0; s0 <= 25.0; s0 += 5.0) {
+    for (double v_slot : {3.0, 4.0, 5.0}) {
+      const auto p = c.position(s0);
+      const tiji::State st{p.x(), p.y(), c.heading_rad(s0),
+                           std::atan(setup.car().wheelbase_m * c.curvature_1pm(s0)), 4.0};
+      const double s_target = s0 + 20.0;
+      const double t_g = 20.0 / (0.5 * (4.0 + v_slot));
+      const tiji::Plan plan = setup.plan_fixed(st, s_target, t_g, v_slot);
+      ++total;
+      EXPECT_NEAR(plan.trajectory().back().t_s, t_g, 1e-9);
+      if (plan.success()) {
+        ++ok;
+        const auto goal = c.position(s_target);
+        EXPECT_NEAR(plan.result.final_state.x_m, goal.x(), 0.1);
+        EXPECT_NEAR(plan.result.final_state.y_m, goal.y(), 0.1);
+        EXPECT_NEAR(plan.result.final_state.v_mps, v_slot, 0.1);
+        EXPECT_TRUE(footprint_stays_inside(plan.trajectory(), c, setup.car()));
+      }
+    }
+  }
+  std::printf("fixed-t_g slots through the turn: %d/%d\n", ok, total);
+  EXPECT_GE(ok, total * 9 / 10);
+}
