@@ -57,18 +57,38 @@ double DStarLite::best_rhs(std::uint32_t v) const
 
 void DStarLite::queue_insert(std::uint32_t v, const Key & k)
 {
-  queue_remove(v);
+  if (in_queue_[v] && key_[v] == k) {
+    return;
+  }
   key_[v] = k;
   in_queue_[v] = 1;
-  queue_.insert({k.first, k.second, v});
+  queue_.push({k.first, k.second, v});
+  // Stale entries with large keys may never reach the top: compact now and then so a
+  // long-lived planner's memory stays O(nodes).
+  if (queue_.size() > 4 * in_queue_.size() + 64) {
+    std::vector<Entry> live;
+    for (std::uint32_t u = 0; u < in_queue_.size(); ++u) {
+      if (in_queue_[u]) {
+        live.emplace_back(key_[u].first, key_[u].second, u);
+      }
+    }
+    queue_ = decltype(queue_)(std::greater<Entry>(), std::move(live));
+  }
 }
 
-void DStarLite::queue_remove(std::uint32_t v)
+void DStarLite::queue_remove(std::uint32_t v) { in_queue_[v] = 0; }
+
+bool DStarLite::top_live(Entry & top)
 {
-  if (in_queue_[v]) {
-    queue_.erase({key_[v].first, key_[v].second, v});
-    in_queue_[v] = 0;
+  while (!queue_.empty()) {
+    top = queue_.top();
+    const std::uint32_t v = std::get<2>(top);
+    if (in_queue_[v] && key_[v] == Key{std::get<0>(top), std::get<1>(top)}) {
+      return true;
+    }
+    queue_.pop();  // stale
   }
+  return false;
 }
 
 void DStarLite::update_vertex(std::uint32_t v)
@@ -85,8 +105,8 @@ void DStarLite::compute_shortest_path()
   last_expansions_ = 0;
   // "<=" (not "<") also settles vertices tied with the start, so that extracting the whole
   // route by argmin(c + g) below follows consistent values, not just its first step.
-  while (!queue_.empty()) {
-    const auto & top = *queue_.begin();
+  Entry top;
+  while (top_live(top)) {
     const Key k_old{std::get<0>(top), std::get<1>(top)};
     const Key k_start = calc_key(start_);
     if (!(k_old <= k_start) && rhs_[start_] == g_[start_]) {

@@ -3,7 +3,8 @@
 
 #include <cstdint>
 #include <optional>
-#include <set>
+#include <functional>
+#include <queue>
 #include <tuple>
 #include <vector>
 
@@ -66,7 +67,11 @@ private:
   std::vector<double> rhs_;
   std::vector<Key> key_;
   std::vector<char> in_queue_;
-  std::set<std::tuple<double, double, std::uint32_t>> queue_;
+  // Lazy binary heap: an entry is live only if its key equals key_[v] and in_queue_[v] is set;
+  // stale entries are dropped when they reach the top (cheaper than an ordered set here).
+  using Entry = std::tuple<double, double, std::uint32_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue_;
+  bool top_live(Entry & top);
   Blockage blocked_;
   std::size_t last_expansions_{0};
   std::size_t total_expansions_{0};
