@@ -68,7 +68,8 @@ DlResult DlSolver::solve(const Problem & problem, const Corridor & corridor, dou
   const Weights w = solver_.default_weights();
   const Result unsplit = solver_.solve(problem);
   DlResult best = split_solve(problem, corridor, s_start_m, s_goal_m, 1, 0, w, &unsplit);
-  int iterations = best.iterations;
+  int iterations = unsplit.iterations;
+  best.iterations = iterations;
   if (best.success) {
     return best;
   }
