@@ -37,6 +37,7 @@ if(COOPNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+include(CoopnavEmbed)
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 # Where binaries land, so deploy scripts and process tests find them in one place.

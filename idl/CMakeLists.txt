@@ -7,7 +7,7 @@ set(IDL_FILE ${CMAKE_CURRENT_SOURCE_DIR}/coopnav.idl)
 set(GEN ${CMAKE_CURRENT_BINARY_DIR})
 
 add_custom_command(
-  OUTPUT ${GEN}/wire/coopnav/wire/messages.hpp
+  OUTPUT ${GEN}/wire/coopnav/wire/messages.hpp ${GEN}/wire/coopnav/wire/testing.hpp
          ${GEN}/fastdds/coopnav_wire_fastdds.hpp
          ${GEN}/cyclonedds/coopnav_wire_cyclonedds.hpp
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_wire.py ${IDL_FILE} ${GEN}

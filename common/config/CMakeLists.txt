@@ -1,11 +1,7 @@
-set(CONFIG_DIR ${CMAKE_SOURCE_DIR}/deploy/config)
+set(CONFIG_DIR ${PROJECT_SOURCE_DIR}/deploy/config)
 set(EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
-add_custom_command(
-  OUTPUT ${EMBEDDED}
-  COMMAND ${CMAKE_COMMAND} -DDEFAULTS=${CONFIG_DIR}/default.yaml -DSCHEMA=${CONFIG_DIR}/schema.yaml
-          -DOUT=${EMBEDDED} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
-  DEPENDS ${CONFIG_DIR}/default.yaml ${CONFIG_DIR}/schema.yaml ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
-  COMMENT "Embedding deploy/config defaults and schema")
+coopnav_embed_files(${EMBEDDED} NAMESPACE coopnav::config
+  ENTRIES kEmbeddedDefaults=${CONFIG_DIR}/default.yaml kEmbeddedSchema=${CONFIG_DIR}/schema.yaml)
 
 add_library(coopnav_config STATIC src/config.cpp ${EMBEDDED})
 add_library(coopnav::config ALIAS coopnav_config)

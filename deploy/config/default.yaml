@@ -18,8 +18,8 @@ fleet:
 dds:
   vendor: cyclonedds
   domain_id: 0
-  fastdds_profiles: ""
-  cyclonedds_uri: ""
+  fastdds_profiles: builtin
+  cyclonedds_uri: builtin
 
 faults:
   drop: 0.0

@@ -21,8 +21,8 @@ fleet.start_spacing_s: {type: double, min: 0.0, max: 10.0, unit: "wall s", descr
 
 dds.vendor: {type: enum, values: [fastdds, cyclonedds, mixed], description: "DDS implementation. mixed: processes alternate vendors on one domain (even vehicle id and infrastructure id -> fastdds, odd -> cyclonedds, observer -> cyclonedds). Environment COOPNAV_DDS_VENDOR overrides it."}
 dds.domain_id: {type: int, min: 0, max: 232, description: "DDS domain of the run; parallel runs on one host need different domains."}
-dds.fastdds_profiles: {type: string, description: "Fast DDS XML profiles file whose participant profile is \"coopnav_participant\"; \"\" = Fast DDS defaults. deploy/fleet passes deploy/dds/fastdds.xml."}
-dds.cyclonedds_uri: {type: string, description: "Cyclone DDS configuration as CYCLONEDDS_URI takes it (file://... or inline XML); \"\" = Cyclone defaults. deploy/fleet passes deploy/dds/cyclonedds.xml."}
+dds.fastdds_profiles: {type: string, description: "Fast DDS XML profiles file with participant profile \"coopnav_participant\"; builtin = deploy/dds/fastdds.xml as built into the binary (loopback only); \"\" = Fast DDS defaults (all interfaces). deploy/fleet passes deploy/dds/fastdds.xml."}
+dds.cyclonedds_uri: {type: string, description: "Cyclone DDS configuration as CYCLONEDDS_URI takes it (file://... or inline XML); builtin = deploy/dds/cyclonedds.xml as built into the binary (loopback only); \"\" = Cyclone defaults. deploy/fleet passes file://deploy/dds/cyclonedds.xml."}
 
 faults.drop: {type: double, min: 0.0, max: 1.0, description: "Probability that a received sample is discarded (per reader, seeded)."}
 faults.delay_ms: {type: doubles, length: 2, min: 0.0, max: 60000.0, unit: "wall ms", description: "[min, max]: each received sample is delivered late by a uniform draw in this window; [0, 0] = on time."}

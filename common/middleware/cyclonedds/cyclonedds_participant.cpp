@@ -161,7 +161,9 @@ public:
   {
     if (!config.cyclonedds_uri.empty()) {
       // A second participant in one process (tests) finds the domain already configured.
-      domain_ = dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), config.cyclonedds_uri.c_str());
+      const std::string uri = config.cyclonedds_uri == kBuiltinProfile ? kBuiltinCycloneddsConfig
+                                                                         : config.cyclonedds_uri;
+      domain_ = dds_create_domain(static_cast<dds_domainid_t>(config.domain_id), uri.c_str());
       if (domain_ < 0 && domain_ != DDS_RETCODE_PRECONDITION_NOT_MET) {
         throw MiddlewareError("cyclonedds: cannot create domain " + std::to_string(config.domain_id) +
                               " from '" + config.cyclonedds_uri + "': " + error_text(domain_));

@@ -213,9 +213,15 @@ private:
     if (loaded.count(file) != 0U) {
       return;
     }
-    if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
-        ReturnCode_t::RETCODE_OK) {
-      throw MiddlewareError("fastdds: cannot load XML profiles file '" + file + "'");
+    auto* factory = dds::DomainParticipantFactory::get_instance();
+    if (file == kBuiltinProfile) {
+      const std::string xml = kBuiltinFastddsProfiles;
+      if (factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK) {
+        throw MiddlewareError("fastdds: built-in XML profiles do not load (deploy/dds/fastdds.xml at build time)");
+      }
+    } else if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+      throw MiddlewareError("fastdds: cannot load XML profiles file '" + file +
+                            "' (missing, unreadable or invalid; Fast DDS logs the parse error)");
     }
     loaded[file] = true;
   }

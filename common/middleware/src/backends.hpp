@@ -9,6 +9,11 @@
 namespace coopnav::mw
 {
 
+/// deploy/dds/fastdds.xml and deploy/dds/cyclonedds.xml as built into the binary; selected
+/// by the configuration value kBuiltinProfile.
+extern const char* const kBuiltinFastddsProfiles;
+extern const char* const kBuiltinCycloneddsConfig;
+
 ParticipantPtr make_fastdds_participant(const ParticipantConfig& config);
 ParticipantPtr make_cyclonedds_participant(const ParticipantConfig& config);
 

@@ -15,13 +15,19 @@ struct MiddlewareError : std::runtime_error
   using std::runtime_error::runtime_error;
 };
 
+/// Value of fastdds_profiles_file / cyclonedds_uri that selects the profiles built into
+/// the binary (deploy/dds/*.xml at build time).
+constexpr const char* kBuiltinProfile = "builtin";
+
 struct ParticipantConfig
 {
   Vendor vendor{Vendor::CycloneDds};
   int domain_id{0};
   std::string name;                  ///< participant name, e.g. "vehicle-7"
-  std::string fastdds_profiles_file; ///< Fast DDS XML profiles (profile "coopnav_participant"); "" = vendor default
-  std::string cyclonedds_uri;        ///< Cyclone configuration, as CYCLONEDDS_URI takes it; "" = vendor default
+  /// Fast DDS XML profiles file (profile "coopnav_participant"); kBuiltinProfile; "" = vendor default
+  std::string fastdds_profiles_file{kBuiltinProfile};
+  /// Cyclone configuration as CYCLONEDDS_URI takes it; kBuiltinProfile; "" = vendor default
+  std::string cyclonedds_uri{kBuiltinProfile};
   FaultConfig faults;
 };
 

@@ -1,0 +1,2 @@
+add_library(coopnav_test_support STATIC child_process.cpp)
+target_include_directories(coopnav_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
