@@ -9,4 +9,4 @@ target_include_directories(coopnav_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(coopnav_config PRIVATE yaml-cpp)
 
 add_executable(coopnav-config tool/coopnav_config.cpp)
-target_link_libraries(coopnav-config PRIVATE coopnav_config CLI11::CLI11)
+target_link_libraries(coopnav-config PRIVATE coopnav_config CLI11::CLI11 nlohmann_json::nlohmann_json)

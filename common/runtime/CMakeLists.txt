@@ -1,8 +1,9 @@
 # Process support shared by every executable: command line, configuration, logging,
-# signals, the fleet clock, and the mapping from configuration to middleware settings.
-add_library(coopnav_runtime STATIC src/process.cpp)
+# signals, the fleet clock and ticker, the fleet's map and trips, and the mapping from
+# configuration to middleware settings.
+add_library(coopnav_runtime STATIC src/process.cpp src/fleet.cpp)
 add_library(coopnav::runtime ALIAS coopnav_runtime)
 target_include_directories(coopnav_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_runtime
-  PUBLIC coopnav::config coopnav::core coopnav::middleware CLI11::CLI11 spdlog::spdlog
-  PRIVATE nlohmann_json::nlohmann_json)
+  PUBLIC coopnav::config coopnav::core coopnav::middleware coopnav::map coopnav::scenario
+         CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

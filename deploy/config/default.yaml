@@ -13,7 +13,10 @@ fleet:
   epoch_unix_s: 0.0
   timeout_s: 240.0
   state_rate_hz: 10.0
-  start_spacing_s: 0.1
+  start_spacing_s: 0.05
+  departure_spacing_s: 0.5
+  min_route_m: 150.0
+  dynamic_speed_fraction: 0.7
 
 dds:
   vendor: cyclonedds
@@ -31,20 +34,26 @@ faults:
 
 vehicle:
   id: 0
-  kind: agent
-  start_node: -1
-  goal_node: -1
   v_max_mps: 10.0
   a_max_mps2: 2.0
   length_m: 4.0
   width_m: 1.8
   control_rate_hz: 20.0
-  ack_timeout_s: 1.0
+  min_gap_m: 2.5
+  headway_s: 0.8
+  lateral_accel_mps2: 2.0
+  entry_slack_s: 1.5
+  max_trip_s: 600.0
 
 infrastructure:
   id: 0
   heartbeat_hz: 2.0
-  approach_distance_m: 40.0
+  approach_distance_m: 45.0
+  ack_timeout_s: 0.5
+  gap_s: 0.5
+  gamma1: 1.0
+  gamma2: 1.0
+  republish_s: 1.0
 
 observer:
   collision_margin_m: 0.0

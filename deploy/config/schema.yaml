@@ -18,6 +18,9 @@ fleet.epoch_unix_s: {type: double, min: 0.0, unit: s, description: "Wall instant
 fleet.timeout_s: {type: double, min: 1.0, max: 86400.0, unit: "wall s", description: "deploy/fleet stops the run after this long even if vehicles are still driving (then the run fails)."}
 fleet.state_rate_hz: {type: double, min: 1.0, max: 100.0, unit: "Hz (sim)", description: "Rate at which each vehicle publishes its VehicleState."}
 fleet.start_spacing_s: {type: double, min: 0.0, max: 10.0, unit: "wall s", description: "Pause between process starts, so that discovery is not hit by all participants at once."}
+fleet.departure_spacing_s: {type: double, min: 0.0, max: 60.0, unit: "s (sim)", description: "Vehicle i departs at sim time i * spacing (after the fleet's start-up allowance)."}
+fleet.min_route_m: {type: double, min: 0.0, max: 100000.0, unit: m, description: "Trips shorter than this are redrawn (while another start/goal pair can be found)."}
+fleet.dynamic_speed_fraction: {type: double, min: 0.1, max: 1.0, description: "Each dynamic obstacle's top speed is drawn uniformly in [fraction, 1] * vehicle.v_max_mps."}
 
 dds.vendor: {type: enum, values: [fastdds, cyclonedds, mixed], description: "DDS implementation. mixed: processes alternate vendors on one domain (even vehicle id and infrastructure id -> fastdds, odd -> cyclonedds, observer -> cyclonedds). Environment COOPNAV_DDS_VENDOR overrides it."}
 dds.domain_id: {type: int, min: 0, max: 232, description: "DDS domain of the run; parallel runs on one host need different domains."}
@@ -32,19 +35,25 @@ faults.seed: {type: int, min: 0, max: 4294967295, description: "Seed of the faul
 faults.topics: {type: strings, values: [vehicle_state, route, order, ack, slots, release, platoon, ownership], description: "Topics the faults apply to; [] = every topic."}
 
 vehicle.id: {type: int, min: 0, max: 65535, description: "This vehicle's id (unique in the fleet). Set per process by deploy/fleet."}
-vehicle.kind: {type: enum, values: [agent, dynamic], description: "agent: coopnav-controlled, obeys orders and ACKs. dynamic: uncontrolled obstacle, broadcasts state and intent only."}
-vehicle.start_node: {type: int, min: -1, description: "TG node to start from; -1 = drawn from fleet.seed and vehicle.id."}
-vehicle.goal_node: {type: int, min: -1, description: "TG node to reach; -1 = drawn from fleet.seed and vehicle.id."}
 vehicle.v_max_mps: {type: double, min: 0.5, max: 40.0, unit: m/s, description: "Top speed."}
 vehicle.a_max_mps2: {type: double, min: 0.1, max: 10.0, unit: m/s^2, description: "Largest acceleration and braking."}
 vehicle.length_m: {type: double, min: 1.0, max: 20.0, unit: m, description: "Footprint length (collision checks, conflict regions)."}
 vehicle.width_m: {type: double, min: 0.5, max: 4.0, unit: m, description: "Footprint width."}
 vehicle.control_rate_hz: {type: double, min: 1.0, max: 200.0, unit: "Hz (sim)", description: "Rate of the onboard control loop that integrates the car."}
-vehicle.ack_timeout_s: {type: double, min: 0.05, max: 30.0, unit: "s (sim)", description: "Time an infrastructure waits for an ACK before treating the vehicle as a dynamic obstacle."}
+vehicle.min_gap_m: {type: double, min: 0.5, max: 50.0, unit: m, description: "Bumper-to-bumper distance kept to the vehicle ahead when stopped."}
+vehicle.headway_s: {type: double, min: 0.0, max: 10.0, unit: s, description: "Extra gap per unit of own speed kept to the vehicle ahead (time headway)."}
+vehicle.lateral_accel_mps2: {type: double, min: 0.5, max: 10.0, unit: m/s^2, description: "Speed in turns is limited so that v^2 * curvature stays below this."}
+vehicle.entry_slack_s: {type: double, min: 0.1, max: 30.0, unit: "s (sim)", description: "A crossing slot not started this long after its entry time is given back (Release) and asked for again."}
+vehicle.max_trip_s: {type: double, min: 10.0, max: 86400.0, unit: "s (sim)", description: "A vehicle that has not arrived this long after its departure gives up (exit code 1)."}
 
 infrastructure.id: {type: int, min: 0, max: 63, description: "This infrastructure process's index in [0, fleet.infrastructure). Set per process by deploy/fleet."}
 infrastructure.heartbeat_hz: {type: double, min: 0.5, max: 50.0, unit: "Hz (wall)", description: "Rate of the CrossroadOwnership heartbeat."}
-infrastructure.approach_distance_m: {type: double, min: 5.0, max: 1000.0, unit: m, description: "A vehicle this close to an owned crossroad is watched for conflicts."}
+infrastructure.approach_distance_m: {type: double, min: 5.0, max: 1000.0, unit: m, description: "An agent whose front is this close to an owned crossroad's entry is sent a coordination order (must exceed the braking distance at top speed)."}
+infrastructure.ack_timeout_s: {type: double, min: 0.05, max: 30.0, unit: "s (sim)", description: "Time an owner waits for ACKs to an order; an agent that has not answered by then gets no slot in this round (it is asked again)."}
+infrastructure.gap_s: {type: double, min: 0.0, max: 10.0, unit: "s (sim)", description: "Clearance between two consecutive slots at one crossroad."}
+infrastructure.gamma1: {type: double, min: 0.0, max: 1000.0, description: "Weight of max T (the latest arrival at the goal) in the crossing-order cost (eq 5.35)."}
+infrastructure.gamma2: {type: double, min: 0.0, max: 1000.0, unit: s, description: "Weight of |chi| (the number of vehicles slowed down) in the crossing-order cost (eq 5.35)."}
+infrastructure.republish_s: {type: double, min: 0.1, max: 60.0, unit: "s (sim)", description: "Slot assignments are sent again this often while they hold slots, so that a lost one is repaired."}
 
 observer.collision_margin_m: {type: double, min: 0.0, max: 5.0, unit: m, description: "Footprints are grown by this margin before the ground-truth collision test."}
 observer.trace: {type: bool, description: "Write every received state to trace.jsonl for replay."}

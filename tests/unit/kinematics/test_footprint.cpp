@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "coopnav/kinematics/footprint.hpp"
 
 namespace kin = coopnav::kinematics;
@@ -27,4 +29,23 @@ TEST(Footprint, FromCarParams)
   EXPECT_DOUBLE_EQ(f.length_m, car.length_m);
   EXPECT_DOUBLE_EQ(f.width_m, car.width_m);
   EXPECT_DOUBLE_EQ(f.rear_axle_offset_m, car.rear_axle_offset_m);
+}
+
+TEST(Footprint, OverlapSeparatingAxis)
+{
+  const kin::Footprint f{4.0, 2.0, 1.0};
+  const kin::PlacedFootprint a{f, 0.0, 0.0, 0.0};
+  // Nose to tail with 0.5 m of gap: apart, but a 0.3 m margin on each side closes it.
+  const kin::PlacedFootprint behind{f, -4.5, 0.0, 0.0};
+  EXPECT_FALSE(kin::footprints_overlap(a, behind));
+  EXPECT_TRUE(kin::footprints_overlap(a, behind, 0.3));
+  // Side by side in neighbouring lanes 3.5 m apart: no overlap.
+  EXPECT_FALSE(kin::footprints_overlap(a, {f, 0.0, 3.5, 0.0}));
+  // Crossing at right angles through the middle: overlap.
+  EXPECT_TRUE(kin::footprints_overlap(a, {f, 1.0, -1.0, M_PI_2}));
+  // Rotated 45 deg near a corner: the boxes' bounding boxes overlap, the bodies do not.
+  EXPECT_FALSE(kin::footprints_overlap(a, {f, 3.8, 1.8, M_PI_4}));
+  // Symmetric.
+  const kin::PlacedFootprint c{f, 2.5, 1.5, 0.7};
+  EXPECT_EQ(kin::footprints_overlap(a, c), kin::footprints_overlap(c, a));
 }

@@ -35,6 +35,19 @@ struct Footprint
   bool contains(double x_m, double y_m, double theta_rad, const core::Vec2 & point) const;
 };
 
+/// A footprint placed in the map frame (rear axle at x, y with heading theta).
+struct PlacedFootprint
+{
+  Footprint body;
+  double x_m{0.0};
+  double y_m{0.0};
+  double theta_rad{0.0};
+};
+
+/// True if the two rectangles, each grown by `margin_m` on every side, share a point
+/// (separating-axis test on the four edge normals; touching counts as overlap).
+bool footprints_overlap(const PlacedFootprint & a, const PlacedFootprint & b, double margin_m = 0.0);
+
 }  // namespace coopnav::kinematics
 
 #endif  // COOPNAV__KINEMATICS__FOOTPRINT_HPP_

@@ -1,0 +1,55 @@
+#ifndef COOPNAV__RUNTIME__FLEET_HPP_
+#define COOPNAV__RUNTIME__FLEET_HPP_
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "coopnav/config/config.hpp"
+#include "coopnav/core/sim_clock.hpp"
+#include "coopnav/map/city_map.hpp"
+#include "coopnav/scenario/scenario.hpp"
+
+namespace coopnav::runtime
+{
+
+/// The run as every process sees it: the city and everybody's trip, derived from the same
+/// configuration (map, fleet.*) so that no process has to be told the others' plans.
+struct Fleet
+{
+  std::unique_ptr<map::CityMap> city;
+  std::vector<scenario::Trip> trips;
+};
+
+/// Loads the map and draws the trips. \throws config::ConfigError naming `map` or `fleet.*`
+/// when the map cannot be loaded or the fleet cannot be placed on it (exit code 2).
+Fleet load_fleet(const config::Config & cfg);
+
+/// Paces a loop in simulation time: each next() sleeps until the next tick of the fleet
+/// clock (or a stop request) and returns the simulation time then. If the process falls
+/// behind, ticks are skipped rather than queued, and missed() counts them.
+class SimTicker
+{
+public:
+  SimTicker(const core::SimClock & clock, double rate_hz);
+  double next();
+  double period_s() const { return period_s_; }
+  std::uint64_t missed() const { return missed_; }
+
+private:
+  const core::SimClock & clock_;
+  double period_s_;
+  double next_s_;
+  std::uint64_t missed_{0};
+};
+
+/// Writes `j` to run.out_dir/<relative_path> (creating folders); no-op without out_dir.
+void write_output(const config::Config & cfg, const std::string & relative_path,
+                  const nlohmann::json & j);
+
+}  // namespace coopnav::runtime
+
+#endif  // COOPNAV__RUNTIME__FLEET_HPP_

@@ -1,0 +1,73 @@
+#include "coopnav/runtime/fleet.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "coopnav/runtime/process.hpp"
+
+namespace coopnav::runtime
+{
+
+Fleet load_fleet(const config::Config & cfg)
+{
+  Fleet fleet;
+  try {
+    fleet.city = std::make_unique<map::CityMap>(map::load_city(cfg.get_string("map")));
+  } catch (const map::MapError & e) {
+    throw config::ConfigError(std::string("map: ") + e.what());
+  }
+  scenario::ScenarioParams p;
+  p.vehicles = static_cast<int>(cfg.get_int("fleet.vehicles"));
+  p.dynamic_ratio = cfg.get_double("fleet.dynamic_ratio");
+  p.seed = static_cast<std::uint64_t>(cfg.get_int("fleet.seed"));
+  p.start_spacing_s = cfg.get_double("fleet.departure_spacing_s");
+  p.min_route_m = cfg.get_double("fleet.min_route_m");
+  p.v_max_mps = cfg.get_double("vehicle.v_max_mps");
+  p.dynamic_speed_fraction = cfg.get_double("fleet.dynamic_speed_fraction");
+  try {
+    fleet.trips = scenario::make_trips(*fleet.city, p);
+  } catch (const scenario::ScenarioError & e) {
+    throw config::ConfigError(std::string("fleet: ") + e.what());
+  }
+  return fleet;
+}
+
+SimTicker::SimTicker(const core::SimClock & clock, double rate_hz)
+: clock_(clock), period_s_(1.0 / rate_hz), next_s_(std::ceil(clock.now_s() * rate_hz) / rate_hz)
+{
+}
+
+double SimTicker::next()
+{
+  const double now = clock_.now_s();
+  if (now > next_s_ + period_s_) {
+    const auto behind = static_cast<std::uint64_t>((now - next_s_) / period_s_);
+    missed_ += behind;
+    next_s_ += static_cast<double>(behind) * period_s_;
+  }
+  const auto wall = clock_.wall_at(next_s_);
+  const auto wait = wall - std::chrono::system_clock::now();
+  sleep_until(std::chrono::steady_clock::now() +
+              std::chrono::duration_cast<std::chrono::steady_clock::duration>(wait));
+  const double t = next_s_;
+  next_s_ += period_s_;
+  return t;
+}
+
+void write_output(const config::Config & cfg, const std::string & relative_path,
+                  const nlohmann::json & j)
+{
+  const std::string out_dir = cfg.get_string("run.out_dir");
+  if (out_dir.empty()) {
+    return;
+  }
+  const std::filesystem::path path = std::filesystem::path(out_dir) / relative_path;
+  std::filesystem::create_directories(path.parent_path());
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  std::ofstream(tmp) << j.dump(2) << "\n";
+  std::filesystem::rename(tmp, path);  // readers never see half a file
+}
+
+}  // namespace coopnav::runtime

@@ -1,0 +1,61 @@
+#ifndef COOPNAV__SCENARIO__SCENARIO_HPP_
+#define COOPNAV__SCENARIO__SCENARIO_HPP_
+
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include "coopnav/map/city_map.hpp"
+#include "coopnav/map/route.hpp"
+
+namespace coopnav::scenario
+{
+
+/// Thrown when the requested fleet cannot be placed on the map (message says why).
+struct ScenarioError : std::runtime_error
+{
+  using std::runtime_error::runtime_error;
+};
+
+/// What the fleet looks like (keys fleet.* of the configuration).
+struct ScenarioParams
+{
+  int vehicles{20};
+  double dynamic_ratio{0.25};     ///< share of vehicles that are uncontrolled (rounded)
+  std::uint64_t seed{1};
+  double start_spacing_s{0.1};    ///< departure i leaves at first_departure_s + i * spacing
+  double first_departure_s{0.0};
+  double min_route_m{150.0};      ///< shorter trips are redrawn (a trip should meet traffic)
+  double v_max_mps{10.0};         ///< agents' speed bound
+  /// Dynamic obstacles drive at their own speed, drawn in [fraction, 1] * v_max.
+  double dynamic_speed_fraction{0.7};
+};
+
+/// One vehicle's trip: a route from the start of one lane to the end of another.
+struct Trip
+{
+  std::uint32_t vehicle_id{0};
+  bool dynamic_obstacle{false};
+  std::uint32_t start_edge{map::kInvalidId};  ///< first lane (TG edge); spawn at its start
+  std::uint32_t goal_edge{map::kInvalidId};   ///< last lane; the trip ends at its end
+  map::Route route;                           ///< start_edge.from ... goal_edge.to
+  double depart_s{0.0};                       ///< simulation time of departure
+  double v_max_mps{10.0};                     ///< this vehicle's own speed bound
+};
+
+/// The trips of the whole fleet, index = vehicle id. Deterministic for (map, params): every
+/// process computes the same list. Start lanes are all different while there are at least
+/// as many lanes as vehicles; routes never U-turn. \throws ScenarioError.
+std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params);
+
+/// The infrastructure process (0 .. owners-1) that owns `crossroad`: a fixed partition
+/// known to everybody, so an order from anyone else is recognisably foreign.
+std::uint32_t crossroad_owner(std::uint32_t crossroad, int owners);
+
+/// The crossroads (TG nodes of kind Crossroad) owned by `owner` out of `owners`.
+std::vector<std::uint32_t> owned_crossroads(const map::CityMap & city, std::uint32_t owner,
+                                            int owners);
+
+}  // namespace coopnav::scenario
+
+#endif  // COOPNAV__SCENARIO__SCENARIO_HPP_

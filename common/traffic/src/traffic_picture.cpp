@@ -1,0 +1,109 @@
+#include "coopnav/traffic/traffic_picture.hpp"
+
+#include <algorithm>
+
+namespace coopnav::traffic
+{
+
+bool first_in_lane(const Approach & a, const std::vector<Approach> & others)
+{
+  for (const auto & o : others) {
+    if (o.vehicle_id != a.vehicle_id && !o.inside && o.stretch && a.stretch &&
+        o.stretch->crossroad_id == a.stretch->crossroad_id &&
+        o.stretch->in_edge == a.stretch->in_edge && o.front_to_entry_m < a.front_to_entry_m) {
+      return false;
+    }
+  }
+  return true;
+}
+
+double KnownVehicle::s_at(double t_s) const
+{
+  if (!state) {
+    return 0.0;
+  }
+  return state->s_m + state->v_mps * std::max(0.0, t_s - state->stamp_s);
+}
+
+bool TrafficPicture::update(const wire::VehicleState & state, double now_s)
+{
+  if (state.vehicle_id == self_) {
+    return false;
+  }
+  KnownVehicle & known = vehicles_[state.vehicle_id];
+  if (known.state && state.seq <= known.state->seq) {
+    return false;
+  }
+  known.state = state;
+  known.received_s = now_s;
+  return true;
+}
+
+bool TrafficPicture::update(const wire::RouteAnnouncement & route)
+{
+  if (route.vehicle_id == self_) {
+    return false;
+  }
+  KnownVehicle & known = vehicles_[route.vehicle_id];
+  if (known.route && route.route_seq < known.route->route_seq) {
+    return false;
+  }
+  known.route = route;
+  return true;
+}
+
+void TrafficPicture::forget_stale(double now_s, double max_age_s)
+{
+  for (auto it = vehicles_.begin(); it != vehicles_.end();) {
+    const bool ended = it->second.state && it->second.state->state == wire::LayerState::STATE_END;
+    if (it->second.state && (ended || now_s - it->second.received_s > max_age_s)) {
+      it = vehicles_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+const KnownVehicle * TrafficPicture::find(std::uint32_t id) const
+{
+  const auto it = vehicles_.find(id);
+  return it == vehicles_.end() ? nullptr : &it->second;
+}
+
+std::optional<Approach> TrafficPicture::approach(const KnownVehicle & v, std::uint32_t crossroad,
+                                                 double now_s) const
+{
+  if (!v.on_road() || !v.route || v.route->route_seq != v.state->route_seq) {
+    return std::nullopt;
+  }
+  const double s = v.s_at(now_s);
+  const double half = 0.5 * v.state->length_m;
+  for (const auto & stretch : v.route->stretches) {
+    if (stretch.crossroad_id != crossroad || s - half > stretch.s_exit_m) {
+      continue;
+    }
+    Approach a;
+    a.vehicle_id = v.state->vehicle_id;
+    a.stretch = &stretch;
+    a.front_to_entry_m = stretch.s_entry_m - (s + half);
+    a.inside = a.front_to_entry_m <= 0.0;
+    a.v_mps = v.state->v_mps;
+    return a;
+  }
+  return std::nullopt;
+}
+
+std::vector<Approach> TrafficPicture::approaching(std::uint32_t crossroad, double range_m,
+                                                  double now_s) const
+{
+  std::vector<Approach> out;
+  for (const auto & [id, v] : vehicles_) {
+    auto a = approach(v, crossroad, now_s);
+    if (a && a->front_to_entry_m <= range_m) {
+      out.push_back(*a);
+    }
+  }
+  return out;
+}
+
+}  // namespace coopnav::traffic

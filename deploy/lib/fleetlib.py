@@ -1,0 +1,283 @@
+"""Starting, watching and summarising a coopnav fleet (used by deploy/fleet and the tests).
+
+Every child is started in its own session and is stopped by its PID (SIGTERM, then SIGKILL
+after a grace period); the fleet's PIDs are written to DIR/pids so that a test can check
+that none is left behind.
+"""
+import json
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+BUILD_TARGETS = ["coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", "coopnav-config"]
+STOP_GRACE_S = 10.0
+
+
+class ConfigError(Exception):
+    """Bad command line or configuration: nothing was started."""
+
+
+def build_dir(repo):
+    return Path(os.environ.get("COOPNAV_BUILD_DIR", repo / "build"))
+
+
+def bootstrap(repo, targets=BUILD_TARGETS):
+    cmd = ["bash", "-c", 'source "$0/deploy/lib/bootstrap.sh" && coopnav_bootstrap "$0" "$@"',
+           str(repo)] + list(targets)
+    if subprocess.run(cmd).returncode != 0:
+        sys.exit("deploy/fleet: installing dependencies or building failed (see above)")
+
+
+def effective_config(repo, configs, sets):
+    tool = build_dir(repo) / "bin" / "coopnav-config"
+    if not tool.exists():
+        raise ConfigError(f"{tool} not found: build first (drop --no-build)")
+    cmd = [str(tool), "--json"]
+    for c in configs:
+        cmd += ["--config", c]
+    for s in sets:
+        cmd += ["--set", s]
+    vendor = os.environ.get("COOPNAV_DDS_VENDOR")
+    if vendor:
+        cmd += ["--set", f"dds.vendor={vendor}"]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise ConfigError(p.stderr.strip().replace("coopnav-config: ", ""))
+    return json.loads(p.stdout)
+
+
+class Fleet:
+    """The processes of one run."""
+
+    def __init__(self, out):
+        self.out = out
+        self.children = {}  # name -> Popen
+        self.logs = []
+        (out / "logs").mkdir(parents=True, exist_ok=True)
+        self.pid_file = open(out / "pids", "w")
+
+    def start(self, name, argv):
+        log = open(self.out / "logs" / f"{name}.log", "w")
+        self.logs.append(log)
+        p = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                             start_new_session=True)
+        self.children[name] = p
+        self.pid_file.write(f"{p.pid} {name}\n")
+        self.pid_file.flush()
+        return p
+
+    def running(self, prefix=""):
+        return [n for n, p in self.children.items() if n.startswith(prefix) and p.poll() is None]
+
+    def stop(self, names):
+        procs = [self.children[n] for n in names if self.children[n].poll() is None]
+        for p in procs:
+            try:
+                os.kill(p.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + STOP_GRACE_S
+        for p in procs:
+            try:
+                p.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                os.kill(p.pid, signal.SIGKILL)
+                p.wait()
+
+    def stop_all(self):
+        self.stop(list(self.children))
+        for log in self.logs:
+            log.close()
+        self.pid_file.close()
+
+
+def read_json_files(folder):
+    out = []
+    for f in sorted(Path(folder).glob("*.json")) if Path(folder).is_dir() else []:
+        try:
+            out.append(json.loads(f.read_text()))
+        except (OSError, json.JSONDecodeError):
+            pass
+    return out
+
+
+def run_fleet(repo, configs, sets, out, quiet=False):
+    cfg = effective_config(repo, configs, sets)
+    out = Path(out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    bindir = build_dir(repo) / "bin"
+    n = cfg["fleet.vehicles"]
+    k = cfg["fleet.infrastructure"]
+    spacing = cfg["fleet.start_spacing_s"]
+    # Sim time 0 once every process had time to start and discover the others.
+    allowance = 2.0 + (n + k + 1) * spacing + 0.02 * n
+    epoch = time.time() + allowance
+    base = []
+    for c in configs:
+        base += ["--config", str(Path(c).resolve())]
+    for s in sets:
+        base += ["--set", s]
+    vendor_env = os.environ.get("COOPNAV_DDS_VENDOR")
+    if vendor_env:
+        base += ["--set", f"dds.vendor={vendor_env}"]
+    base += ["--set", f"fleet.epoch_unix_s={epoch:.6f}", "--set", f"run.out_dir={out}"]
+    (out / "config.json").write_text(json.dumps(cfg, indent=2) + "\n")
+
+    fleet = Fleet(out)
+    interrupted = []
+
+    def on_signal(signum, _frame):
+        interrupted.append(signum)
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    t_start = time.time()
+    timed_out = False
+    try:
+        fleet.start("observer", [str(bindir / "coopnav-observer")] + base)
+        for i in range(k):
+            fleet.start(f"infrastructure-{i}", [str(bindir / "coopnav-infrastructure")] + base +
+                        ["--set", f"infrastructure.id={i}"])
+            time.sleep(spacing)
+        for i in range(n):
+            fleet.start(f"vehicle-{i}", [str(bindir / "coopnav-vehicle")] + base +
+                        ["--set", f"vehicle.id={i}"])
+            time.sleep(spacing)
+        deadline = t_start + cfg["fleet.timeout_s"]
+        last_report = 0.0
+        while fleet.running("vehicle-") and not interrupted:
+            now = time.time()
+            if now > deadline:
+                timed_out = True
+                break
+            for name in ("observer",) + tuple(f"infrastructure-{i}" for i in range(k)):
+                p = fleet.children[name]
+                if p.poll() is not None and p.returncode != 0 and not getattr(p, "reported", False):
+                    p.reported = True
+                    print(f"deploy/fleet: {name} exited early with code {p.returncode} "
+                          f"(see {out}/logs/{name}.log)", file=sys.stderr)
+            if not quiet and now - last_report >= 5.0:
+                last_report = now
+                done = n - len(fleet.running("vehicle-"))
+                print(f"  t={now - epoch:6.1f} s  vehicles done {done}/{n}", file=sys.stderr)
+            time.sleep(0.2)
+        if not timed_out and not interrupted:
+            time.sleep(cfg["observer.settle_s"])
+    finally:
+        fleet.stop_all()
+        for s, h in old.items():
+            signal.signal(s, h)
+    t_end = time.time()
+    codes = {name: p.returncode for name, p in fleet.children.items()}
+    summary = summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, bool(interrupted))
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def percentile(values, q):
+    if not values:
+        return None
+    v = sorted(values)
+    return v[min(len(v) - 1, int(q * (len(v) - 1) + 0.5))]
+
+
+def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
+    vehicles = read_json_files(out / "vehicles")
+    owners = read_json_files(out / "infrastructure")
+    stats = read_json_files(out / "stats")
+    obs_file = out / "observer.json"
+    obs = json.loads(obs_file.read_text()) if obs_file.exists() else {}
+    n = cfg["fleet.vehicles"]
+    agents = [v for v in vehicles if v["kind"] == "agent"]
+    dynamic = [v for v in vehicles if v["kind"] == "dynamic"]
+    n_dynamic = round(n * cfg["fleet.dynamic_ratio"])
+    arrived = [v for v in agents if v["arrived"]]
+    delays = [100.0 * (v["trip_s"] - v["free_flow_s"]) / v["free_flow_s"]
+              for v in arrived if v["free_flow_s"] > 0]
+    last_arrival = max([v["arrival_s"] for v in vehicles if v["arrived"]], default=0.0)
+    wall = max(0.0, min(t_end, epoch + last_arrival / cfg["fleet.time_scale"]) - epoch) if last_arrival else t_end - epoch
+    ticks = sum(v.get("control_ticks_missed", 0) for v in vehicles)
+    total_ticks = sum(max(1.0, v["arrival_s"] - v["departure_s"]) * cfg["vehicle.control_rate_hz"]
+                      for v in vehicles if v["arrived"])
+    miss = ticks / total_ticks if total_ticks else 0.0
+    messages = {}
+    for s in stats:
+        for topic, c in s.get("topics", {}).items():
+            m = messages.setdefault(topic, {k: 0 for k in c})
+            for key, value in c.items():
+                m[key] = m.get(key, 0) + value
+    rt = [o["round_trip_s_median"] for o in owners if o.get("round_trips")]
+    vendors = sorted({v.get("vendor") for v in vehicles + owners if v.get("vendor")})
+    summary = {
+        "vendor": cfg["dds.vendor"],
+        "vendors_used": vendors,
+        "map": cfg["map"],
+        "seed": cfg["fleet.seed"],
+        "vehicles": n,
+        "agents": n - n_dynamic,
+        "dynamic_obstacles": n_dynamic,
+        "infrastructure_processes": cfg["fleet.infrastructure"],
+        "processes_started": len(codes),
+        "arrived": len(arrived),
+        "arrived_dynamic": sum(1 for v in dynamic if v["arrived"]),
+        "collisions": obs.get("collisions", None),
+        "collisions_involving_agents": sum(1 for c in obs.get("collision_list", []) if c["involves_agent"]),
+        "sim_time_s": round(last_arrival, 3),
+        "wall_time_s": round(wall, 3),
+        "time_scale": cfg["fleet.time_scale"],
+        "control_deadline_miss_pct": round(100.0 * miss, 3),
+        "real_time_factor": round(cfg["fleet.time_scale"] * (1.0 - miss), 3),
+        "mean_delay_pct": round(statistics.mean(delays), 2) if delays else None,
+        "max_delay_pct": round(max(delays), 2) if delays else None,
+        "crossroad_coordinations_per_agent":
+            round(statistics.mean([v["crossroad_coordinations"] for v in agents]), 3) if agents else None,
+        "coordination_time_s_max": max([v["coordination_time_s"] for v in agents], default=None),
+        "slots_given_up": sum(v["slots_given_up"] for v in agents),
+        "orders": sum(o["orders"] for o in owners),
+        "acks": sum(o["acks"] for o in owners),
+        "ack_timeouts": sum(o["ack_timeouts"] for o in owners),
+        "order_ack_round_trip_s_median": percentile(rt, 0.5),
+        "messages": messages,
+        "exit_codes": {name: code for name, code in codes.items() if code != 0},
+        "timed_out": timed_out,
+        "interrupted": interrupted,
+        "missing_results": n - len(vehicles),
+        "started_unix_s": t_start,
+        "out_dir": str(out),
+    }
+    summary["success"] = (not timed_out and not interrupted and summary["arrived"] == summary["agents"]
+                          and summary["collisions"] == 0 and summary["missing_results"] == 0)
+    return summary
+
+
+def print_table(s, out):
+    rows = [
+        ("vendor", f"{s['vendor']} ({', '.join(s['vendors_used'])})"),
+        ("map", s["map"]),
+        ("vehicles (agents + dynamic)", f"{s['vehicles']} ({s['agents']} + {s['dynamic_obstacles']})"),
+        ("infrastructure processes", s["infrastructure_processes"]),
+        ("processes started", s["processes_started"]),
+        ("agents arrived", f"{s['arrived']}/{s['agents']}"),
+        ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),
+        ("collisions", s["collisions"]),
+        ("sim time / wall time", f"{s['sim_time_s']:.1f} s / {s['wall_time_s']:.1f} s"),
+        ("real-time factor", f"{s['real_time_factor']} (deadline misses {s['control_deadline_miss_pct']} %)"),
+        ("mean / max delay vs free flow", f"{s['mean_delay_pct']} % / {s['max_delay_pct']} %"),
+        ("orders / ACKs / ACK timeouts", f"{s['orders']} / {s['acks']} / {s['ack_timeouts']}"),
+        ("slots given back", s["slots_given_up"]),
+    ]
+    sent = sum(m.get("sent", 0) for m in s["messages"].values())
+    delivered = sum(m.get("delivered", 0) for m in s["messages"].values())
+    dropped = sum(m.get("dropped", 0) for m in s["messages"].values())
+    rows.append(("messages sent / delivered / dropped", f"{sent} / {delivered} / {dropped}"))
+    if s["exit_codes"]:
+        rows.append(("non-zero exits", ", ".join(f"{k}={v}" for k, v in sorted(s["exit_codes"].items()))))
+    if s["timed_out"]:
+        rows.append(("TIMED OUT", "fleet.timeout_s reached"))
+    width = max(len(r[0]) for r in rows)
+    print(f"coopnav fleet run: {'OK' if s['success'] else 'FAILED'}   ({out})")
+    for k, v in rows:
+        print(f"  {k:<{width}}  {v}")

@@ -1,0 +1,106 @@
+#ifndef COOPNAV__INFRASTRUCTURE__CROSSROAD_OWNER_HPP_
+#define COOPNAV__INFRASTRUCTURE__CROSSROAD_OWNER_HPP_
+
+#include <cstdint>
+#include <map>
+#include <set>
+#include <vector>
+
+#include "coopnav/priority/crossing_order.hpp"
+#include "coopnav/traffic/traffic_picture.hpp"
+#include "coopnav/wire/messages.hpp"
+
+namespace coopnav::infrastructure
+{
+
+struct OwnerParams
+{
+  double approach_distance_m{45.0};  ///< agents this close to an entry get an order
+  double ack_timeout_s{0.5};
+  double republish_s{1.0};
+  double slot_grace_s{2.0};          ///< an unreleased slot is dropped this long after its exit
+  double state_max_age_s{1.0};
+  double default_a_max_mps2{2.0};
+  priority::Params priority;
+};
+
+struct OwnerCounters
+{
+  std::uint64_t orders{0};            ///< coordination orders sent
+  std::uint64_t acks{0};              ///< valid ACKs received
+  std::uint64_t ack_timeouts{0};      ///< vehicles that did not ACK in time
+  std::uint64_t rejected{0};          ///< ACKs/releases for crossroads or orders not ours
+  std::uint64_t decisions{0};         ///< priority evaluations
+  std::uint64_t orders_evaluated{0};  ///< permutations evaluated, summed
+  std::uint64_t slots{0};             ///< agent slots granted
+  std::uint64_t releases{0};
+  std::uint64_t expired{0};           ///< slots dropped without a Release
+  std::vector<double> round_trips_s;  ///< order sent -> last ACK, per complete round
+};
+
+/// The external platform for the crossroads one infrastructure process owns (thesis §5.4),
+/// without the middleware. Per crossroad it watches the approaching vehicles, sends an order
+/// to the agents that near it without a slot, collects their ACKs, evaluates the crossing
+/// order over all k! permutations (dynamic obstacles first) and publishes the slots. Every
+/// slot granted stays valid until released or expired; later slots are placed around it, so
+/// a vehicle never sees its slot moved.
+class CrossroadOwner
+{
+public:
+  CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t> crossroads,
+                 const OwnerParams & params);
+
+  void on_state(const wire::VehicleState & state, double now_s);
+  void on_route(const wire::RouteAnnouncement & route);
+  void on_ack(const wire::CoordinationAck & ack, double now_s);
+  void on_release(const wire::Release & release);
+
+  struct Outbox
+  {
+    std::vector<wire::CoordinationOrder> orders;
+    std::vector<wire::SlotAssignment> slots;
+  };
+  Outbox step(double now_s);
+  wire::CrossroadOwnership heartbeat(double now_s, double lease_s);
+
+  const OwnerCounters & counters() const { return counters_; }
+  bool owns(std::uint32_t crossroad) const { return crossroads_.count(crossroad) != 0; }
+
+private:
+  struct Granted
+  {
+    wire::Slot slot;
+    std::uint64_t order_seq{0};
+  };
+  struct Pending
+  {
+    std::uint64_t order_seq{0};
+    double sent_s{0.0};
+    double deadline_s{0.0};
+    std::vector<std::uint32_t> vehicles;
+    std::map<std::uint32_t, wire::CoordinationAck> acks;
+  };
+  struct Crossroad
+  {
+    std::map<std::uint32_t, Granted> granted;  ///< by vehicle id
+    std::optional<Pending> pending;
+    double last_published_s{-1e300};
+    bool changed{false};
+  };
+
+  void decide(std::uint32_t id, Crossroad & c, double now_s);
+  wire::SlotAssignment assignment(std::uint32_t id, const Crossroad & c, double now_s) const;
+
+  std::uint32_t owner_id_;
+  std::set<std::uint32_t> crossroads_;
+  OwnerParams params_;
+  traffic::TrafficPicture picture_;
+  std::map<std::uint32_t, Crossroad> state_;
+  std::uint64_t order_seq_{0};
+  std::uint64_t heartbeat_seq_{0};
+  OwnerCounters counters_;
+};
+
+}  // namespace coopnav::infrastructure
+
+#endif  // COOPNAV__INFRASTRUCTURE__CROSSROAD_OWNER_HPP_

@@ -1,0 +1,233 @@
+#include "coopnav/infrastructure/crossroad_owner.hpp"
+
+#include <algorithm>
+
+#include "coopnav/priority/travel_time.hpp"
+
+namespace coopnav::infrastructure
+{
+namespace
+{
+constexpr std::size_t kMaxSlotsPerMessage = 32;  // bound of Slot sequences in the IDL
+// Crossing times are padded by this much: the car's own speed law may be a bit slower.
+constexpr double kCrossingPadS = 0.3;
+}  // namespace
+
+CrossroadOwner::CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t> crossroads,
+                               const OwnerParams & params)
+: owner_id_(owner_id), crossroads_(crossroads.begin(), crossroads.end()), params_(params)
+{
+  for (const auto id : crossroads_) {
+    state_[id];
+  }
+}
+
+void CrossroadOwner::on_state(const wire::VehicleState & state, double now_s)
+{
+  picture_.update(state, now_s);
+}
+
+void CrossroadOwner::on_route(const wire::RouteAnnouncement & route) { picture_.update(route); }
+
+void CrossroadOwner::on_ack(const wire::CoordinationAck & ack, double now_s)
+{
+  if (ack.owner_id != owner_id_ || !owns(ack.crossroad_id)) {
+    ++counters_.rejected;
+    return;
+  }
+  auto & c = state_[ack.crossroad_id];
+  if (!c.pending || ack.order_seq != c.pending->order_seq ||
+      std::find(c.pending->vehicles.begin(), c.pending->vehicles.end(), ack.vehicle_id) ==
+        c.pending->vehicles.end()) {
+    ++counters_.rejected;  // stale, duplicated or addressed to another round
+    return;
+  }
+  if (c.pending->acks.emplace(ack.vehicle_id, ack).second) {
+    ++counters_.acks;
+    if (c.pending->acks.size() == c.pending->vehicles.size()) {
+      counters_.round_trips_s.push_back(now_s - c.pending->sent_s);
+    }
+  }
+}
+
+void CrossroadOwner::on_release(const wire::Release & release)
+{
+  if (release.owner_id != owner_id_ || !owns(release.crossroad_id)) {
+    ++counters_.rejected;
+    return;
+  }
+  auto & c = state_[release.crossroad_id];
+  const auto it = c.granted.find(release.vehicle_id);
+  if (it == c.granted.end() || it->second.order_seq != release.order_seq) {
+    return;  // already released or expired: a duplicate
+  }
+  c.granted.erase(it);
+  c.changed = true;
+  ++counters_.releases;
+}
+
+CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
+{
+  Outbox out;
+  picture_.forget_stale(now_s, 5.0 * params_.state_max_age_s);
+  for (auto & [id, c] : state_) {
+    for (auto it = c.granted.begin(); it != c.granted.end();) {
+      const auto * v = picture_.find(it->first);
+      const bool gone = v && v->state && !picture_.approach(*v, id, now_s);
+      if (it->second.slot.t_exit_s + params_.slot_grace_s < now_s || gone) {
+        counters_.expired += gone ? 0 : 1;
+        it = c.granted.erase(it);
+        c.changed = true;
+      } else {
+        ++it;
+      }
+    }
+    if (c.pending) {
+      const bool complete = c.pending->acks.size() == c.pending->vehicles.size();
+      if (complete || now_s >= c.pending->deadline_s) {
+        counters_.ack_timeouts += c.pending->vehicles.size() - c.pending->acks.size();
+        decide(id, c, now_s);
+        c.pending.reset();
+        c.changed = true;
+      }
+    } else {
+      std::vector<traffic::Approach> waiting;
+      for (const auto & a : picture_.approaching(id, params_.approach_distance_m, now_s)) {
+        const auto * v = picture_.find(a.vehicle_id);
+        if (!a.inside && !v->dynamic_obstacle() && c.granted.count(a.vehicle_id) == 0) {
+          waiting.push_back(a);
+        }
+      }
+      if (!waiting.empty()) {
+        std::sort(waiting.begin(), waiting.end(), [](const auto & a, const auto & b) {
+          return a.front_to_entry_m < b.front_to_entry_m;
+        });
+        Pending p;
+        p.order_seq = ++order_seq_;
+        p.sent_s = now_s;
+        p.deadline_s = now_s + params_.ack_timeout_s;
+        for (const auto & a : waiting) {
+          if (p.vehicles.size() < kMaxSlotsPerMessage) {
+            p.vehicles.push_back(a.vehicle_id);
+          }
+        }
+        wire::CoordinationOrder order;
+        order.crossroad_id = id;
+        order.owner_id = owner_id_;
+        order.order_seq = p.order_seq;
+        order.stamp_s = now_s;
+        order.ack_deadline_s = p.deadline_s;
+        order.vehicles = p.vehicles;
+        out.orders.push_back(order);
+        ++counters_.orders;
+        c.pending = std::move(p);
+      }
+    }
+    if (c.changed || (!c.granted.empty() && now_s - c.last_published_s >= params_.republish_s)) {
+      out.slots.push_back(assignment(id, c, now_s));
+      c.last_published_s = now_s;
+      c.changed = false;
+    }
+  }
+  return out;
+}
+
+void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
+{
+  std::vector<priority::Interval> busy;
+  for (const auto & [vid, g] : c.granted) {
+    busy.push_back({g.slot.t_entry_s, g.slot.t_exit_s});
+  }
+  std::vector<priority::Candidate> candidates;
+  std::map<std::uint32_t, std::pair<double, double>> region;  // x1, x2 per vehicle
+  const auto here = picture_.approaching(id, params_.approach_distance_m, now_s);
+  for (const auto & a : here) {
+    const auto & v = *picture_.find(a.vehicle_id);
+    const double v_max = v.route->v_max_mps;
+    const double a_max = v.route->a_max_mps2 > 0.0 ? v.route->a_max_mps2 : params_.default_a_max_mps2;
+    const double through = a.stretch->s_exit_m - a.stretch->s_entry_m + v.state->length_m;
+    const bool dynamic = v.dynamic_obstacle();
+    const bool acked = c.pending->acks.count(a.vehicle_id) != 0;
+    if (a.inside || (!dynamic && !acked && c.granted.count(a.vehicle_id) == 0)) {
+      // Somebody in the region without a slot of ours (or not coordinating): it is there
+      // until it is through, whatever we decide.
+      if (a.inside && c.granted.count(a.vehicle_id) == 0) {
+        const double left = through + a.front_to_entry_m;
+        busy.push_back({now_s, now_s + priority::fastest_travel(std::max(0.0, left), a.v_mps,
+                                                                v_max, a_max).time_s +
+                                 kCrossingPadS});
+      }
+      continue;
+    }
+    if (!dynamic && !acked) {
+      continue;  // holds a slot already
+    }
+    if (dynamic && !traffic::first_in_lane(a, here)) {
+      continue;  // queued behind another car: it cannot come before that one
+    }
+    const auto arrive = priority::fastest_travel(a.front_to_entry_m, a.v_mps, v_max, a_max);
+    priority::Candidate cand;
+    cand.id = a.vehicle_id;
+    cand.dynamic_obstacle = dynamic;
+    cand.t_free_s = now_s + arrive.time_s;
+    cand.cross_free_s =
+      priority::fastest_travel(through, arrive.end_speed_mps, v_max, a_max).time_s + kCrossingPadS;
+    cand.cross_from_rest_s = priority::fastest_travel(through, 0.0, v_max, a_max).time_s + kCrossingPadS;
+    cand.rest_s = std::max(0.0, v.route->length_m - a.stretch->s_exit_m) / v_max;
+    candidates.push_back(cand);
+    region[a.vehicle_id] = {a.stretch->s_entry_m, a.stretch->s_exit_m};
+  }
+  const priority::Decision d = priority::choose_crossing_order(candidates, busy, params_.priority);
+  ++counters_.decisions;
+  counters_.orders_evaluated += d.orders_evaluated;
+  for (const auto & plan : d.slots) {
+    if (plan.dynamic_obstacle) {
+      continue;
+    }
+    wire::Slot slot;
+    slot.vehicle_id = plan.id;
+    slot.rank = plan.rank;
+    slot.t_entry_s = plan.t_entry_s;
+    slot.t_exit_s = plan.t_exit_s;
+    slot.x1_m = region[plan.id].first;
+    slot.x2_m = region[plan.id].second;
+    slot.v_entry_mps = 0.0;
+    slot.dynamic_obstacle = false;
+    c.granted[plan.id] = {slot, c.pending->order_seq};
+    ++counters_.slots;
+  }
+}
+
+wire::SlotAssignment CrossroadOwner::assignment(std::uint32_t id, const Crossroad & c,
+                                                double now_s) const
+{
+  wire::SlotAssignment a;
+  a.crossroad_id = id;
+  a.owner_id = owner_id_;
+  a.order_seq = order_seq_;
+  a.stamp_s = now_s;
+  for (const auto & [vid, g] : c.granted) {
+    if (a.slots.size() < kMaxSlotsPerMessage) {
+      a.slots.push_back(g.slot);
+    }
+  }
+  std::sort(a.slots.begin(), a.slots.end(),
+            [](const wire::Slot & x, const wire::Slot & y) { return x.t_entry_s < y.t_entry_s; });
+  for (std::size_t i = 0; i < a.slots.size(); ++i) {
+    a.slots[i].rank = static_cast<std::uint32_t>(i);
+  }
+  return a;
+}
+
+wire::CrossroadOwnership CrossroadOwner::heartbeat(double now_s, double lease_s)
+{
+  wire::CrossroadOwnership h;
+  h.owner_id = owner_id_;
+  h.seq = ++heartbeat_seq_;
+  h.stamp_s = now_s;
+  h.lease_s = lease_s;
+  h.crossroads.assign(crossroads_.begin(), crossroads_.end());
+  return h;
+}
+
+}  // namespace coopnav::infrastructure

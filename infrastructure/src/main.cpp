@@ -1,0 +1,128 @@
+// coopnav-infrastructure: owner of a share of the crossroads (crossroad id % K == index).
+// Wires coopnav::infrastructure::CrossroadOwner to the middleware; all logic is there.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "coopnav/infrastructure/crossroad_owner.hpp"
+#include "coopnav/middleware/pubsub.hpp"
+#include "coopnav/runtime/fleet.hpp"
+#include "coopnav/runtime/process.hpp"
+
+namespace
+{
+using namespace coopnav;
+
+double percentile(std::vector<double> v, double q)
+{
+  if (v.empty()) {
+    return 0.0;
+  }
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+int run_infrastructure(const config::Config & cfg)
+{
+  const auto index = static_cast<std::uint32_t>(cfg.get_int("infrastructure.id"));
+  const int owners = static_cast<int>(cfg.get_int("fleet.infrastructure"));
+  if (static_cast<int>(index) >= owners) {
+    throw config::ConfigError("infrastructure.id: " + std::to_string(index) +
+                              " is not below fleet.infrastructure (" + std::to_string(owners) + ")");
+  }
+  const std::string name = "infrastructure-" + std::to_string(index);
+  runtime::Fleet fleet = runtime::load_fleet(cfg);
+  const auto crossroads = scenario::owned_crossroads(*fleet.city, index, owners);
+
+  infrastructure::OwnerParams params;
+  params.approach_distance_m = cfg.get_double("infrastructure.approach_distance_m");
+  params.ack_timeout_s = cfg.get_double("infrastructure.ack_timeout_s");
+  params.republish_s = cfg.get_double("infrastructure.republish_s");
+  params.default_a_max_mps2 = cfg.get_double("vehicle.a_max_mps2");
+  params.priority.gap_s = cfg.get_double("infrastructure.gap_s");
+  params.priority.gamma1 = cfg.get_double("infrastructure.gamma1");
+  params.priority.gamma2 = cfg.get_double("infrastructure.gamma2");
+  infrastructure::CrossroadOwner owner(index, crossroads, params);
+
+  auto participant = mw::make_participant(
+    runtime::participant_config(cfg, name, runtime::Role::Infrastructure, static_cast<int>(index)));
+  spdlog::info("owner {} of {}: {} of {} crossroads, vendor {}", index, cfg.get_string("map"),
+               crossroads.size(), fleet.city->tg().num_crossroads(), mw::to_string(participant->vendor()));
+
+  mw::Publisher<wire::CoordinationOrder> order_pub(*participant);
+  mw::Publisher<wire::SlotAssignment> slot_pub(*participant);
+  mw::Publisher<wire::CrossroadOwnership> ownership_pub(*participant);
+  mw::Subscription<wire::VehicleState> states(*participant);
+  mw::Subscription<wire::RouteAnnouncement> routes(*participant);
+  mw::Subscription<wire::CoordinationAck> acks(*participant);
+  mw::Subscription<wire::Release> releases(*participant);
+
+  const core::SimClock clock = runtime::make_clock(cfg);
+  runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
+  const double heartbeat_period = 1.0 / cfg.get_double("infrastructure.heartbeat_hz");
+  double next_heartbeat = -1e300;
+  while (!runtime::stop_requested()) {
+    const double now = ticker.next();
+    for (const auto & r : routes.take()) {
+      owner.on_route(r);
+    }
+    for (const auto & s : states.take()) {
+      owner.on_state(s, now);
+    }
+    for (const auto & a : acks.take()) {
+      owner.on_ack(a, now);
+    }
+    for (const auto & r : releases.take()) {
+      owner.on_release(r);
+    }
+    const auto out = owner.step(now);
+    for (const auto & o : out.orders) {
+      order_pub.publish(o);
+      spdlog::debug("crossroad {}: order {} to {} vehicles", o.crossroad_id, o.order_seq, o.vehicles.size());
+    }
+    for (const auto & a : out.slots) {
+      slot_pub.publish(a);
+    }
+    if (now >= next_heartbeat) {
+      ownership_pub.publish(owner.heartbeat(now, 4.0 * heartbeat_period * clock.time_scale()));
+      next_heartbeat = now + heartbeat_period * clock.time_scale();
+    }
+  }
+  const auto & c = owner.counters();
+  spdlog::info("stopping: {} orders, {} ACKs, {} ACK timeouts, {} slots, {} releases, {} expired, "
+               "{} rejected, {} decisions ({} orders evaluated)",
+               c.orders, c.acks, c.ack_timeouts, c.slots, c.releases, c.expired, c.rejected,
+               c.decisions, c.orders_evaluated);
+  nlohmann::json j = {{"owner_id", index},
+                      {"vendor", mw::to_string(participant->vendor())},
+                      {"crossroads", crossroads.size()},
+                      {"orders", c.orders},
+                      {"acks", c.acks},
+                      {"ack_timeouts", c.ack_timeouts},
+                      {"rejected", c.rejected},
+                      {"decisions", c.decisions},
+                      {"orders_evaluated", c.orders_evaluated},
+                      {"slots", c.slots},
+                      {"releases", c.releases},
+                      {"expired", c.expired},
+                      {"round_trip_s_median", percentile(c.round_trips_s, 0.5)},
+                      {"round_trip_s_p99", percentile(c.round_trips_s, 0.99)},
+                      {"round_trips", c.round_trips_s.size()},
+                      {"control_ticks_missed", ticker.missed()}};
+  runtime::write_output(cfg, "infrastructure/" + name + ".json", j);
+  runtime::write_traffic_stats(cfg, name, participant->vendor(), participant->stats());
+  return runtime::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char ** argv)
+{
+  CLI::App app{"coopnav-infrastructure: owns the crossroads whose id % fleet.infrastructure equals "
+               "infrastructure.id; sends coordination orders to approaching agents, collects ACKs, "
+               "chooses the crossing order and publishes the slots. Runs until SIGINT/SIGTERM.\n"
+               "Exit codes: 0 stopped cleanly, 2 bad configuration, 3 runtime error."};
+  return coopnav::runtime::run_process("coopnav-infrastructure", app, argc, argv, run_infrastructure);
+}

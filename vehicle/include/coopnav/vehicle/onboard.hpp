@@ -1,0 +1,154 @@
+#ifndef COOPNAV__VEHICLE__ONBOARD_HPP_
+#define COOPNAV__VEHICLE__ONBOARD_HPP_
+
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <vector>
+
+#include "coopnav/map/city_map.hpp"
+#include "coopnav/map/itinerary.hpp"
+#include "coopnav/scenario/scenario.hpp"
+#include "coopnav/traffic/traffic_picture.hpp"
+#include "coopnav/wire/messages.hpp"
+
+namespace coopnav::vehicle
+{
+
+struct OnboardParams
+{
+  double length_m{4.0};
+  double width_m{1.8};
+  double a_max_mps2{2.0};
+  /// Stop laws plan with this share of a_max, so a late decision still has braking left.
+  double plan_brake_fraction{0.8};
+  double lateral_accel_mps2{2.0};
+  double stop_margin_m{1.0};       ///< front bumper stops this far before a stop line
+  double min_gap_m{2.5};
+  double headway_s{0.8};
+  double follow_range_m{80.0};
+  double entry_slack_s{1.5};
+  double spawn_clear_m{20.0};      ///< nobody this close to the spawn point, or wait
+};
+
+/// What the onboard stack did, for the vehicle's result file and the run summary.
+struct OnboardCounters
+{
+  int orders{0};            ///< coordination orders addressed to this vehicle
+  int acks{0};
+  int slots{0};             ///< crossing slots received
+  int slots_given_up{0};    ///< slots not met and handed back
+  int crossings{0};         ///< crossroads crossed with a slot
+  int crossroad_coordinations{0};  ///< crossroads where an order put it into Coordination
+  double coordination_time_s{0.0}; ///< total time in state Coordination-crossing
+  double stopped_time_s{0.0};      ///< time at standstill after departure
+};
+
+/// The onboard platform of one vehicle, without the middleware: the process feeds it the
+/// messages it received and publishes what it returns. Its own car is simulated here.
+///
+/// Skeleton behaviour (W1): the car moves along its itinerary under a bounded longitudinal
+/// law (speed limited by the curvature ahead, by the car ahead and by stop lines); it may
+/// enter a crossroad only inside a slot from the crossroad's owner (agents) or when the
+/// crossroad is free of others and nobody with an earlier arrival is coming (dynamic
+/// obstacles). Without a slot an agent stops before the stop line: a lost or late message
+/// costs time, never a crossing.
+class Onboard
+{
+public:
+  Onboard(const map::CityMap & city, const scenario::Trip & trip, const OnboardParams & params);
+
+  /// Vehicles that start on our lane before us: we spawn only after we heard each on the road.
+  void set_spawn_predecessors(std::vector<std::uint32_t> ids) { spawn_after_ = std::move(ids); }
+
+  void on_state(const wire::VehicleState & state, double now_s);
+  void on_route(const wire::RouteAnnouncement & route);
+  /// \return the ACK to send (agents only, once per order).
+  std::optional<wire::CoordinationAck> on_order(const wire::CoordinationOrder & order,
+                                                double now_s);
+  void on_slots(const wire::SlotAssignment & slots, double now_s);
+
+  /// Advances the car from now_s by dt_s.
+  void step(double now_s, double dt_s);
+
+  bool departed() const { return departed_; }
+  bool ended() const { return ended_; }
+  bool dynamic_obstacle() const { return trip_.dynamic_obstacle; }
+  std::uint32_t id() const { return trip_.vehicle_id; }
+  wire::VehicleState state_message(double now_s);
+  wire::RouteAnnouncement route_message(double now_s) const;
+  /// Releases due since the last call (slots used or given back).
+  std::vector<wire::Release> take_releases();
+
+  const OnboardCounters & counters() const { return counters_; }
+  const map::Itinerary & itinerary() const { return itinerary_; }
+  double departure_s() const { return departure_s_; }
+  double arrival_s() const { return arrival_s_; }
+  /// Trip time alone on the road at top speed (the delay reference of the study).
+  double free_flow_s() const;
+  double s_m() const { return s_; }
+  double v_mps() const { return v_; }
+
+private:
+  struct Slot
+  {
+    std::uint32_t owner{0};
+    std::uint64_t order_seq{0};
+    double t_entry_s{0.0};
+    double t_exit_s{0.0};
+  };
+  struct Pass
+  {
+    map::Itinerary::CrossroadPass where;
+    std::optional<Slot> slot;
+    std::uint64_t last_order_seq{0};
+    std::uint32_t order_owner{wire::kNone};
+    bool coordinated{false};  ///< an order reached us for this pass
+    bool committed{false};    ///< front past the point of no stopping, or in the region
+    bool done{false};         ///< rear past the region
+  };
+
+  double front() const { return s_ + 0.5 * params_.length_m; }
+  double rear() const { return s_ - 0.5 * params_.length_m; }
+  Pass * next_pass();
+  bool spawn_clear() const;
+  /// The nearest vehicle ahead in our lane: arc length of its rear on our itinerary and its
+  /// speed; nullopt if nobody is ahead within follow_range_m.
+  struct Leader
+  {
+    double rear_s{0.0};
+    double v_mps{0.0};
+    std::uint32_t id{0};
+  };
+  std::optional<Leader> leader() const;
+  double stop_law(double stop_s, double dt_s) const;
+  bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const;
+  bool others_inside_or_coming(const Pass & pass, double now_s, double my_clear_s,
+                               const std::optional<Leader> & lead) const;
+  void release(Pass & pass, double now_s);
+
+  const map::CityMap & city_;
+  scenario::Trip trip_;
+  OnboardParams params_;
+  map::Itinerary itinerary_;
+  traffic::TrafficPicture picture_;
+  std::vector<Pass> passes_;
+  std::vector<std::uint32_t> spawn_after_;
+  std::set<std::uint32_t> heard_;
+  std::vector<wire::Release> releases_;
+  OnboardCounters counters_;
+  double s_start_{0.0};
+  double s_goal_{0.0};
+  double s_{0.0};
+  double v_{0.0};
+  double a_{0.0};
+  bool departed_{false};
+  bool ended_{false};
+  double departure_s_{0.0};
+  double arrival_s_{0.0};
+  std::uint64_t seq_{0};
+};
+
+}  // namespace coopnav::vehicle
+
+#endif  // COOPNAV__VEHICLE__ONBOARD_HPP_

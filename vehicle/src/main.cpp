@@ -1,0 +1,165 @@
+// coopnav-vehicle: one car of the fleet (agent or dynamic obstacle), one OS process.
+// Wires the onboard stack (coopnav::vehicle::Onboard) to the middleware; all logic is there.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "coopnav/middleware/pubsub.hpp"
+#include "coopnav/runtime/fleet.hpp"
+#include "coopnav/runtime/process.hpp"
+#include "coopnav/vehicle/onboard.hpp"
+
+namespace
+{
+using namespace coopnav;
+
+int run_vehicle(const config::Config & cfg)
+{
+  const auto id = static_cast<std::uint32_t>(cfg.get_int("vehicle.id"));
+  runtime::Fleet fleet = runtime::load_fleet(cfg);
+  if (id >= fleet.trips.size()) {
+    throw config::ConfigError("vehicle.id: " + std::to_string(id) + " is not below fleet.vehicles (" +
+                              std::to_string(fleet.trips.size()) + ")");
+  }
+  const scenario::Trip & trip = fleet.trips[id];
+  const std::string name = "vehicle-" + std::to_string(id);
+
+  vehicle::OnboardParams params;
+  params.length_m = cfg.get_double("vehicle.length_m");
+  params.width_m = cfg.get_double("vehicle.width_m");
+  params.a_max_mps2 = cfg.get_double("vehicle.a_max_mps2");
+  params.min_gap_m = cfg.get_double("vehicle.min_gap_m");
+  params.headway_s = cfg.get_double("vehicle.headway_s");
+  params.lateral_accel_mps2 = cfg.get_double("vehicle.lateral_accel_mps2");
+  params.entry_slack_s = cfg.get_double("vehicle.entry_slack_s");
+  vehicle::Onboard onboard(*fleet.city, trip, params);
+  std::vector<std::uint32_t> before_me;
+  for (const auto & other : fleet.trips) {
+    if (other.vehicle_id < id && other.start_edge == trip.start_edge) {
+      before_me.push_back(other.vehicle_id);
+    }
+  }
+  onboard.set_spawn_predecessors(before_me);
+
+  auto participant = mw::make_participant(
+    runtime::participant_config(cfg, name, runtime::Role::Vehicle, static_cast<int>(id)));
+  spdlog::info("{} on {} ({}): {} crossroads to pass, {:.0f} m, departs at t={:.1f} s, vendor {}",
+               trip.dynamic_obstacle ? "dynamic obstacle" : "agent", cfg.get_string("map"), name,
+               onboard.itinerary().crossroads().size(), onboard.itinerary().length_m(),
+               trip.depart_s, mw::to_string(participant->vendor()));
+
+  mw::Publisher<wire::VehicleState> state_pub(*participant);
+  mw::Publisher<wire::RouteAnnouncement> route_pub(*participant);
+  mw::Publisher<wire::CoordinationAck> ack_pub(*participant);
+  mw::Publisher<wire::Release> release_pub(*participant);
+  mw::Subscription<wire::VehicleState> states(*participant);
+  mw::Subscription<wire::RouteAnnouncement> routes(*participant);
+  mw::Subscription<wire::CoordinationOrder> orders(*participant);
+  mw::Subscription<wire::SlotAssignment> slots(*participant);
+
+  const core::SimClock clock = runtime::make_clock(cfg);
+  runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
+  const double state_period = 1.0 / cfg.get_double("fleet.state_rate_hz");
+  const double max_trip_s = cfg.get_double("vehicle.max_trip_s");
+  route_pub.publish(onboard.route_message(clock.now_s()));
+
+  double next_state_s = -1e300;
+  double last_s = ticker.next();
+  bool announced_departure = false;
+  int result = runtime::kExitFailure;
+  std::string outcome = "stopped";
+  while (!runtime::stop_requested()) {
+    const double now = ticker.next();
+    for (const auto & r : routes.take()) {
+      onboard.on_route(r);
+    }
+    for (const auto & s : states.take()) {
+      onboard.on_state(s, now);
+    }
+    for (const auto & o : orders.take()) {
+      if (auto ack = onboard.on_order(o, now)) {
+        ack_pub.publish(*ack);
+        spdlog::debug("order {} of crossroad {} from owner {}: ACK", o.order_seq, o.crossroad_id,
+                      o.owner_id);
+      }
+    }
+    for (const auto & a : slots.take()) {
+      onboard.on_slots(a, now);
+    }
+    onboard.step(now, std::min(now - last_s, 0.2));
+    last_s = now;
+    for (const auto & r : onboard.take_releases()) {
+      release_pub.publish(r);
+    }
+    if (onboard.departed() && !announced_departure) {
+      announced_departure = true;
+      spdlog::info("departed at t={:.2f} s", onboard.departure_s());
+    }
+    if (onboard.departed() && now >= next_state_s) {
+      state_pub.publish(onboard.state_message(now));
+      next_state_s = now + state_period;
+    }
+    if (onboard.ended()) {
+      // END is sent a few times: the state topic is best effort.
+      for (int i = 0; i < 3; ++i) {
+        state_pub.publish(onboard.state_message(now));
+      }
+      result = runtime::kExitOk;
+      outcome = "arrived";
+      break;
+    }
+    if (onboard.departed() ? now - onboard.departure_s() > max_trip_s : now > trip.depart_s + max_trip_s) {
+      outcome = "gave up after vehicle.max_trip_s";
+      spdlog::error("not arrived {:.0f} s after departure (s={:.1f} of {:.1f} m); giving up", max_trip_s,
+                    onboard.s_m(), onboard.itinerary().length_m());
+      break;
+    }
+  }
+  const auto & c = onboard.counters();
+  const double trip_s = onboard.arrival_s() - onboard.departure_s();
+  if (result == runtime::kExitOk) {
+    spdlog::info("arrived at t={:.2f} s: trip {:.1f} s (free flow {:.1f} s), {} crossings, {} orders, "
+                 "{} slots given back, stopped {:.1f} s",
+                 onboard.arrival_s(), trip_s, onboard.free_flow_s(), c.crossings, c.orders,
+                 c.slots_given_up, c.stopped_time_s);
+  } else if (runtime::stop_requested()) {
+    spdlog::warn("stop requested before arrival (s={:.1f} of {:.1f} m)", onboard.s_m(),
+                 onboard.itinerary().length_m());
+  }
+  nlohmann::json j = {{"vehicle_id", id},
+                      {"kind", trip.dynamic_obstacle ? "dynamic" : "agent"},
+                      {"vendor", mw::to_string(participant->vendor())},
+                      {"outcome", outcome},
+                      {"arrived", result == runtime::kExitOk},
+                      {"departure_s", onboard.departure_s()},
+                      {"arrival_s", onboard.arrival_s()},
+                      {"trip_s", result == runtime::kExitOk ? trip_s : -1.0},
+                      {"free_flow_s", onboard.free_flow_s()},
+                      {"route_m", onboard.itinerary().length_m()},
+                      {"crossroads_on_route", onboard.itinerary().crossroads().size()},
+                      {"orders", c.orders},
+                      {"acks", c.acks},
+                      {"slots", c.slots},
+                      {"slots_given_up", c.slots_given_up},
+                      {"crossings", c.crossings},
+                      {"crossroad_coordinations", c.crossroad_coordinations},
+                      {"coordination_time_s", c.coordination_time_s},
+                      {"stopped_time_s", c.stopped_time_s},
+                      {"control_ticks_missed", ticker.missed()}};
+  runtime::write_output(cfg, "vehicles/" + name + ".json", j);
+  runtime::write_traffic_stats(cfg, name, participant->vendor(), participant->stats());
+  return result;
+}
+
+}  // namespace
+
+int main(int argc, char ** argv)
+{
+  CLI::App app{"coopnav-vehicle: one vehicle of the fleet (agent or dynamic obstacle) as its own "
+               "process. Its trip comes from map, fleet.* and vehicle.id; it publishes its state "
+               "and route, answers coordination orders and crosses crossroads in its slots.\n"
+               "Exit codes: 0 arrived, 1 not arrived (stopped or gave up), 2 bad configuration, "
+               "3 runtime error."};
+  return coopnav::runtime::run_process("coopnav-vehicle", app, argc, argv, run_vehicle);
+}
