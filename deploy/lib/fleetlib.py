@@ -13,7 +13,6 @@ import sys
 import time
 from pathlib import Path
 
-BUILD_TARGETS = ["coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", "coopnav-config"]
 STOP_GRACE_S = 10.0
 
 
@@ -23,13 +22,6 @@ class ConfigError(Exception):
 
 def build_dir(repo):
     return Path(os.environ.get("COOPNAV_BUILD_DIR", repo / "build"))
-
-
-def bootstrap(repo, targets=BUILD_TARGETS):
-    cmd = ["bash", "-c", 'source "$0/deploy/lib/bootstrap.sh" && coopnav_bootstrap "$0" "$@"',
-           str(repo)] + list(targets)
-    if subprocess.run(cmd).returncode != 0:
-        sys.exit("deploy/fleet: installing dependencies or building failed (see above)")
 
 
 def effective_config(repo, configs, sets):
@@ -95,6 +87,11 @@ class Fleet:
         self.pid_file.close()
 
 
+def last_line(path):
+    lines = [l for l in Path(path).read_text(errors="replace").splitlines() if l.strip()]
+    return lines[-1] if lines else f"see {path}"
+
+
 def read_json_files(folder):
     out = []
     for f in sorted(Path(folder).glob("*.json")) if Path(folder).is_dir() else []:
@@ -136,8 +133,14 @@ def run_fleet(repo, configs, sets, out, quiet=False):
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     t_start = time.time()
     timed_out = False
+    config_error = None
     try:
-        fleet.start("observer", [str(bindir / "coopnav-observer")] + base)
+        # The observer loads the map and draws the trips first: bad input stops the run here.
+        observer = fleet.start("observer", [str(bindir / "coopnav-observer")] + base)
+        while time.time() - t_start < 1.0 + 0.002 * n and observer.poll() is None:
+            time.sleep(0.05)
+        if observer.poll() == 2:
+            raise ConfigError(last_line(out / "logs" / "observer.log"))
         for i in range(k):
             fleet.start(f"infrastructure-{i}", [str(bindir / "coopnav-infrastructure")] + base +
                         ["--set", f"infrastructure.id={i}"])
@@ -152,6 +155,10 @@ def run_fleet(repo, configs, sets, out, quiet=False):
             now = time.time()
             if now > deadline:
                 timed_out = True
+                break
+            bad = [name for name, p in fleet.children.items() if p.poll() == 2]
+            if bad:
+                config_error = last_line(out / "logs" / f"{bad[0]}.log")
                 break
             for name in ("observer",) + tuple(f"infrastructure-{i}" for i in range(k)):
                 p = fleet.children[name]
@@ -170,6 +177,8 @@ def run_fleet(repo, configs, sets, out, quiet=False):
         fleet.stop_all()
         for s, h in old.items():
             signal.signal(s, h)
+    if config_error:
+        raise ConfigError(config_error)
     t_end = time.time()
     codes = {name: p.returncode for name, p in fleet.children.items()}
     summary = summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, bool(interrupted))

@@ -14,11 +14,18 @@ int main(int argc, char** argv)
   std::vector<std::string> sets;
   bool markdown = false;
   bool json = false;
-  app.add_option("--config", files, "YAML file(s) applied over the defaults, in order")->check(CLI::ExistingFile);
+  app.add_option("--config", files, "YAML file(s) applied over the defaults, in order");
   app.add_option("--set", sets, "key=value override (repeatable)");
   app.add_flag("--markdown", markdown, "print docs/CONFIG.md (the key reference) instead");
   app.add_flag("--json", json, "print the effective configuration as one flat JSON object (for scripts)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "coopnav-config: " << e.what() << " (see --help)\n";
+    return 2;
+  }
   try {
     if (markdown) {
       std::cout << coopnav::config::Config::markdown();

@@ -74,7 +74,11 @@ int run_process(const std::string& name, CLI::App& app, int argc, char** argv, c
   try {
     cfg = config::Config::load(opts.config_files, {});
     if (const char* vendor = std::getenv("COOPNAV_DDS_VENDOR"); vendor != nullptr && *vendor != '\0') {
-      cfg->set(std::string("dds.vendor=") + vendor);
+      const std::string v(vendor);
+      if (v != "fastdds" && v != "cyclonedds" && v != "mixed") {
+        throw config::ConfigError("COOPNAV_DDS_VENDOR: '" + v + "' is not one of fastdds, cyclonedds, mixed");
+      }
+      cfg->set("dds.vendor=" + v);
     }
     for (const auto& s : opts.sets) {
       cfg->set(s);
@@ -92,7 +96,8 @@ int run_process(const std::string& name, CLI::App& app, int argc, char** argv, c
   try {
     return body(*cfg);
   } catch (const config::ConfigError& e) {
-    spdlog::error("{}", e.what());
+    // Found after start-up (map, ids): the same one line as for a bad --set.
+    spdlog::default_logger()->flush();
     std::cerr << name << ": " << e.what() << "\n";
     return kExitConfigError;
   } catch (const std::exception& e) {

@@ -1,0 +1,19 @@
+# Process-level tests: real executables and deploy/fleet on loopback, each bounded in time,
+# cleaning up its children by PID. Fleets run one at a time (RUN_SERIAL): they need the cores.
+set(PROC_ENV "COOPNAV_BUILD_DIR=${CMAKE_BINARY_DIR}")
+set(PROC_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+foreach(vendor fastdds cyclonedds mixed)
+  add_test(NAME Fleet.TwentyVehicles.${vendor}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor ${vendor}
+                   --out ${CMAKE_BINARY_DIR}/test-output/fleet-${vendor})
+  set_tests_properties(Fleet.TwentyVehicles.${vendor} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")
+endforeach()
+
+foreach(case bad_input help signals config_doc)
+  add_test(NAME Executables.${case}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_executables.py ${case})
+  set_tests_properties(Executables.${case} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 240 LABELS process)
+endforeach()

@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""deploy/fleet run with the default fleet (20 vehicles, built-in city) on one vendor:
+every agent arrives, no collision, the summary is complete, and no process is left behind."""
+import argparse
+import json
+import shutil
+import time
+from pathlib import Path
+
+from proc_util import REPO, Failures, alive, run, test_domain
+
+parser = argparse.ArgumentParser()
+parser.add_argument("--vendor", required=True)
+parser.add_argument("--out", required=True)
+args = parser.parse_args()
+out = Path(args.out)
+shutil.rmtree(out, ignore_errors=True)
+
+t0 = time.time()
+p = run([str(REPO / "deploy" / "fleet"), "run", "--no-build", "--quiet", "--out", str(out),
+         "--set", f"dds.vendor={args.vendor}", "--set", f"dds.domain_id={test_domain()}"],
+        timeout=400)
+print(p.stdout)
+print(p.stderr[-3000:])
+f = Failures()
+f.check(p.returncode == 0, f"deploy/fleet exit code 0 (got {p.returncode}) in {time.time() - t0:.0f} s")
+summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
+f.check(bool(summary), "summary.json written")
+for key in ["vendor", "vehicles", "agents", "dynamic_obstacles", "infrastructure_processes",
+            "processes_started", "arrived", "collisions", "sim_time_s", "wall_time_s",
+            "real_time_factor", "messages"]:
+    f.check(key in summary, f"summary has {key}")
+if summary:
+    f.check(summary["vendor"] == args.vendor, f"vendor {summary['vendor']}")
+    expected = {"fastdds": ["fastdds"], "cyclonedds": ["cyclonedds"], "mixed": ["cyclonedds", "fastdds"]}
+    f.check(summary["vendors_used"] == expected[args.vendor],
+            f"processes report vendors {summary['vendors_used']}")
+    f.check(summary["vehicles"] == 20 and summary["agents"] == 15 and summary["dynamic_obstacles"] == 5,
+            "20 vehicles = 15 agents + 5 dynamic obstacles")
+    f.check(summary["processes_started"] == 22, f"22 processes started ({summary['processes_started']})")
+    f.check(summary["arrived"] == 15, f"every agent arrived ({summary['arrived']}/15)")
+    f.check(summary["collisions"] == 0, f"no collision ({summary['collisions']})")
+    f.check(summary["sim_time_s"] > 10.0, f"the run lasted {summary['sim_time_s']} s of sim time")
+    states = summary["messages"].get("vehicle_state", {})
+    f.check(states.get("sent", 0) > 0 and states.get("delivered", 0) > states.get("sent", 0),
+            f"vehicle states sent {states.get('sent')} and delivered to several readers {states.get('delivered')}")
+    f.check(summary["orders"] > 0 and summary["acks"] > 0, f"orders {summary['orders']} answered by ACKs {summary['acks']}")
+pids = [int(line.split()[0]) for line in (out / "pids").read_text().splitlines()] if (out / "pids").exists() else []
+f.check(len(pids) == 22, f"{len(pids)} PIDs recorded")
+left = [pid for pid in pids if alive(pid)]
+f.check(not left, f"no process left behind ({left})")
+logs = list((out / "logs").glob("vehicle-*.log"))
+f.check(len(logs) == 20 and all("departed" in l.read_text() for l in logs), "every vehicle logged its departure")
+f.finish()
