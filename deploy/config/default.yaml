@@ -16,6 +16,7 @@ fleet:
   start_spacing_s: 0.05
   departure_spacing_s: 0.5
   min_route_m: 150.0
+  max_route_m: 0.0
   dynamic_speed_fraction: 0.7
 
 dds:

@@ -20,6 +20,7 @@ fleet.state_rate_hz: {type: double, min: 1.0, max: 100.0, unit: "Hz (sim)", desc
 fleet.start_spacing_s: {type: double, min: 0.0, max: 10.0, unit: "wall s", description: "Pause between process starts, so that discovery is not hit by all participants at once."}
 fleet.departure_spacing_s: {type: double, min: 0.0, max: 60.0, unit: "s (sim)", description: "Vehicle i departs at sim time i * spacing (after the fleet's start-up allowance)."}
 fleet.min_route_m: {type: double, min: 0.0, max: 100000.0, unit: m, description: "Trips shorter than this are redrawn (while another start/goal pair can be found)."}
+fleet.max_route_m: {type: double, min: 0.0, max: 1000000.0, unit: m, description: "Trips longer than this are redrawn (0 = no bound); keeps runs on a large map short."}
 fleet.dynamic_speed_fraction: {type: double, min: 0.1, max: 1.0, description: "Each dynamic obstacle's top speed is drawn uniformly in [fraction, 1] * vehicle.v_max_mps."}
 
 dds.vendor: {type: enum, values: [fastdds, cyclonedds, mixed], description: "DDS implementation. mixed: processes alternate vendors on one domain (even vehicle id and infrastructure id -> fastdds, odd -> cyclonedds, observer -> cyclonedds). Environment COOPNAV_DDS_VENDOR overrides it."}

@@ -241,9 +241,20 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "real_time_factor": round(cfg["fleet.time_scale"] * (1.0 - miss), 3),
         "mean_delay_pct": round(statistics.mean(delays), 2) if delays else None,
         "max_delay_pct": round(max(delays), 2) if delays else None,
+        # The study's nine features (MISSION.md "Evaluation"); platooning is not built yet,
+        # so its features are null rather than a zero that was never measured.
+        "possible_conflicts": sum(o.get("conflicts", 0) for o in owners),
         "crossroad_coordinations_per_agent":
             round(statistics.mean([v["crossroad_coordinations"] for v in agents]), 3) if agents else None,
-        "coordination_time_s_max": max([v["coordination_time_s"] for v in agents], default=None),
+        "platoon_coordinations_per_agent": None,
+        "mean_crossroad_coordination_s":
+            round(sum(v["coordination_time_s"] for v in agents) /
+                  max(1, sum(v["crossroad_coordinations"] for v in agents)), 3) if agents else None,
+        "max_crossroad_coordination_s": round(max([v["coordination_max_s"] for v in agents], default=0.0), 3),
+        "agents_no_coordination": sum(1 for v in agents if v["crossroad_coordinations"] == 0),
+        "agents_crossroad_only": sum(1 for v in agents if v["crossroad_coordinations"] > 0),
+        "agents_platoon_only": None,
+        "agents_both": None,
         "slots_given_up": sum(v["slots_given_up"] for v in agents),
         "orders": sum(o["orders"] for o in owners),
         "acks": sum(o["acks"] for o in owners),
@@ -275,6 +286,11 @@ def print_table(s, out):
         ("sim time / wall time", f"{s['sim_time_s']:.1f} s / {s['wall_time_s']:.1f} s"),
         ("real-time factor", f"{s['real_time_factor']} (deadline misses {s['control_deadline_miss_pct']} %)"),
         ("mean / max delay vs free flow", f"{s['mean_delay_pct']} % / {s['max_delay_pct']} %"),
+        ("possible conflicts", s["possible_conflicts"]),
+        ("crossroad coordinations / agent", f"{s['crossroad_coordinations_per_agent']} "
+                                            f"(mean {s['mean_crossroad_coordination_s']} s, max {s['max_crossroad_coordination_s']} s)"),
+        ("agents: none / crossroad only", f"{s['agents_no_coordination']} / {s['agents_crossroad_only']}"
+                                          " (platooning not built yet)"),
         ("orders / ACKs / ACK timeouts", f"{s['orders']} / {s['acks']} / {s['ack_timeouts']}"),
         ("slots given back", s["slots_given_up"]),
     ]

@@ -58,8 +58,10 @@ void CrossroadOwner::on_release(const wire::Release & release)
   }
   auto & c = state_[release.crossroad_id];
   const auto it = c.granted.find(release.vehicle_id);
-  if (it == c.granted.end() || it->second.order_seq != release.order_seq) {
-    return;  // already released or expired: a duplicate
+  // The vehicle quotes the order_seq of the slot table it holds, which is never older than
+  // the round that granted its slot; an older one is from a slot it had before (stale).
+  if (it == c.granted.end() || release.order_seq < it->second.order_seq) {
+    return;  // already released or expired (a duplicate), or stale
   }
   c.granted.erase(it);
   c.changed = true;
@@ -148,10 +150,12 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
     const double through = a.stretch->s_exit_m - a.stretch->s_entry_m + v.state->length_m;
     const bool dynamic = v.dynamic_obstacle();
     const bool acked = c.pending->acks.count(a.vehicle_id) != 0;
-    if (a.inside || (!dynamic && !acked && c.granted.count(a.vehicle_id) == 0)) {
-      // Somebody in the region without a slot of ours (or not coordinating): it is there
-      // until it is through, whatever we decide.
-      if (a.inside && c.granted.count(a.vehicle_id) == 0) {
+    // An agent that did not ACK is treated as a dynamic obstacle (thesis §5.4.1): its
+    // free window is reserved, though the no-slot-no-entry rule will stop it at the line.
+    const bool uncontrolled = dynamic || (!acked && c.granted.count(a.vehicle_id) == 0);
+    if (a.inside) {
+      // Somebody in the region without a slot of ours: it is there until it is through.
+      if (c.granted.count(a.vehicle_id) == 0) {
         const double left = through + a.front_to_entry_m;
         busy.push_back({now_s, now_s + priority::fastest_travel(std::max(0.0, left), a.v_mps,
                                                                 v_max, a_max).time_s +
@@ -159,16 +163,16 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
       }
       continue;
     }
-    if (!dynamic && !acked) {
+    if (!uncontrolled && !acked) {
       continue;  // holds a slot already
     }
-    if (dynamic && !traffic::first_in_lane(a, here)) {
+    if (uncontrolled && !traffic::first_in_lane(a, here)) {
       continue;  // queued behind another car: it cannot come before that one
     }
     const auto arrive = priority::fastest_travel(a.front_to_entry_m, a.v_mps, v_max, a_max);
     priority::Candidate cand;
     cand.id = a.vehicle_id;
-    cand.dynamic_obstacle = dynamic;
+    cand.dynamic_obstacle = uncontrolled;
     cand.t_free_s = now_s + arrive.time_s;
     cand.cross_free_s =
       priority::fastest_travel(through, arrive.end_speed_mps, v_max, a_max).time_s + kCrossingPadS;
@@ -179,6 +183,9 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
   }
   const priority::Decision d = priority::choose_crossing_order(candidates, busy, params_.priority);
   ++counters_.decisions;
+  if (candidates.size() + busy.size() >= 2) {
+    ++counters_.conflicts;
+  }
   counters_.orders_evaluated += d.orders_evaluated;
   for (const auto & plan : d.slots) {
     if (plan.dynamic_obstacle) {

@@ -103,6 +103,7 @@ int run_infrastructure(const config::Config & cfg)
                       {"ack_timeouts", c.ack_timeouts},
                       {"rejected", c.rejected},
                       {"decisions", c.decisions},
+                      {"conflicts", c.conflicts},
                       {"orders_evaluated", c.orders_evaluated},
                       {"slots", c.slots},
                       {"releases", c.releases},

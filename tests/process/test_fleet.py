@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""deploy/fleet run with the default fleet (20 vehicles, built-in city) on one vendor:
-every agent arrives, no collision, the summary is complete, and no process is left behind."""
+"""deploy/fleet run on one vendor (default: the default fleet, 20 vehicles on the built-in
+city; --set changes it): every agent arrives, no collision, the summary is complete, and no
+process is left behind. A --map that does not exist makes the test report SKIPPED (exit 77)."""
 import argparse
 import json
 import shutil
@@ -12,14 +13,23 @@ from proc_util import REPO, Failures, alive, run, test_domain
 parser = argparse.ArgumentParser()
 parser.add_argument("--vendor", required=True)
 parser.add_argument("--out", required=True)
+parser.add_argument("--set", action="append", default=[], dest="sets")
+parser.add_argument("--map", help="map file; the test is skipped when it is absent")
+parser.add_argument("--timeout", type=float, default=400.0)
 args = parser.parse_args()
+if args.map:
+    if not Path(args.map).exists():
+        print(f"[  SKIPPED ] {args.map} not found (needs ../shared/maps beside the checkout)")
+        raise SystemExit(77)
+    args.sets.append(f"map={args.map}")
 out = Path(args.out)
 shutil.rmtree(out, ignore_errors=True)
 
 t0 = time.time()
 p = run([str(REPO / "deploy" / "fleet"), "run", "--no-build", "--quiet", "--out", str(out),
-         "--set", f"dds.vendor={args.vendor}", "--set", f"dds.domain_id={test_domain()}"],
-        timeout=400)
+         "--set", f"dds.vendor={args.vendor}", "--set", f"dds.domain_id={test_domain()}"] +
+        [x for kv in args.sets for x in ("--set", kv)],
+        timeout=args.timeout)
 print(p.stdout)
 print(p.stderr[-3000:])
 f = Failures()
@@ -35,10 +45,14 @@ if summary:
     expected = {"fastdds": ["fastdds"], "cyclonedds": ["cyclonedds"], "mixed": ["cyclonedds", "fastdds"]}
     f.check(summary["vendors_used"] == expected[args.vendor],
             f"processes report vendors {summary['vendors_used']}")
-    f.check(summary["vehicles"] == 20 and summary["agents"] == 15 and summary["dynamic_obstacles"] == 5,
-            "20 vehicles = 15 agents + 5 dynamic obstacles")
-    f.check(summary["processes_started"] == 22, f"22 processes started ({summary['processes_started']})")
-    f.check(summary["arrived"] == 15, f"every agent arrived ({summary['arrived']}/15)")
+    cfg = json.loads((out / "config.json").read_text())
+    n = cfg["fleet.vehicles"]
+    n_dyn = round(n * cfg["fleet.dynamic_ratio"])
+    k = cfg["fleet.infrastructure"]
+    f.check(summary["vehicles"] == n and summary["agents"] == n - n_dyn and summary["dynamic_obstacles"] == n_dyn,
+            f"{n} vehicles = {n - n_dyn} agents + {n_dyn} dynamic obstacles")
+    f.check(summary["processes_started"] == n + k + 1, f"{n + k + 1} processes started ({summary['processes_started']})")
+    f.check(summary["arrived"] == n - n_dyn, f"every agent arrived ({summary['arrived']}/{n - n_dyn})")
     f.check(summary["collisions"] == 0, f"no collision ({summary['collisions']})")
     f.check(summary["sim_time_s"] > 10.0, f"the run lasted {summary['sim_time_s']} s of sim time")
     states = summary["messages"].get("vehicle_state", {})
@@ -46,9 +60,9 @@ if summary:
             f"vehicle states sent {states.get('sent')} and delivered to several readers {states.get('delivered')}")
     f.check(summary["orders"] > 0 and summary["acks"] > 0, f"orders {summary['orders']} answered by ACKs {summary['acks']}")
 pids = [int(line.split()[0]) for line in (out / "pids").read_text().splitlines()] if (out / "pids").exists() else []
-f.check(len(pids) == 22, f"{len(pids)} PIDs recorded")
+f.check(len(pids) == summary.get("processes_started", -1), f"{len(pids)} PIDs recorded")
 left = [pid for pid in pids if alive(pid)]
 f.check(not left, f"no process left behind ({left})")
 logs = list((out / "logs").glob("vehicle-*.log"))
-f.check(len(logs) == 20 and all("departed" in l.read_text() for l in logs), "every vehicle logged its departure")
+f.check(len(logs) == summary.get("vehicles", -1) and all("departed" in l.read_text() for l in logs), "every vehicle logged its departure")
 f.finish()

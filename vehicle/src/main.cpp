@@ -144,7 +144,10 @@ int run_vehicle(const config::Config & cfg)
                       {"slots_given_up", c.slots_given_up},
                       {"crossings", c.crossings},
                       {"crossroad_coordinations", c.crossroad_coordinations},
+                      {"crossroads_ordered", c.crossroads_ordered},
                       {"coordination_time_s", c.coordination_time_s},
+                      {"coordination_max_s", c.coordination_max_s},
+                      {"platoon_coordinations", 0},
                       {"stopped_time_s", c.stopped_time_s},
                       {"control_ticks_missed", ticker.missed()}};
   runtime::write_output(cfg, "vehicles/" + name + ".json", j);

@@ -21,6 +21,8 @@ constexpr double kBoxMemoryS = 5.0;
 // Vehicles are forgotten only after their END, or after this long without a state (a car
 // that fell silent stays an obstacle where it was last seen until then).
 constexpr double kForgetAfterS = 30.0;
+// Two slots at one crossroad closer than this in time mean the vehicles were coordinated.
+constexpr double kConflictWindowS = 10.0;
 }  // namespace
 
 Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
@@ -75,8 +77,10 @@ std::optional<wire::CoordinationAck> Onboard::on_order(const wire::CoordinationO
     pass.last_order_seq = order.order_seq;
     if (!pass.coordinated) {
       pass.coordinated = true;
-      ++counters_.crossroad_coordinations;
+      pass.order_s = now_s;
+      ++counters_.crossroads_ordered;
     }
+    pass.conflict = pass.conflict || order.vehicles.size() > 1;
     ++counters_.orders;
     ++counters_.acks;
     wire::CoordinationAck ack;
@@ -106,6 +110,12 @@ void Onboard::on_slots(const wire::SlotAssignment & slots, double /*now_s*/)
     for (const auto & slot : slots.slots) {
       if (slot.vehicle_id == trip_.vehicle_id && !slot.dynamic_obstacle) {
         mine = Slot{slots.owner_id, slots.order_seq, slot.t_entry_s, slot.t_exit_s};
+      }
+    }
+    for (const auto & slot : slots.slots) {
+      if (mine && slot.vehicle_id != trip_.vehicle_id &&
+          std::abs(slot.t_entry_s - mine->t_entry_s) < kConflictWindowS) {
+        pass.conflict = true;
       }
     }
     if (mine && (!pass.slot || pass.slot->t_entry_s != mine->t_entry_s)) {
@@ -285,7 +295,8 @@ bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Lea
   const Slot & slot = *pass.slot;
   const double arrive_s =
     priority::fastest_travel(to_entry, v_, trip_.v_max_mps, params_.a_max_mps2).time_s;
-  if (now_s + arrive_s < slot.t_entry_s - 0.1 || now_s > slot.t_entry_s + params_.entry_slack_s) {
+  // Even at full acceleration the front must not reach the region before the slot opens.
+  if (now_s + arrive_s < slot.t_entry_s || now_s > slot.t_entry_s + params_.entry_slack_s) {
     return false;
   }
   if (now_s + clear_s > slot.t_exit_s) {
@@ -379,13 +390,13 @@ void Onboard::step(double now_s, double dt_s)
     if (!p.done && p.committed && rear() > p.where.exit_s_m) {
       p.done = true;
       release(p, now_s + dt_s);
+      if (p.coordinated && p.conflict) {
+        const double d = now_s + dt_s - p.order_s;
+        ++counters_.crossroad_coordinations;
+        counters_.coordination_time_s += d;
+        counters_.coordination_max_s = std::max(counters_.coordination_max_s, d);
+      }
     }
-  }
-  const bool coordinating = std::any_of(passes_.begin(), passes_.end(), [](const Pass & p) {
-    return p.coordinated && !p.done;
-  });
-  if (coordinating) {
-    counters_.coordination_time_s += dt_s;
   }
   if (s_ >= s_goal_) {
     ended_ = true;

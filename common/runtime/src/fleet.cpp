@@ -24,6 +24,7 @@ Fleet load_fleet(const config::Config & cfg)
   p.seed = static_cast<std::uint64_t>(cfg.get_int("fleet.seed"));
   p.start_spacing_s = cfg.get_double("fleet.departure_spacing_s");
   p.min_route_m = cfg.get_double("fleet.min_route_m");
+  p.max_route_m = cfg.get_double("fleet.max_route_m");
   p.v_max_mps = cfg.get_double("vehicle.v_max_mps");
   p.dynamic_speed_fraction = cfg.get_double("fleet.dynamic_speed_fraction");
   try {

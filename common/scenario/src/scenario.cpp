@@ -26,10 +26,13 @@ private:
   std::mt19937_64 engine_;
 };
 
+// A U-turn at a crossroad (back onto the street we came from); at a dead end it is the only
+// way on and is allowed.
 bool has_u_turn(const map::TopologicalGraph & tg, const map::Route & route)
 {
   for (std::size_t i = 1; i < route.edges.size(); ++i) {
-    if (tg.edge(route.edges[i - 1]).street == tg.edge(route.edges[i]).street) {
+    if (tg.edge(route.edges[i - 1]).street == tg.edge(route.edges[i]).street &&
+        tg.node(route.nodes[i]).is_crossroad()) {
       return true;
     }
   }
@@ -80,7 +83,17 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
       trip.v_max_mps *= f + (1.0 - f) * draw.unit();
     }
     const auto & first = tg.edge(trip.start_edge);
+    // Preference: a route in [min_route_m, max_route_m]; else the longest one below the
+    // minimum; else (everything is too long) the shortest one found.
     std::optional<map::Route> best;
+    std::uint32_t best_goal = map::kInvalidId;
+    auto rank = [&](const map::Route & r) {
+      const bool too_long = params.max_route_m > 0.0 && r.cost_m > params.max_route_m;
+      if (too_long) {
+        return -r.cost_m;  // below every acceptable route, shorter is better
+      }
+      return r.cost_m >= params.min_route_m ? 1e12 : r.cost_m;
+    };
     for (int attempt = 0; attempt < kAttempts; ++attempt) {
       const auto goal = static_cast<std::uint32_t>(draw.index(tg.num_edges()));
       const auto & last = tg.edge(goal);
@@ -102,20 +115,19 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
       if (has_u_turn(tg, route)) {
         continue;
       }
-      const bool long_enough = route.cost_m >= params.min_route_m;
-      if (!best || (long_enough && best->cost_m < params.min_route_m) ||
-          (!long_enough && route.cost_m > best->cost_m)) {
+      if (!best || rank(route) > rank(*best)) {
         best = route;
-        trip.goal_edge = goal;
+        best_goal = goal;
       }
-      if (long_enough) {
+      if (rank(*best) >= 1e12) {
         break;
       }
     }
     if (!best) {
-      throw ScenarioError("no route without a U-turn starts on lane " +
+      throw ScenarioError("no route without a U-turn at a crossroad starts on lane " +
                           std::to_string(trip.start_edge) + " of " + city.source());
     }
+    trip.goal_edge = best_goal;
     trip.route = std::move(*best);
   }
   return trips;

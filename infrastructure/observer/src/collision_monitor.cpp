@@ -45,8 +45,9 @@ std::vector<Collision> CollisionMonitor::check(double t_s)
     for (std::size_t j = i + 1; j < bodies.size(); ++j) {
       const auto & a = bodies[i];
       const auto & b = bodies[j];
-      const double reach = 0.5 * std::hypot(a.fp.body.length_m, a.fp.body.width_m) +
-                           0.5 * std::hypot(b.fp.body.length_m, b.fp.body.width_m) + 2.0 * margin_m_;
+      const double m2 = 2.0 * margin_m_;  // bounding circles of the grown rectangles
+      const double reach = 0.5 * std::hypot(a.fp.body.length_m + m2, a.fp.body.width_m + m2) +
+                           0.5 * std::hypot(b.fp.body.length_m + m2, b.fp.body.width_m + m2);
       if (std::hypot(a.fp.x_m - b.fp.x_m, a.fp.y_m - b.fp.y_m) > reach) {
         continue;
       }

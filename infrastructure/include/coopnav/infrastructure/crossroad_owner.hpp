@@ -31,6 +31,7 @@ struct OwnerCounters
   std::uint64_t ack_timeouts{0};      ///< vehicles that did not ACK in time
   std::uint64_t rejected{0};          ///< ACKs/releases for crossroads or orders not ours
   std::uint64_t decisions{0};         ///< priority evaluations
+  std::uint64_t conflicts{0};         ///< decisions with two or more vehicles in play (alarms)
   std::uint64_t orders_evaluated{0};  ///< permutations evaluated, summed
   std::uint64_t slots{0};             ///< agent slots granted
   std::uint64_t releases{0};

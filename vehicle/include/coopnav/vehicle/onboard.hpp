@@ -39,8 +39,13 @@ struct OnboardCounters
   int slots{0};             ///< crossing slots received
   int slots_given_up{0};    ///< slots not met and handed back
   int crossings{0};         ///< crossroads crossed with a slot
-  int crossroad_coordinations{0};  ///< crossroads where an order put it into Coordination
-  double coordination_time_s{0.0}; ///< total time in state Coordination-crossing
+  /// Crossroads where it was coordinated with others (the thesis's "crossroad coordination":
+  /// an order naming several vehicles, or a slot table with another slot within
+  /// kConflictWindowS of ours). A crossing alone still needs a slot but is not counted.
+  int crossroad_coordinations{0};
+  int crossroads_ordered{0};       ///< crossroads where any order reached it
+  double coordination_time_s{0.0}; ///< total time in Coordination-crossing at counted crossroads
+  double coordination_max_s{0.0};  ///< longest single crossroad coordination (order -> release)
   double stopped_time_s{0.0};      ///< time at standstill after departure
 };
 
@@ -104,6 +109,8 @@ private:
     std::uint64_t last_order_seq{0};
     std::uint32_t order_owner{wire::kNone};
     bool coordinated{false};  ///< an order reached us for this pass
+    bool conflict{false};     ///< others were coordinated with us here
+    double order_s{0.0};      ///< when the first order for this pass arrived
     bool committed{false};    ///< front past the point of no stopping, or in the region
     bool done{false};         ///< rear past the region
   };

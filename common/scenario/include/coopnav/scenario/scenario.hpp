@@ -26,6 +26,7 @@ struct ScenarioParams
   double start_spacing_s{0.1};    ///< departure i leaves at first_departure_s + i * spacing
   double first_departure_s{0.0};
   double min_route_m{150.0};      ///< shorter trips are redrawn (a trip should meet traffic)
+  double max_route_m{0.0};        ///< longer trips are redrawn (soft: see make_trips); 0 = none
   double v_max_mps{10.0};         ///< agents' speed bound
   /// Dynamic obstacles drive at their own speed, drawn in [fraction, 1] * v_max.
   double dynamic_speed_fraction{0.7};
@@ -45,7 +46,9 @@ struct Trip
 
 /// The trips of the whole fleet, index = vehicle id. Deterministic for (map, params): every
 /// process computes the same list. Start lanes are all different while there are at least
-/// as many lanes as vehicles; routes never U-turn. \throws ScenarioError.
+/// as many lanes as vehicles; routes never U-turn at a crossroad (at a dead end they must).
+/// Route lengths are kept in [min_route_m, max_route_m] where a draw allows it.
+/// \throws ScenarioError.
 std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params);
 
 /// The infrastructure process (0 .. owners-1) that owns `crossroad`: a fixed partition

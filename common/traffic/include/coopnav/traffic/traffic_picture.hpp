@@ -44,7 +44,7 @@ struct Approach
 bool first_in_lane(const Approach & a, const std::vector<Approach> & others);
 
 /// The picture a process keeps of the fleet. Stale or duplicated samples (seq not newer than
-/// the one kept, stamps in the future) are ignored, so delivery order does not matter.
+/// the one kept; routes with an older route_seq) are ignored, so delivery order does not matter.
 class TrafficPicture
 {
 public:

@@ -1,0 +1,302 @@
+// Scenario: the fleet's trips are deterministic, valid routes without U-turns, and the
+// crossroad ownership is a partition.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "coopnav/map/city_map.hpp"
+#include "coopnav/routing/routing.hpp"
+#include "coopnav/scenario/scenario.hpp"
+
+namespace coopnav::scenario::test
+{
+namespace
+{
+
+const map::CityMap & grid4()
+{
+  static const map::CityMap city = map::load_city("grid:4x4");
+  return city;
+}
+
+const map::CityMap & grid3()
+{
+  static const map::CityMap city = map::load_city("grid:3x3");
+  return city;
+}
+
+// Every structural promise of a trip on `city`.
+void expect_valid_trip(const map::CityMap & city, const Trip & t)
+{
+  const auto & tg = city.tg();
+  SCOPED_TRACE("vehicle " + std::to_string(t.vehicle_id));
+  const auto & r = t.route;
+  ASSERT_GE(r.edges.size(), 2u);  // a start lane and a different goal lane
+  ASSERT_EQ(r.nodes.size(), r.edges.size() + 1);
+  EXPECT_EQ(r.edges.front(), t.start_edge);
+  EXPECT_EQ(r.edges.back(), t.goal_edge);
+  EXPECT_NE(t.start_edge, t.goal_edge);
+  double cost = 0.0;
+  for (std::size_t i = 0; i < r.edges.size(); ++i) {
+    const auto & e = tg.edge(r.edges[i]);
+    EXPECT_EQ(e.from, r.nodes[i]) << "edge " << i;
+    EXPECT_EQ(e.to, r.nodes[i + 1]) << "edge " << i;
+    cost += e.length_m;
+    if (i > 0) {
+      EXPECT_NE(tg.edge(r.edges[i - 1]).street, e.street) << "U-turn at edge " << i;
+    }
+  }
+  EXPECT_NEAR(r.cost_m, cost, 1e-6);
+}
+
+bool same_trips(const std::vector<Trip> & a, const std::vector<Trip> & b)
+{
+  if (a.size() != b.size()) {
+    return false;
+  }
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Trip & x = a[i];
+    const Trip & y = b[i];
+    if (x.vehicle_id != y.vehicle_id || x.dynamic_obstacle != y.dynamic_obstacle ||
+        x.start_edge != y.start_edge || x.goal_edge != y.goal_edge ||
+        x.route.nodes != y.route.nodes || x.route.edges != y.route.edges ||
+        x.route.cost_m != y.route.cost_m || x.depart_s != y.depart_s ||
+        x.v_max_mps != y.v_max_mps) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(Scenario, SameParamsGiveIdenticalTrips)
+{
+  ScenarioParams p;
+  p.vehicles = 30;
+  p.seed = 12345;
+  const auto a = make_trips(grid4(), p);
+  const auto b = make_trips(grid4(), p);
+  ASSERT_EQ(a.size(), 30u);
+  EXPECT_TRUE(same_trips(a, b));
+  // From a copy of the map loaded again: still the same (nothing depends on addresses).
+  const map::CityMap again = map::load_city("grid:4x4");
+  EXPECT_TRUE(same_trips(a, make_trips(again, p)));
+  // Another seed draws another fleet.
+  p.seed = 12346;
+  EXPECT_FALSE(same_trips(a, make_trips(grid4(), p)));
+}
+
+TEST(Scenario, DynamicObstacleCountIsRoundedShare)
+{
+  struct Case
+  {
+    int n;
+    double ratio;
+    std::size_t expected;  // round(n * ratio), halves away from zero
+  };
+  const Case cases[] = {{20, 0.25, 5}, {10, 0.25, 3}, {7, 0.5, 4}, {9, 0.3, 3},
+                        {12, 0.0, 0},  {12, 1.0, 12}, {3, 0.1, 0}, {1, 0.5, 1}};
+  for (const auto & c : cases) {
+    ScenarioParams p;
+    p.vehicles = c.n;
+    p.dynamic_ratio = c.ratio;
+    p.seed = 7;
+    const auto trips = make_trips(grid4(), p);
+    ASSERT_EQ(trips.size(), static_cast<std::size_t>(c.n));
+    const auto dynamic = static_cast<std::size_t>(
+      std::count_if(trips.begin(), trips.end(), [](const Trip & t) { return t.dynamic_obstacle; }));
+    EXPECT_EQ(dynamic, c.expected) << c.n << " x " << c.ratio;
+  }
+}
+
+TEST(Scenario, StartLanesDistinctWhileThereAreEnough)
+{
+  for (const map::CityMap * city : {&grid3(), &grid4()}) {
+    const auto lanes = city->tg().num_edges();
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      ScenarioParams p;
+      p.vehicles = static_cast<int>(lanes);
+      p.seed = seed;
+      const auto trips = make_trips(*city, p);
+      std::set<std::uint32_t> starts;
+      for (const auto & t : trips) {
+        starts.insert(t.start_edge);
+      }
+      EXPECT_EQ(starts.size(), lanes) << city->source() << " seed " << seed;
+    }
+  }
+}
+
+TEST(Scenario, RoutesAreContinuousWithoutUTurns)
+{
+  for (const map::CityMap * city : {&grid3(), &grid4()}) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      ScenarioParams p;
+      // More vehicles than lanes on grid:3x3 (24): start lanes repeat, routes stay valid.
+      p.vehicles = 40;
+      p.seed = seed;
+      for (const auto & t : make_trips(*city, p)) {
+        expect_valid_trip(*city, t);
+      }
+    }
+  }
+}
+
+TEST(Scenario, VehicleIdsDeparturesAndSpeeds)
+{
+  ScenarioParams p;
+  p.vehicles = 25;
+  p.dynamic_ratio = 0.4;
+  p.first_departure_s = 3.0;
+  p.start_spacing_s = 0.25;
+  p.v_max_mps = 12.0;
+  p.dynamic_speed_fraction = 0.6;
+  p.seed = 99;
+  const auto trips = make_trips(grid4(), p);
+  ASSERT_EQ(trips.size(), 25u);
+  std::set<double> dynamic_speeds;
+  for (std::size_t i = 0; i < trips.size(); ++i) {
+    const Trip & t = trips[i];
+    EXPECT_EQ(t.vehicle_id, i);
+    EXPECT_NEAR(t.depart_s, 3.0 + 0.25 * static_cast<double>(i), 1e-12);
+    if (t.dynamic_obstacle) {
+      EXPECT_GE(t.v_max_mps, 0.6 * 12.0);
+      EXPECT_LE(t.v_max_mps, 12.0);
+      dynamic_speeds.insert(t.v_max_mps);
+    } else {
+      EXPECT_DOUBLE_EQ(t.v_max_mps, 12.0);
+    }
+  }
+  // 10 dynamic obstacles with their own drawn speeds (not all the same value).
+  EXPECT_GT(dynamic_speeds.size(), 5u);
+}
+
+// The longest trip make_trips could build from `start_edge`: start lane + A* + goal lane,
+// over every goal lane on another street, U-turn-free ones only.
+double longest_possible(const map::CityMap & city, std::uint32_t start_edge)
+{
+  const auto & tg = city.tg();
+  const auto & first = tg.edge(start_edge);
+  double best = 0.0;
+  for (std::uint32_t g = 0; g < tg.num_edges(); ++g) {
+    const auto & last = tg.edge(g);
+    if (g == start_edge || last.street == first.street) {
+      continue;
+    }
+    const auto middle = routing::astar(tg, first.to, last.from);
+    if (!middle) {
+      continue;
+    }
+    std::vector<std::uint32_t> edges{start_edge};
+    edges.insert(edges.end(), middle->edges.begin(), middle->edges.end());
+    edges.push_back(g);
+    bool u_turn = false;
+    for (std::size_t i = 1; i < edges.size(); ++i) {
+      u_turn = u_turn || tg.edge(edges[i - 1]).street == tg.edge(edges[i]).street;
+    }
+    if (!u_turn) {
+      best = std::max(best, first.length_m + middle->cost_m + last.length_m);
+    }
+  }
+  return best;
+}
+
+TEST(Scenario, RoutesAreLongEnoughWhenPossible)
+{
+  // On grid:4x4 (100 m blocks) every trip has two lanes, 200 m; 450 m needs a real detour and
+  // is possible from every lane, 1000 m from none.
+  ScenarioParams p;
+  p.vehicles = 48;
+  p.min_route_m = 450.0;
+  p.seed = 3;
+  int possible = 0;
+  for (const auto & t : make_trips(grid4(), p)) {
+    const double longest = longest_possible(grid4(), t.start_edge);
+    if (longest >= p.min_route_m) {
+      ++possible;
+      EXPECT_GE(t.route.cost_m, p.min_route_m) << "vehicle " << t.vehicle_id;
+    }
+  }
+  EXPECT_GT(possible, 40);
+
+  p.min_route_m = 1000.0;
+  for (const auto & t : make_trips(grid4(), p)) {
+    // Not possible: still a valid trip, as long as could be found.
+    expect_valid_trip(grid4(), t);
+    EXPECT_LE(t.route.cost_m, longest_possible(grid4(), t.start_edge) + 1e-6);
+    EXPECT_GT(t.route.cost_m, 300.0);  // the longest of many draws, not a random short one
+  }
+}
+
+TEST(Scenario, RoutesRespectAnUpperBound)
+{
+  // Every trip is at least two 100 m lanes; at most 350 m leaves a few goals per lane.
+  ScenarioParams p;
+  p.vehicles = 48;
+  p.min_route_m = 150.0;
+  p.max_route_m = 350.0;
+  p.seed = 5;
+  for (const auto & t : make_trips(grid4(), p)) {
+    expect_valid_trip(grid4(), t);
+    EXPECT_LE(t.route.cost_m, 350.0 + 1e-6) << "vehicle " << t.vehicle_id;
+  }
+  // Below two lanes nothing fits: the bound is soft, the shortest route drawn is taken.
+  p.max_route_m = 150.0;
+  for (const auto & t : make_trips(grid4(), p)) {
+    expect_valid_trip(grid4(), t);
+    EXPECT_LE(t.route.cost_m, 300.0 + 1e-6) << "vehicle " << t.vehicle_id;
+  }
+}
+
+TEST(Scenario, NoVehicles)
+{
+  ScenarioParams p;
+  p.vehicles = 0;
+  EXPECT_TRUE(make_trips(grid3(), p).empty());
+}
+
+TEST(Scenario, BadInputThrows)
+{
+  ScenarioParams p;
+  p.vehicles = -1;
+  EXPECT_THROW(make_trips(grid3(), p), ScenarioError);
+  // grid:1x2 is one street: every other lane is on the same street, so no trip exists.
+  const map::CityMap line = map::load_city("grid:1x2");
+  p.vehicles = 1;
+  EXPECT_THROW(make_trips(line, p), ScenarioError);
+}
+
+TEST(Scenario, CrossroadOwnershipIsAPartition)
+{
+  for (const map::CityMap * city : {&grid3(), &grid4()}) {
+    const auto & tg = city->tg();
+    std::set<std::uint32_t> crossroads;
+    for (std::uint32_t n = 0; n < tg.num_nodes(); ++n) {
+      if (tg.node(n).is_crossroad()) {
+        crossroads.insert(n);
+      }
+    }
+    ASSERT_FALSE(crossroads.empty());
+    for (int owners = 1; owners <= 5; ++owners) {
+      std::map<std::uint32_t, int> times_owned;
+      for (int o = 0; o < owners; ++o) {
+        for (const auto c : owned_crossroads(*city, static_cast<std::uint32_t>(o), owners)) {
+          ++times_owned[c];
+          EXPECT_EQ(crossroad_owner(c, owners), static_cast<std::uint32_t>(o));
+        }
+      }
+      EXPECT_EQ(times_owned.size(), crossroads.size()) << owners << " owners";
+      for (const auto c : crossroads) {
+        EXPECT_EQ(times_owned[c], 1) << "crossroad " << c << ", " << owners << " owners";
+        EXPECT_LT(crossroad_owner(c, owners), static_cast<std::uint32_t>(owners));
+      }
+      // Nobody outside 0..owners-1 owns anything.
+      EXPECT_TRUE(owned_crossroads(*city, static_cast<std::uint32_t>(owners), owners).empty());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace coopnav::scenario::test
