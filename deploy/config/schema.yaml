@@ -10,7 +10,7 @@ map:
     anywhere) or the path of an OpenStreetMap extract (.osm, .osm.gz, .osm.pbf).
 
 fleet.vehicles: {type: int, min: 1, max: 1000, description: "Vehicles started (agents plus dynamic obstacles), one OS process each."}
-fleet.dynamic_ratio: {type: double, min: 0.0, max: 1.0, description: "Share of the vehicles that are uncontrolled dynamic obstacles (rounded down)."}
+fleet.dynamic_ratio: {type: double, min: 0.0, max: 1.0, description: "Share of the vehicles that are uncontrolled dynamic obstacles (rounded to the nearest count, halves up)."}
 fleet.infrastructure: {type: int, min: 1, max: 64, description: "Infrastructure processes; the crossroads are partitioned among them."}
 fleet.seed: {type: int, min: 0, max: 4294967295, description: "Seed of every random choice of a run (start/goal pairs, fault injection streams)."}
 fleet.time_scale: {type: double, min: 0.01, max: 100.0, unit: "sim s / wall s", description: "Simulation speed: sim_time = (wall - epoch) * time_scale. Below 1 runs a large fleet slower than real time."}

@@ -202,7 +202,8 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
     n = cfg["fleet.vehicles"]
     agents = [v for v in vehicles if v["kind"] == "agent"]
     dynamic = [v for v in vehicles if v["kind"] == "dynamic"]
-    n_dynamic = round(n * cfg["fleet.dynamic_ratio"])
+    # As scenario::make_trips: nearest integer, halves up (std::lround), not Python's round().
+    n_dynamic = int(n * cfg["fleet.dynamic_ratio"] + 0.5)
     arrived = [v for v in agents if v["arrived"]]
     delays = [100.0 * (v["trip_s"] - v["free_flow_s"]) / v["free_flow_s"]
               for v in arrived if v["free_flow_s"] > 0]

@@ -11,6 +11,15 @@ foreach(vendor fastdds cyclonedds mixed)
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")
 endforeach()
 
+# The real OSM city (skipped where ../shared/maps is absent): 20 vehicles, 2 owners.
+add_test(NAME Fleet.Krems.mixed
+         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor mixed
+                 --map ${COOPNAV_SHARED_MAPS_DIR}/krems.osm
+                 --set fleet.infrastructure=2 --set fleet.max_route_m=800
+                 --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-mixed)
+set_tests_properties(Fleet.Krems.mixed PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
+
 foreach(case bad_input help signals config_doc)
   add_test(NAME Executables.${case}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_executables.py ${case})

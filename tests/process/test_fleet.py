@@ -47,7 +47,7 @@ if summary:
             f"processes report vendors {summary['vendors_used']}")
     cfg = json.loads((out / "config.json").read_text())
     n = cfg["fleet.vehicles"]
-    n_dyn = round(n * cfg["fleet.dynamic_ratio"])
+    n_dyn = int(n * cfg["fleet.dynamic_ratio"] + 0.5)
     k = cfg["fleet.infrastructure"]
     f.check(summary["vehicles"] == n and summary["agents"] == n - n_dyn and summary["dynamic_obstacles"] == n_dyn,
             f"{n} vehicles = {n - n_dyn} agents + {n_dyn} dynamic obstacles")

@@ -84,10 +84,14 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
     }
     const auto & first = tg.edge(trip.start_edge);
     // Preference: a route in [min_route_m, max_route_m]; else the longest one below the
-    // minimum; else (everything is too long) the shortest one found.
+    // minimum; else (everything is too long) the shortest one found; a route with a U-turn at
+    // a crossroad only if nothing else starts here.
     std::optional<map::Route> best;
     std::uint32_t best_goal = map::kInvalidId;
     auto rank = [&](const map::Route & r) {
+      if (has_u_turn(tg, r)) {
+        return -1e13 - r.cost_m;  // last resort: some lanes only lead on through a U-turn
+      }
       const bool too_long = params.max_route_m > 0.0 && r.cost_m > params.max_route_m;
       if (too_long) {
         return -r.cost_m;  // below every acceptable route, shorter is better
@@ -112,9 +116,6 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
       route.edges.push_back(goal);
       route.nodes.push_back(last.to);
       route.cost_m = first.length_m + middle->cost_m + last.length_m;
-      if (has_u_turn(tg, route)) {
-        continue;
-      }
       if (!best || rank(route) > rank(*best)) {
         best = route;
         best_goal = goal;
@@ -124,7 +125,7 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
       }
     }
     if (!best) {
-      throw ScenarioError("no route without a U-turn at a crossroad starts on lane " +
+      throw ScenarioError("no route starts on lane " +
                           std::to_string(trip.start_edge) + " of " + city.source());
     }
     trip.goal_edge = best_goal;

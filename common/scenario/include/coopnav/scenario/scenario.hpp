@@ -46,7 +46,8 @@ struct Trip
 
 /// The trips of the whole fleet, index = vehicle id. Deterministic for (map, params): every
 /// process computes the same list. Start lanes are all different while there are at least
-/// as many lanes as vehicles; routes never U-turn at a crossroad (at a dead end they must).
+/// as many lanes as vehicles; routes U-turn at a crossroad only where the start lane leads
+/// nowhere else (at a dead end they must).
 /// Route lengths are kept in [min_route_m, max_route_m] where a draw allows it.
 /// \throws ScenarioError.
 std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params);
