@@ -36,11 +36,16 @@ void CrossroadOwner::on_ack(const wire::CoordinationAck & ack, double now_s)
     return;
   }
   auto & c = state_[ack.crossroad_id];
-  if (!c.pending || ack.order_seq != c.pending->order_seq ||
+  const auto first = c.first_order_seq.find(ack.vehicle_id);
+  if (!c.pending || ack.order_seq > c.pending->order_seq || first == c.first_order_seq.end() ||
+      ack.order_seq < first->second ||
       std::find(c.pending->vehicles.begin(), c.pending->vehicles.end(), ack.vehicle_id) ==
         c.pending->vehicles.end()) {
-    ++counters_.rejected;  // stale, duplicated or addressed to another round
+    ++counters_.rejected;  // stale (an earlier approach), unknown or addressed to another round
     return;
+  }
+  if (ack.order_seq < c.pending->order_seq) {
+    ++counters_.late_acks;
   }
   if (c.pending->acks.emplace(ack.vehicle_id, ack).second) {
     ++counters_.acks;
@@ -84,6 +89,10 @@ CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
         ++it;
       }
     }
+    for (auto it = c.first_order_seq.begin(); it != c.first_order_seq.end();) {
+      const auto * v = picture_.find(it->first);
+      it = (v && picture_.approach(*v, id, now_s)) ? std::next(it) : c.first_order_seq.erase(it);
+    }
     if (c.pending) {
       const bool complete = c.pending->acks.size() == c.pending->vehicles.size();
       if (complete || now_s >= c.pending->deadline_s) {
@@ -111,6 +120,7 @@ CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
         for (const auto & a : waiting) {
           if (p.vehicles.size() < kMaxSlotsPerMessage) {
             p.vehicles.push_back(a.vehicle_id);
+            c.first_order_seq.emplace(a.vehicle_id, p.order_seq);
           }
         }
         wire::CoordinationOrder order;
@@ -201,6 +211,7 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
     slot.v_entry_mps = 0.0;
     slot.dynamic_obstacle = false;
     c.granted[plan.id] = {slot, c.pending->order_seq};
+    c.first_order_seq.erase(plan.id);
     ++counters_.slots;
   }
 }

@@ -102,6 +102,7 @@ int run_infrastructure(const config::Config & cfg)
                       {"acks", c.acks},
                       {"ack_timeouts", c.ack_timeouts},
                       {"rejected", c.rejected},
+                      {"late_acks", c.late_acks},
                       {"decisions", c.decisions},
                       {"conflicts", c.conflicts},
                       {"orders_evaluated", c.orders_evaluated},

@@ -284,6 +284,28 @@ TEST_F(OwnerTwoAgents, NoAckNoSlotAndANewOrderFollows)
   EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{1, 2}));
 }
 
+// Round trips longer than the ACK timeout (an overloaded host) must not restart the exchange
+// forever: an ACK of an earlier order of the same approach counts for the current round.
+TEST_F(OwnerTwoAgents, LateAckOfTheSameApproachCountsInTheNextRound)
+{
+  const auto first = first_order();
+  owner.on_ack(ack(2, first.order_seq, 0.1), 0.1);
+  refresh(0.5);
+  auto out = owner.step(0.5);  // deadline: 2 gets its slot, 1 did not answer
+  ASSERT_EQ(owner.counters().ack_timeouts, 1u);
+  out = owner.step(0.55);      // a new order for 1
+  ASSERT_EQ(out.orders.size(), 1u);
+  const auto second = out.orders[0];
+  ASSERT_GT(second.order_seq, first.order_seq);
+  owner.on_ack(ack(1, first.order_seq, 0.6), 0.6);  // 1's answer to the first order, late
+  EXPECT_EQ(owner.counters().late_acks, 1u);
+  EXPECT_EQ(owner.counters().rejected, 0u);
+  out = owner.step(0.65);
+  ASSERT_EQ(out.slots.size(), 1u);
+  EXPECT_NE(slot_of(out.slots[0], 1), nullptr);
+  EXPECT_NE(slot_of(out.slots[0], 2), nullptr);
+}
+
 TEST_F(OwnerTwoAgents, PartialAcksGrantOnlyTheAckedAgent)
 {
   const auto order = first_order();

@@ -30,6 +30,7 @@ struct OwnerCounters
   std::uint64_t acks{0};              ///< valid ACKs received
   std::uint64_t ack_timeouts{0};      ///< vehicles that did not ACK in time
   std::uint64_t rejected{0};          ///< ACKs/releases for crossroads or orders not ours
+  std::uint64_t late_acks{0};         ///< ACKs of an earlier round of the same approach, accepted
   std::uint64_t decisions{0};         ///< priority evaluations
   std::uint64_t conflicts{0};         ///< decisions with two or more vehicles in play (alarms)
   std::uint64_t orders_evaluated{0};  ///< permutations evaluated, summed
@@ -85,6 +86,10 @@ private:
   {
     std::map<std::uint32_t, Granted> granted;  ///< by vehicle id
     std::optional<Pending> pending;
+    /// First order of the current approach that named each waiting vehicle: an ACK to any
+    /// order since then still shows the vehicle is coordinating (a late ACK of a timed-out
+    /// round must not restart the exchange forever when round trips exceed the timeout).
+    std::map<std::uint32_t, std::uint64_t> first_order_seq;
     double last_published_s{-1e300};
     bool changed{false};
   };
