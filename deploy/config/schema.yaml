@@ -25,8 +25,8 @@ fleet.dynamic_speed_fraction: {type: double, min: 0.1, max: 1.0, description: "E
 
 dds.vendor: {type: enum, values: [fastdds, cyclonedds, mixed], description: "DDS implementation. mixed: processes alternate vendors on one domain (even vehicle id and infrastructure id -> fastdds, odd -> cyclonedds, observer -> cyclonedds). Environment COOPNAV_DDS_VENDOR overrides it."}
 dds.domain_id: {type: int, min: 0, max: 232, description: "DDS domain of the run; parallel runs on one host need different domains."}
-dds.fastdds_profiles: {type: string, description: "Fast DDS XML profiles file with participant profile \"coopnav_participant\"; builtin = deploy/dds/fastdds.xml as built into the binary (loopback only); \"\" = Fast DDS defaults (all interfaces). deploy/fleet passes deploy/dds/fastdds.xml."}
-dds.cyclonedds_uri: {type: string, description: "Cyclone DDS configuration as CYCLONEDDS_URI takes it (file://... or inline XML); builtin = deploy/dds/cyclonedds.xml as built into the binary (loopback only); \"\" = Cyclone defaults. deploy/fleet passes file://deploy/dds/cyclonedds.xml."}
+dds.fastdds_profiles: {type: string, description: "Fast DDS XML profiles file with participant profile \"coopnav_participant\"; builtin = deploy/dds/fastdds.xml as built into the binary (loopback only); \"\" = Fast DDS defaults (all interfaces). deploy/fleet passes a copy of deploy/dds/fastdds.xml whose participant range is sized to the fleet (processes + 8)."}
+dds.cyclonedds_uri: {type: string, description: "Cyclone DDS configuration as CYCLONEDDS_URI takes it (file://... or inline XML); builtin = deploy/dds/cyclonedds.xml as built into the binary (loopback only); \"\" = Cyclone defaults. deploy/fleet passes file:// a copy of deploy/dds/cyclonedds.xml whose participant index range is sized to the fleet (processes + 8)."}
 
 faults.drop: {type: double, min: 0.0, max: 1.0, description: "Probability that a received sample is discarded (per reader, seeded)."}
 faults.delay_ms: {type: doubles, length: 2, min: 0.0, max: 60000.0, unit: "wall ms", description: "[min, max]: each received sample is delivered late by a uniform draw in this window; [0, 0] = on time."}

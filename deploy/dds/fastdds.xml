@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- coopnav's Fast DDS profile (selected as profile "coopnav_participant"; also the default
      profile when given through FASTRTPS_DEFAULT_PROFILES_FILE). Built into every binary as
-     dds.fastdds_profiles=builtin; deploy/fleet passes this file, so edits need no rebuild.
+     dds.fastdds_profiles=builtin; deploy/fleet passes a copy of this file with
+     the participant range sized to the fleet (deploy/lib/fleetlib.py), so edits need no rebuild.
      Loopback only: UDPv4 on 127.0.0.1 (no shared-memory transport, so mixed fleets with
      Cyclone use the same data path), discovery by initial unicast peers on 127.0.0.1 for up
      to 400 participants per host (the default of 4 breaks fleets; DDS-NOTES), plus Fast's

@@ -87,6 +87,36 @@ class Fleet:
         self.pid_file.close()
 
 
+PROFILE_MARGIN = 8  # participant indices beyond the fleet's (tools, a restarted process)
+
+
+def dds_profiles(repo, cfg, out, participants):
+    """The vendor XML of deploy/dds/ with its participant-index range sized to this fleet.
+
+    Unicast discovery on loopback probes every index of the range (Fast: initial peers,
+    Cyclone: MaxAutoParticipantIndex), so the shipped 400 costs a fleet of 20 twenty times
+    the discovery traffic it needs. A configuration that names its own files is kept."""
+    args = []
+    size = participants + PROFILE_MARGIN
+    folder = out / "dds"
+    folder.mkdir(parents=True, exist_ok=True)
+    if cfg["dds.fastdds_profiles"] == "builtin":
+        text = (repo / "deploy" / "dds" / "fastdds.xml").read_text()
+        assert "<maxInitialPeersRange>400</maxInitialPeersRange>" in text, "deploy/dds/fastdds.xml changed"
+        text = text.replace("<maxInitialPeersRange>400</maxInitialPeersRange>",
+                            f"<maxInitialPeersRange>{size}</maxInitialPeersRange>")
+        (folder / "fastdds.xml").write_text(text)
+        args += ["--set", f"dds.fastdds_profiles={folder / 'fastdds.xml'}"]
+    if cfg["dds.cyclonedds_uri"] == "builtin":
+        text = (repo / "deploy" / "dds" / "cyclonedds.xml").read_text()
+        assert "<MaxAutoParticipantIndex>400</MaxAutoParticipantIndex>" in text, "deploy/dds/cyclonedds.xml changed"
+        text = text.replace("<MaxAutoParticipantIndex>400</MaxAutoParticipantIndex>",
+                            f"<MaxAutoParticipantIndex>{size}</MaxAutoParticipantIndex>")
+        (folder / "cyclonedds.xml").write_text(text)
+        args += ["--set", f"dds.cyclonedds_uri=file://{folder / 'cyclonedds.xml'}"]
+    return args
+
+
 def last_line(path):
     lines = [l for l in Path(path).read_text(errors="replace").splitlines() if l.strip()]
     return lines[-1] if lines else f"see {path}"
@@ -121,6 +151,7 @@ def run_fleet(repo, configs, sets, out, quiet=False):
     vendor_env = os.environ.get("COOPNAV_DDS_VENDOR")
     if vendor_env:
         base += ["--set", f"dds.vendor={vendor_env}"]
+    base += dds_profiles(repo, cfg, out, n + k + 1)
     base += ["--set", f"fleet.epoch_unix_s={epoch:.6f}", "--set", f"run.out_dir={out}"]
     (out / "config.json").write_text(json.dumps(cfg, indent=2) + "\n")
 

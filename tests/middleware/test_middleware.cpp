@@ -25,6 +25,12 @@ struct VendorPair
   mw::Vendor reader;
 };
 
+// How gtest (and so the CTest listing) prints a pair, instead of its raw bytes.
+void PrintTo(const VendorPair& p, std::ostream* os)
+{
+  *os << mw::to_string(p.writer) << " -> " << mw::to_string(p.reader);
+}
+
 std::string pair_name(const ::testing::TestParamInfo<VendorPair>& info)
 {
   return std::string(mw::to_string(info.param.writer)) + "_to_" + mw::to_string(info.param.reader);

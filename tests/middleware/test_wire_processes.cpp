@@ -16,6 +16,9 @@ struct Pair
   const char* receiver;
 };
 
+// How gtest (and so the CTest listing) prints a pair, instead of its raw bytes.
+void PrintTo(const Pair& p, std::ostream* os) { *os << p.sender << " -> " << p.receiver; }
+
 std::vector<std::string> peer_args(const std::string& mode, const std::string& vendor, int domain)
 {
   return {WIRE_PEER, mode, "--set", "dds.vendor=" + vendor, "--set", "dds.domain_id=" + std::to_string(domain),

@@ -13,9 +13,29 @@ EXECUTABLES = ["coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", 
                "coopnav-map"]
 
 
+_claimed_domain = None
+
+
 def test_domain():
-    # A domain of our own, so tests running side by side never hear each other.
-    return 150 + os.getpid() % 80
+    """A DDS domain of our own, so tests running side by side never hear each other: one of
+    100..229 claimed with an exclusive file lock held until this process exits (the same
+    pool as unique_domain_id() of the C++ tests)."""
+    global _claimed_domain
+    if _claimed_domain is None:
+        import fcntl
+        for k in range(130):
+            dom = 100 + (os.getpid() + k) % 130
+            f = open(f"/tmp/coopnav-test-domain-{dom}.lock", "a+")
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                f.close()
+                continue
+            _claimed_domain = (dom, f)  # keep the file open: it holds the lock
+            break
+        else:
+            _claimed_domain = (100 + os.getpid() % 130, None)
+    return _claimed_domain[0]
 
 
 def alive(pid):

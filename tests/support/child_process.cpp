@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -99,8 +100,27 @@ std::string ChildProcess::output() const
 
 int unique_domain_id()
 {
-  // Domains 100..199 are left to tests; deploy/fleet uses lower ones by default.
-  return 100 + static_cast<int>(getpid() % 100);
+  // Tests run side by side (ctest -j) and each may start a fleet of processes, so a domain
+  // derived from the PID alone collides now and then. Each test process claims one of the
+  // domains 100..229 with an exclusive lock on a file, held until it exits (the kernel drops
+  // it even after a crash). tests/process/proc_util.py claims from the same pool.
+  static const int claimed = [] {
+    constexpr int kFirst = 100;
+    constexpr int kCount = 130;
+    for (int k = 0; k < kCount; ++k) {
+      const int id = kFirst + static_cast<int>((getpid() + k) % kCount);
+      const std::string path = "/tmp/coopnav-test-domain-" + std::to_string(id) + ".lock";
+      const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+      if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+        return id;  // fd stays open: the lock lives as long as this process
+      }
+      if (fd >= 0) {
+        ::close(fd);
+      }
+    }
+    return kFirst + static_cast<int>(getpid() % kCount);
+  }();
+  return claimed;
 }
 
 }  // namespace coopnav::testing
