@@ -1,5 +1,7 @@
 #include "coopnav/runtime/process.hpp"
 
+#include "coopnav/runtime/fleet.hpp"
+
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -151,10 +153,6 @@ mw::ParticipantConfig participant_config(const config::Config& cfg, const std::s
 void write_traffic_stats(const config::Config& cfg, const std::string& name, mw::Vendor vendor,
                          const mw::TrafficStats& stats)
 {
-  const std::string out_dir = cfg.get_string("run.out_dir");
-  if (out_dir.empty()) {
-    return;
-  }
   nlohmann::json j;
   j["process"] = name;
   j["vendor"] = mw::to_string(vendor);
@@ -163,9 +161,7 @@ void write_traffic_stats(const config::Config& cfg, const std::string& name, mw:
                           {"delivered", c.delivered}, {"dropped", c.dropped},           {"delayed", c.delayed},
                           {"duplicated", c.duplicated}, {"reordered", c.reordered},     {"invalid", c.invalid}};
   }
-  const std::filesystem::path dir = std::filesystem::path(out_dir) / "stats";
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / (name + ".json")) << j.dump(2) << "\n";
+  write_output(cfg, "stats/" + name + ".json", j);
 }
 
 }  // namespace coopnav::runtime
