@@ -4,6 +4,7 @@
 # checkout sits beside it (CI), else tests needing it report SKIPPED.
 include(GoogleTest)
 set(COOPNAV_TEST_RESOURCES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/resources)
+set(COOPNAV_TEST_SUPPORT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/support)
 get_filename_component(COOPNAV_SHARED_MAPS_DIR ${CMAKE_SOURCE_DIR}/../shared/maps ABSOLUTE)
 
 # coopnav_add_gtest(NAME src... LIBS lib...): one gtest executable registered with CTest.
@@ -12,6 +13,7 @@ function(coopnav_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${COOPNAV_TEST_SUPPORT_DIR})
   target_compile_definitions(${name} PRIVATE
     TEST_RESOURCES_DIR="${COOPNAV_TEST_RESOURCES_DIR}"
     SHARED_MAPS_DIR="${COOPNAV_SHARED_MAPS_DIR}")
@@ -26,6 +28,7 @@ function(coopnav_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${COOPNAV_TEST_SUPPORT_DIR})
   target_compile_definitions(${name} PRIVATE SHARED_MAPS_DIR="${COOPNAV_SHARED_MAPS_DIR}")
 endfunction()
 

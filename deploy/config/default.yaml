@@ -39,12 +39,41 @@ vehicle:
   a_max_mps2: 2.0
   length_m: 4.0
   width_m: 1.8
+  wheelbase_m: 2.5
+  rear_axle_offset_m: 0.8
+  phi_max_rad: 0.55
+  zeta_max_radps: 0.6
   control_rate_hz: 20.0
   min_gap_m: 2.5
   headway_s: 0.8
   lateral_accel_mps2: 2.0
   entry_slack_s: 1.5
   max_trip_s: 600.0
+
+# Tiji / DL-Tiji / MDL goal selection (common/tiji/include/coopnav/tiji/params.hpp).
+tiji:
+  epsilon: 1.0
+  i_max: 40
+  lambda_x: 100.0
+  lambda_y: 100.0
+  lambda_theta: 2500.0
+  lambda_phi: 400.0
+  lambda_v: 100.0
+  tau: 1.0
+  backtracking_max: 8
+  damping: 1.0e-6
+  dt_s: 0.05
+  t_g_min_s: 0.3
+  t_g_max_s: 60.0
+  split_max: 5
+  split_depth_max: 1
+  lane_margin_m: 0.05
+  intermediate_speed_tolerance_mps: 1.0
+  intermediate_phi_tolerance_rad: 0.2
+  horizon_m: 25.0
+  a_lat_max_mps2: 2.5
+  a_plan_fraction: 0.8
+  curvature_window_m: 6.0
 
 infrastructure:
   id: 0

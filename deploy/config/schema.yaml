@@ -40,12 +40,39 @@ vehicle.v_max_mps: {type: double, min: 0.5, max: 40.0, unit: m/s, description: "
 vehicle.a_max_mps2: {type: double, min: 0.1, max: 10.0, unit: m/s^2, description: "Largest acceleration and braking."}
 vehicle.length_m: {type: double, min: 1.0, max: 20.0, unit: m, description: "Footprint length (collision checks, conflict regions)."}
 vehicle.width_m: {type: double, min: 0.5, max: 4.0, unit: m, description: "Footprint width."}
+vehicle.wheelbase_m: {type: double, min: 0.5, max: 10.0, unit: m, description: "L of the car model (eq 5.14): rear axle to front axle."}
+vehicle.rear_axle_offset_m: {type: double, min: 0.0, max: 10.0, unit: m, description: "Rear bumper to rear axle; the model's reference point is the middle of the rear axle."}
+vehicle.phi_max_rad: {type: double, min: 0.05, max: 1.2, unit: rad, description: "Largest steering angle |phi| (eq 5.15); with the wheelbase it sets the smallest turning radius L / tan(phi_max)."}
+vehicle.zeta_max_radps: {type: double, min: 0.01, max: 5.0, unit: rad/s, description: "Largest steering rate |zeta| (eq 5.15)."}
 vehicle.control_rate_hz: {type: double, min: 1.0, max: 200.0, unit: "Hz (sim)", description: "Rate of the onboard control loop that integrates the car."}
 vehicle.min_gap_m: {type: double, min: 0.5, max: 50.0, unit: m, description: "Bumper-to-bumper distance kept to the vehicle ahead when stopped."}
 vehicle.headway_s: {type: double, min: 0.0, max: 10.0, unit: s, description: "Extra gap per unit of own speed kept to the vehicle ahead (time headway)."}
 vehicle.lateral_accel_mps2: {type: double, min: 0.5, max: 10.0, unit: m/s^2, description: "Speed in turns is limited so that v^2 * curvature stays below this."}
 vehicle.entry_slack_s: {type: double, min: 0.1, max: 30.0, unit: "s (sim)", description: "A crossing slot not started this long after its entry time is given back (Release) and asked for again."}
 vehicle.max_trip_s: {type: double, min: 10.0, max: 86400.0, unit: "s (sim)", description: "A vehicle that has not arrived this long after its departure gives up (exit code 1)."}
+
+tiji.epsilon: {type: double, min: 0.001, max: 100.0, description: "Tiji succeeds when J <= epsilon (eq 5.11, not squared). With the default weights, J <= 1 means |dx|, |dy| <= 0.1 m, |dtheta| <= 0.02 rad, |dphi| <= 0.05 rad, |dv| <= 0.1 m/s."}
+tiji.i_max: {type: int, min: 1, max: 1000, description: "Most correction iterations of one Tiji run (Alg. 1)."}
+tiji.lambda_x: {type: double, min: 0.0, max: 1.0e6, unit: 1/m^2, description: "Weight of dx^2 in J."}
+tiji.lambda_y: {type: double, min: 0.0, max: 1.0e6, unit: 1/m^2, description: "Weight of dy^2 in J."}
+tiji.lambda_theta: {type: double, min: 0.0, max: 1.0e6, unit: 1/rad^2, description: "Weight of dtheta^2 in J."}
+tiji.lambda_phi: {type: double, min: 0.0, max: 1.0e6, unit: 1/rad^2, description: "Weight of dphi^2 in J."}
+tiji.lambda_v: {type: double, min: 0.0, max: 1.0e6, unit: s^2/m^2, description: "Weight of dv^2 in J."}
+tiji.tau: {type: double, min: 0.01, max: 1.0, description: "Initial correction coefficient (eq 5.13), halved on backtracking."}
+tiji.backtracking_max: {type: int, min: 0, max: 30, description: "Halvings of tau tried before an iteration gives up."}
+tiji.damping: {type: double, min: 0.0, max: 1.0, description: "Levenberg-Marquardt term of the damped pseudo-inverse of the sensitivity."}
+tiji.dt_s: {type: double, min: 0.001, max: 0.5, unit: s, description: "Integration step of a plan; the control is held per step."}
+tiji.t_g_min_s: {type: double, min: 0.01, max: 10.0, unit: s, description: "Lower bound on t_g when it is optimised (free driving)."}
+tiji.t_g_max_s: {type: double, min: 1.0, max: 600.0, unit: s, description: "Upper bound on t_g when it is optimised."}
+tiji.split_max: {type: int, min: 1, max: 20, description: "Largest n of DL-Tiji's n-split (Alg. 4)."}
+tiji.split_depth_max: {type: int, min: 0, max: 5, description: "How often a split piece that leaves the road is split again (Alg. 3)."}
+tiji.lane_margin_m: {type: double, min: 0.0, max: 2.0, unit: m, description: "Clearance DL-Tiji keeps between the footprint and the lane edge; covers the motion between the checked samples."}
+tiji.intermediate_speed_tolerance_mps: {type: double, min: 0.0, max: 10.0, unit: m/s, description: "|dv| tolerated at DL-Tiji's split states."}
+tiji.intermediate_phi_tolerance_rad: {type: double, min: 0.0, max: 1.0, unit: rad, description: "|dphi| tolerated at DL-Tiji's split states."}
+tiji.horizon_m: {type: double, min: 1.0, max: 500.0, unit: m, description: "MDL goal distance delta ahead along the itinerary."}
+tiji.a_lat_max_mps2: {type: double, min: 0.1, max: 10.0, unit: m/s^2, description: "The MDL goal speed is capped by sqrt(a_lat_max / |curvature|)."}
+tiji.a_plan_fraction: {type: double, min: 0.05, max: 1.0, description: "The MDL goal speed is capped by what this fraction of a_max reaches over the horizon."}
+tiji.curvature_window_m: {type: double, min: 0.0, max: 100.0, unit: m, description: "Arc length around the goal over which its curvature is taken (largest)."}
 
 infrastructure.id: {type: int, min: 0, max: 63, description: "This infrastructure process's index in [0, fleet.infrastructure). Set per process by deploy/fleet."}
 infrastructure.heartbeat_hz: {type: double, min: 0.5, max: 50.0, unit: "Hz (wall)", description: "Rate of the CrossroadOwnership heartbeat."}

@@ -7,6 +7,7 @@
 
 #include "coopnav/middleware/pubsub.hpp"
 #include "coopnav/runtime/fleet.hpp"
+#include "coopnav/runtime/planning_params.hpp"
 #include "coopnav/runtime/process.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 
@@ -25,10 +26,11 @@ int run_vehicle(const config::Config & cfg)
   const scenario::Trip & trip = fleet.trips[id];
   const std::string name = "vehicle-" + std::to_string(id);
 
+  const kinematics::CarParams car = runtime::car_params(cfg);
   vehicle::OnboardParams params;
-  params.length_m = cfg.get_double("vehicle.length_m");
-  params.width_m = cfg.get_double("vehicle.width_m");
-  params.a_max_mps2 = cfg.get_double("vehicle.a_max_mps2");
+  params.length_m = car.length_m;
+  params.width_m = car.width_m;
+  params.a_max_mps2 = car.a_max_mps2;
   params.min_gap_m = cfg.get_double("vehicle.min_gap_m");
   params.headway_s = cfg.get_double("vehicle.headway_s");
   params.lateral_accel_mps2 = cfg.get_double("vehicle.lateral_accel_mps2");

@@ -19,11 +19,20 @@ State state_on(const Corridor & corridor, double s_m, double v_mps,
 
 }  // namespace
 
+double progress_on(const Corridor & corridor, const State & current, double s_hint_m)
+{
+  if (std::isnan(s_hint_m)) {
+    return corridor.project(current.position()).s_m;
+  }
+  return corridor.project(current.position(), s_hint_m - 15.0, s_hint_m + 15.0).s_m;
+}
+
 LocalProblem make_free_problem(const Corridor & corridor, const State & current,
-                               const kinematics::CarParams & car, const Params & params)
+                               const kinematics::CarParams & car, const Params & params,
+                               double s_hint_m)
 {
   LocalProblem lp;
-  lp.s_start_m = corridor.project(current.position()).s_m;
+  lp.s_start_m = progress_on(corridor, current, s_hint_m);
   lp.s_goal_m = std::min(lp.s_start_m + params.horizon_m, corridor.length_m());
   const double delta = std::max(lp.s_goal_m - lp.s_start_m, 1e-3);
   const double v0 = std::clamp(current.v_mps, 0.0, car.v_max_mps);
@@ -52,10 +61,10 @@ LocalProblem make_free_problem(const Corridor & corridor, const State & current,
 
 LocalProblem make_fixed_problem(const Corridor & corridor, const State & current,
                                 double s_target_m, double t_g_s, double v_g_mps,
-                                const kinematics::CarParams & car)
+                                const kinematics::CarParams & car, double s_hint_m)
 {
   LocalProblem lp;
-  lp.s_start_m = corridor.project(current.position()).s_m;
+  lp.s_start_m = progress_on(corridor, current, s_hint_m);
   lp.s_goal_m = std::clamp(s_target_m, 0.0, corridor.length_m());
   lp.problem.start = current;
   lp.problem.goal = state_on(corridor, lp.s_goal_m, std::clamp(v_g_mps, 0.0, car.v_max_mps), car);

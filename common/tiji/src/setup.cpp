@@ -8,19 +8,19 @@ Setup::Setup(Corridor corridor, kinematics::CarParams car, Params params)
 {
 }
 
-Plan Setup::plan_free(const State & current) const
+Plan Setup::plan_free(const State & current, double s_hint_m) const
 {
   Plan plan;
-  plan.local = make_free_problem(corridor_, current, car(), params());
+  plan.local = make_free_problem(corridor_, current, car(), params(), s_hint_m);
   plan.result = dl_.solve(plan.local.problem, corridor_, plan.local.s_start_m, plan.local.s_goal_m);
   return plan;
 }
 
 Plan Setup::plan_fixed(const State & current, double s_target_m, double t_g_s,
-                       double v_g_mps) const
+                       double v_g_mps, double s_hint_m) const
 {
   Plan plan;
-  plan.local = make_fixed_problem(corridor_, current, s_target_m, t_g_s, v_g_mps, car());
+  plan.local = make_fixed_problem(corridor_, current, s_target_m, t_g_s, v_g_mps, car(), s_hint_m);
   plan.result = dl_.solve(plan.local.problem, corridor_, plan.local.s_start_m, plan.local.s_goal_m);
   return plan;
 }

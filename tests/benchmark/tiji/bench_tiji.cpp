@@ -1,13 +1,20 @@
 // Benchmark of the MDL / CDL local planners (issue W3). Prints Markdown tables.
 //
-// Problems: a fixed, seeded set on hand-built corridors (lane 3.5 m):
-//   straight    200 m straight, MDL free problem (goal horizon_m ahead, v_g = v_max capped)
-//   curve       gentle bends, radius 25-80 m, 30-90 degrees, MDL free
-//   turn        crossroad-like 90-degree turns, radius 8-15 m, left and right, MDL free
-//   stop-and-go MDL free near the end of an itinerary (v_g = 0), or from standstill
-//   slot        CDL fixed t_g: reach s0 + d at t_g with a slot speed, on any of the corridors
-// Every start is perturbed off the centreline (lateral +-0.3 m, heading +-0.05 rad), with phi
-// near the lane curvature and a speed not above the lane's lateral-acceleration limit.
+// Problems: a fixed, seeded set sampled along roads. With the shared maps (CI, or --map FILE)
+// the roads are the itineraries the fleet drives on Krems (real OSM; scenario of 60 vehicles,
+// corridors by corridor_from_itinerary, trips with a U-turn left out); without them, hand-built
+// corridors (straights, bends of radius 25-80 m, 90-degree turns of radius 8-15 m; lane 3.5 m),
+// and the table says so. Categories, by what lies within the MDL horizon ahead of the start:
+//   straight    no crossroad, |curvature| < 0.01 1/m: MDL free problem (goal horizon_m ahead)
+//   curve       no crossroad, a bend of radius <= 100 m, MDL free
+//   turn        a crossroad turn of more than 30 degrees (hand-built: the 90-degree arc), MDL free
+//   stop-and-go MDL free near the end of the itinerary (v_g = 0), or from standstill
+//   slot        CDL fixed t_g: reach s0 + d (d in 15-40 m) at t_g with a slot speed in 2-10 m/s,
+//               t_g drawn between the shortest feasible time and 1.6 times it, where "feasible"
+//               is the 1-D speed profile with 0.8 a_max and the lateral-acceleration cap, so no
+//               problem is unreachable by construction
+// Every start is off the centreline by what Tiji's own tolerance leaves (lateral +-0.15 m,
+// heading +-0.03 rad), with phi near the lane curvature and a speed below the lateral limit.
 //
 // Planners: Tiji alone (no road check), DL-Tiji (road check + splitting), and OMPL's
 // ompl::control::RRT on the same model and bounds with the footprint-in-lane validity check,
@@ -19,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <random>
 #include <string>
@@ -26,18 +34,36 @@
 
 #include "coopnav/core/angles.hpp"
 #include "coopnav/escape/kinodynamic_planner.hpp"
+#include "coopnav/config/config.hpp"
+#include "coopnav/map/city_map.hpp"
+#include "coopnav/runtime/planning_params.hpp"
+#include "coopnav/map/itinerary.hpp"
+#include "coopnav/scenario/scenario.hpp"
 #include "coopnav/tiji/corridor_builder.hpp"
 #include "coopnav/tiji/dl_tiji.hpp"
+#include "coopnav/tiji/itinerary_corridor.hpp"
 #include "coopnav/tiji/local_planner.hpp"
 #include "coopnav/tiji/setup.hpp"
 
 namespace tiji = coopnav::tiji;
 namespace kin = coopnav::kinematics;
 namespace esc = coopnav::escape;
+namespace map = coopnav::map;
 using coopnav::core::kPi;
 
 namespace
 {
+
+/// A corridor and where its crossroad turns are (corridor arc lengths).
+struct Road
+{
+  tiji::Corridor corridor;
+  struct Turn
+  {
+    double entry_s_m, exit_s_m, angle_rad;
+  };
+  std::vector<Turn> turns;
+};
 
 struct Case
 {
@@ -77,98 +103,213 @@ void errors(Outcome & o, const kin::State & f, const kin::State & g, double t_en
   o.time_err_s = pb.mode == tiji::TimeMode::kFixed ? std::abs(t_end - pb.t_g_s) : 0.0;
 }
 
-std::vector<Case> make_cases(std::vector<tiji::Corridor> & store, const kin::CarParams & car,
-                             const tiji::Params & prm, int per_category)
+std::vector<Road> krems_roads(const std::string & path, const kin::CarParams & car, int & left_out)
 {
-  std::mt19937 rng(20261213);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  store.clear();
-  store.reserve(64);
-  std::vector<std::size_t> straight, curve, turn, stop;
-  store.push_back(tiji::build_corridor({}, {{200, 0}}, 3.5));
-  straight.push_back(0);
+  const map::CityMap city = map::load_city(path);
+  coopnav::scenario::ScenarioParams sp;
+  sp.vehicles = 60;
+  sp.dynamic_ratio = 0.0;
+  sp.max_route_m = 1000.0;
+  std::vector<Road> roads;
+  left_out = 0;
+  for (const auto & trip : coopnav::scenario::make_trips(city, sp)) {
+    const map::Itinerary it(city, trip.route);
+    Road road{tiji::corridor_from_itinerary(it), {}};
+    // Tighter than the smallest turning circle (U-turns at dead ends or as a last resort at a
+    // crossroad): a three-point turn, not a local-planning problem.
+    if (road.corridor.max_abs_curvature_1pm(0.0, road.corridor.length_m()) >
+        std::tan(car.phi_max_rad) / car.wheelbase_m) {
+      ++left_out;
+      continue;
+    }
+    for (const auto & pass : it.crossroads()) {
+      const double angle = coopnav::core::angle_diff(it.heading_rad(pass.exit_s_m + 0.1),
+                                                     it.heading_rad(pass.entry_s_m - 0.1));
+      road.turns.push_back({road.corridor.project(it.position(pass.entry_s_m)).s_m,
+                            road.corridor.project(it.position(pass.exit_s_m)).s_m, angle});
+    }
+    roads.push_back(std::move(road));
+  }
+  return roads;
+}
+
+std::vector<Road> hand_built_roads()
+{
+  std::vector<Road> roads;
+  roads.push_back({tiji::build_corridor({}, {{200, 0}}, 3.5), {}});
   for (double r : {25.0, 40.0, 60.0, 80.0}) {
     for (double deg : {30.0, 60.0, 90.0}) {
       for (double sign : {1.0, -1.0}) {
-        store.push_back(tiji::build_corridor(
-          {}, {{30, 0}, {deg * kPi / 180 * r, sign / r}, {40, 0}}, 3.5));
-        curve.push_back(store.size() - 1);
+        roads.push_back(
+          {tiji::build_corridor({}, {{30, 0}, {deg * kPi / 180 * r, sign / r}, {40, 0}}, 3.5), {}});
       }
     }
   }
   for (double r : {8.0, 10.0, 12.0, 15.0}) {
     for (double sign : {1.0, -1.0}) {
-      store.push_back(tiji::build_corridor({}, {{30, 0}, {kPi / 2 * r, sign / r}, {40, 0}}, 3.5));
-      turn.push_back(store.size() - 1);
+      roads.push_back({tiji::build_corridor({}, {{30, 0}, {kPi / 2 * r, sign / r}, {40, 0}}, 3.5),
+                       {{30.0, 30.0 + kPi / 2 * r, sign * kPi / 2}}});
     }
   }
-  store.push_back(tiji::build_corridor({}, {{60, 0}}, 3.5));
-  stop.push_back(store.size() - 1);
-  store.push_back(tiji::build_corridor({}, {{20, 0}, {kPi / 4 * 30, 1.0 / 30}, {20, 0}}, 3.5));
-  stop.push_back(store.size() - 1);
+  return roads;
+}
 
-  auto start_on = [&](const tiji::Corridor & c, double s0, double v_hi) {
-    const double kappa = c.max_abs_curvature_1pm(s0 - 5.0, s0 + 8.0);
-    double v_cap = car.v_max_mps;
-    if (kappa > 1e-6) {
-      v_cap = std::min(v_cap, std::sqrt(prm.a_lat_max_mps2 / kappa));
+// 1-D feasibility of a slot: covering d in exactly T from v0 to v1 with |a| <= a and
+// v in [0, v_cap]. The longest distance accelerates first (cruising at v_cap if reached), the
+// shortest brakes first (waiting at standstill if T allows).
+bool slot_feasible(double d, double T, double v0, double v1, double a, double v_cap)
+{
+  if (T * a < std::abs(v1 - v0)) {
+    return false;
+  }
+  double v_hi = 0.5 * (v0 + v1 + a * T);
+  double d_max = 0.0;
+  if (v_hi <= v_cap) {
+    d_max = (2.0 * v_hi * v_hi - v0 * v0 - v1 * v1) / (2.0 * a);
+  } else {
+    const double t_ramps = (2.0 * v_cap - v0 - v1) / a;
+    d_max = (2.0 * v_cap * v_cap - v0 * v0 - v1 * v1) / (2.0 * a) + v_cap * (T - t_ramps);
+  }
+  const double v_lo = 0.5 * (v0 + v1 - a * T);
+  const double d_min = v_lo >= 0.0 ? (v0 * v0 + v1 * v1 - 2.0 * v_lo * v_lo) / (2.0 * a)
+                                   : (v0 * v0 + v1 * v1) / (2.0 * a);
+  return d >= d_min && d <= d_max;
+}
+
+std::vector<Case> make_cases(const std::vector<Road> & roads, const kin::CarParams & car,
+                             const tiji::Params & prm, int per_category)
+{
+  std::mt19937 rng(20261213);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto v_limit = [&](const tiji::Corridor & c, double s_lo, double s_hi) {
+    const double kappa = c.max_abs_curvature_1pm(s_lo, s_hi);
+    return kappa > 1e-6 ? std::min(car.v_max_mps, std::sqrt(prm.a_lat_max_mps2 / kappa)) : car.v_max_mps;
+  };
+  // Fastest a car that keeps the lateral limit can be at s0: it must still be able to brake
+  // (with a_plan) to every curve's limit within the next 60 m.
+  auto v_allowed = [&](const tiji::Corridor & c, double s0) {
+    const double a_b = prm.a_plan_fraction * car.a_max_mps2;
+    double v = v_limit(c, s0 - 5.0, s0 + 5.0);
+    for (double ds = 5.0; ds <= 60.0; ds += 1.0) {
+      const double vk = v_limit(c, s0 + ds - 1.0, s0 + ds + 1.0);
+      v = std::min(v, std::sqrt(vk * vk + 2.0 * a_b * ds));
     }
-    const double h = c.heading_rad(s0) + 0.1 * (u(rng) - 0.5);
-    const double lat = 0.6 * (u(rng) - 0.5);
+    return v;
+  };
+  auto start_on = [&](const tiji::Corridor & c, double s0, double v_hi) {
+    const double v_cap = v_allowed(c, s0);
+    const double h = c.heading_rad(s0) + 0.06 * (u(rng) - 0.5);
+    const double lat = 0.3 * (u(rng) - 0.5);
     const auto p = c.position(s0);
-    const double phi = std::atan(car.wheelbase_m * c.curvature_1pm(s0)) + 0.04 * (u(rng) - 0.5);
+    const double phi = std::clamp(std::atan(car.wheelbase_m * c.curvature_1pm(s0)) + 0.04 * (u(rng) - 0.5),
+                                  -car.phi_max_rad, car.phi_max_rad);
     return kin::State{p.x() - lat * std::sin(c.heading_rad(s0)),
                       p.y() + lat * std::cos(c.heading_rad(s0)), h, phi,
                       std::min(v_hi, v_cap) * u(rng)};
   };
-
-  std::vector<Case> cases;
-  auto pick = [&](const std::vector<std::size_t> & ids) {
-    return &store[ids[static_cast<std::size_t>(u(rng) * ids.size()) % ids.size()]];
+  // A car of the fleet is in its lane: a perturbed start whose footprint is not is drawn again.
+  const kin::Footprint footprint = kin::Footprint::from(car);
+  auto start_in_lane = [&](const tiji::Corridor & c, double s0, double v_hi) {
+    for (;;) {
+      const kin::State s = start_on(c, s0, v_hi);
+      const kin::Trajectory one{kin::TrajectorySample{0.0, s, {}}};
+      if (tiji::inside_corridor(one, c, footprint, s0, prm.lane_margin_m)) {
+        return s;
+      }
+    }
   };
-  for (int i = 0; i < per_category; ++i) {
-    const tiji::Corridor * c = pick(straight);
-    const kin::State s = start_on(*c, 5.0 + 150.0 * u(rng), car.v_max_mps);
-    cases.push_back({"straight", c, tiji::make_free_problem(*c, s, car, prm)});
+  auto any_road = [&]() -> const Road & {
+    return roads[static_cast<std::size_t>(u(rng) * roads.size()) % roads.size()];
+  };
+  auto turn_within = [&](const Road & r, double s_lo, double s_hi) {
+    return std::any_of(r.turns.begin(), r.turns.end(), [&](const Road::Turn & t) {
+      return t.exit_s_m > s_lo && t.entry_s_m < s_hi && std::abs(t.angle_rad) > kPi / 6;
+    });
+  };
+  std::vector<Case> cases;
+  int straight = 0, curve = 0, guard = 0;
+  while ((straight < per_category || curve < per_category) && ++guard < 1000000) {
+    const Road & r = any_road();
+    const tiji::Corridor & c = r.corridor;
+    if (c.length_m() < prm.horizon_m + 20.0) {
+      continue;
+    }
+    const double s0 = 5.0 + (c.length_m() - prm.horizon_m - 15.0) * u(rng);
+    if (turn_within(r, s0 - 5.0, s0 + prm.horizon_m + 5.0) ||
+        std::any_of(r.turns.begin(), r.turns.end(), [&](const Road::Turn & t) {
+          return t.exit_s_m > s0 - 5.0 && t.entry_s_m < s0 + prm.horizon_m + 5.0;
+        })) {
+      continue;
+    }
+    const bool bent = c.max_abs_curvature_1pm(s0, s0 + prm.horizon_m) >= 0.01;
+    int & count = bent ? curve : straight;
+    if (count < per_category) {
+      ++count;
+      const kin::State s = start_in_lane(c, s0, car.v_max_mps);
+      cases.push_back({bent ? "curve" : "straight", &c, tiji::make_free_problem(c, s, car, prm, s0)});
+    }
+  }
+  for (int i = 0, tries = 0; i < per_category && ++tries < 1000000;) {
+    const Road & r = any_road();
+    std::vector<Road::Turn> sharp;
+    for (const auto & t : r.turns) {
+      if (std::abs(t.angle_rad) > kPi / 6 && t.entry_s_m > 25.0) {
+        sharp.push_back(t);
+      }
+    }
+    if (sharp.empty()) {
+      continue;
+    }
+    const Road::Turn & t = sharp[static_cast<std::size_t>(u(rng) * sharp.size()) % sharp.size()];
+    const double s0 = t.entry_s_m - 25.0 * u(rng);
+    cases.push_back({"turn", &r.corridor,
+                     tiji::make_free_problem(r.corridor, start_in_lane(r.corridor, s0, car.v_max_mps), car, prm, s0)});
+    ++i;
   }
   for (int i = 0; i < per_category; ++i) {
-    const tiji::Corridor * c = pick(curve);
-    const kin::State s = start_on(*c, 10.0 + (c->length_m() - 45.0) * u(rng), car.v_max_mps);
-    cases.push_back({"curve", c, tiji::make_free_problem(*c, s, car, prm)});
-  }
-  for (int i = 0; i < per_category; ++i) {
-    const tiji::Corridor * c = pick(turn);
-    const kin::State s = start_on(*c, 10.0 + (c->length_m() - 45.0) * u(rng), car.v_max_mps);
-    cases.push_back({"turn", c, tiji::make_free_problem(*c, s, car, prm)});
-  }
-  for (int i = 0; i < per_category; ++i) {
-    const tiji::Corridor * c = pick(stop);
+    const Road & r = any_road();
+    const tiji::Corridor & c = r.corridor;
     kin::State s;
+    double s0 = 0.0;
     if (i % 2 == 0) {  // stop at the end of the itinerary, from speed
-      s = start_on(*c, c->length_m() - prm.horizon_m * (0.6 + 0.4 * u(rng)), 10.0);
+      s0 = c.length_m() - prm.horizon_m * (0.6 + 0.4 * u(rng));
+      s = start_in_lane(c, s0, 10.0);
     } else {  // go: from standstill
-      s = start_on(*c, 2.0 + 20.0 * u(rng), 0.0);
+      s0 = 2.0 + (c.length_m() - prm.horizon_m - 5.0) * u(rng);
+      s = start_in_lane(c, s0, 0.0);
       s.v_mps = 0.0;
     }
-    cases.push_back({"stop-and-go", c, tiji::make_free_problem(*c, s, car, prm)});
+    cases.push_back({"stop-and-go", &c, tiji::make_free_problem(c, s, car, prm, s0)});
   }
-  std::vector<std::size_t> all_ids;
-  for (auto * ids : {&straight, &curve, &turn}) {
-    all_ids.insert(all_ids.end(), ids->begin(), ids->end());
-  }
-  for (int i = 0; i < per_category; ++i) {
-    const tiji::Corridor * c = pick(all_ids);
-    const kin::State s = start_on(*c, 10.0 + (c->length_m() - 55.0) * u(rng), 10.0);
+  for (int i = 0, tries = 0; i < per_category && ++tries < 1000000;) {
+    const Road & r = any_road();
+    const tiji::Corridor & c = r.corridor;
     const double d = 15.0 + 25.0 * u(rng);
-    const double s_target = c->project(s.position()).s_m + d;
-    double v_slot = 2.0 + 8.0 * u(rng);
-    const double kappa = c->max_abs_curvature_1pm(s_target - 5.0, s_target + 5.0);
-    if (kappa > 1e-6) {
-      v_slot = std::min(v_slot, std::sqrt(prm.a_lat_max_mps2 / kappa));
+    if (c.length_m() < d + 25.0) {
+      continue;
     }
-    // Slot time: the constant-acceleration time, stretched by up to 30 % (slowed by priority).
-    const double t_g = 2.0 * d / std::max(s.v_mps + v_slot, 0.5) * (1.0 + 0.3 * u(rng));
-    cases.push_back({"slot (fixed t_g)", c, tiji::make_fixed_problem(*c, s, s_target, t_g, v_slot, car)});
+    const double s0 = 5.0 + (c.length_m() - d - 15.0) * u(rng);
+    const kin::State s = start_in_lane(c, s0, 10.0);
+    const double s_start = tiji::progress_on(c, s, s0);
+    const double s_target = s_start + d;
+    const double v_cap = v_limit(c, s_start, s_target + 5.0);
+    const double v_slot = std::min(2.0 + 8.0 * u(rng), v_cap);
+    // Slot times: from the shortest feasible one to 1.6 times it (slowed by priority), keeping
+    // only those the 1-D profile with 0.8 a_max can meet.
+    const double a_f = 0.8 * car.a_max_mps2;
+    double t_min = 0.0;
+    for (double T = 0.5; T < 60.0; T += 0.05) {
+      if (slot_feasible(d, T, s.v_mps, v_slot, a_f, v_cap)) {
+        t_min = T;
+        break;
+      }
+    }
+    const double t_g = t_min * (1.0 + 0.6 * u(rng));
+    if (t_min == 0.0 || s.v_mps > v_cap || !slot_feasible(d, t_g, s.v_mps, v_slot, a_f, v_cap)) {
+      continue;
+    }
+    cases.push_back({"slot (fixed t_g)", &c, tiji::make_fixed_problem(c, s, s_target, t_g, v_slot, car, s0)});
+    ++i;
   }
   return cases;
 }
@@ -220,6 +361,9 @@ int main(int argc, char ** argv)
   double ompl_budget_ms = 5.0;
   int per_category = 220;
   bool run_ompl = true;
+  std::string map_path;
+  std::vector<std::string> config_files;
+  std::vector<std::string> overrides;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--ompl-budget-ms") && i + 1 < argc) {
       ompl_budget_ms = std::atof(argv[++i]);
@@ -227,12 +371,38 @@ int main(int argc, char ** argv)
       per_category = 40;
     } else if (!std::strcmp(argv[i], "--no-ompl")) {
       run_ompl = false;
+    } else if (!std::strcmp(argv[i], "--map") && i + 1 < argc) {
+      map_path = argv[++i];
+    } else if (!std::strcmp(argv[i], "--config") && i + 1 < argc) {
+      config_files.emplace_back(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) {
+      overrides.emplace_back(argv[++i]);
+    } else {
+      std::printf("usage: bench_tiji [--map FILE.osm] [--ompl-budget-ms MS] [--quick] [--no-ompl]\n"
+                  "                  [--config FILE.yaml] [--set vehicle.*|tiji.*=VALUE]...\n"
+                  "Without --map: %s/krems.osm if present, else hand-built corridors.\n"
+                  "Car and planner parameters: the vehicle.* and tiji.* keys (docs/CONFIG.md).\n",
+                  SHARED_MAPS_DIR);
+      return std::strcmp(argv[i], "--help") ? 2 : 0;
     }
   }
-  const kin::CarParams car;
-  const tiji::Params prm;
-  std::vector<tiji::Corridor> corridors;
-  const std::vector<Case> cases = make_cases(corridors, car, prm, per_category);
+  kin::CarParams car;
+  tiji::Params prm;
+  try {
+    const coopnav::config::Config cfg = coopnav::config::Config::load(config_files, overrides);
+    car = coopnav::runtime::car_params(cfg);
+    prm = coopnav::runtime::tiji_params(cfg);
+  } catch (const coopnav::config::ConfigError & e) {
+    std::fprintf(stderr, "bench_tiji: %s\n", e.what());
+    return 2;
+  }
+  if (map_path.empty() && std::filesystem::exists(std::string(SHARED_MAPS_DIR) + "/krems.osm")) {
+    map_path = std::string(SHARED_MAPS_DIR) + "/krems.osm";
+  }
+  int left_out = 0;
+  const std::vector<Road> roads =
+    map_path.empty() ? hand_built_roads() : krems_roads(map_path, car, left_out);
+  const std::vector<Case> cases = make_cases(roads, car, prm, per_category);
   const tiji::Solver solver(car, prm);
   const tiji::DlSolver dl(solver);
   esc::KinodynamicPlanner::set_seed(7);
@@ -337,9 +507,13 @@ int main(int argc, char ** argv)
       }
     }
   }
-  std::printf("%zu problems (seed 20261213), car: L=%.2f m v_max=%.1f m/s a_max=%.1f m/s^2 "
+  std::printf("%zu problems (seed 20261213) along %s, car: L=%.2f m v_max=%.1f m/s a_max=%.1f m/s^2 "
               "phi_max=%.2f rad zeta_max=%.2f rad/s, Tiji dt=%.2f s eps=%.1f i_max=%d\n\n",
-              cases.size(), car.wheelbase_m, car.v_max_mps, car.a_max_mps2, car.phi_max_rad,
+              cases.size(),
+              map_path.empty() ? "hand-built corridors (no map found)"
+                               : (std::to_string(roads.size()) + " fleet itineraries of " + map_path + " (" +
+                                  std::to_string(left_out) + " needing a U-turn left out)").c_str(),
+              car.wheelbase_m, car.v_max_mps, car.a_max_mps2, car.phi_max_rad,
               car.zeta_max_radps, prm.dt_s, prm.epsilon, prm.i_max);
   print_table(ordered);
   return 0;

@@ -7,18 +7,15 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_maps.hpp"
+
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/map/route.hpp"
 
 namespace coopnav::map::test
 {
 
-/// Path of a shared map, or "" if ../shared/maps is absent (a user's clone).
-inline std::string shared_map(const std::string & name)
-{
-  const std::filesystem::path p = std::filesystem::path(SHARED_MAPS_DIR) / name;
-  return std::filesystem::exists(p) ? p.string() : std::string();
-}
+using coopnav::testing::shared_map;
 
 /// The TG edge from u to v (first by id), or kInvalidId.
 inline std::uint32_t edge_between(const TopologicalGraph & tg, std::uint32_t u, std::uint32_t v)

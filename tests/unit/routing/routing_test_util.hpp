@@ -6,17 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_maps.hpp"
+
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/routing/routing.hpp"
 
 namespace coopnav::routing::test
 {
 
-inline std::string shared_map(const std::string & name)
-{
-  const std::filesystem::path p = std::filesystem::path(SHARED_MAPS_DIR) / name;
-  return std::filesystem::exists(p) ? p.string() : std::string();
-}
+using coopnav::testing::shared_map;
 
 /// A route is continuous, starts/ends where asked, avoids blocked elements, and its cost is
 /// the sum of its lanes.

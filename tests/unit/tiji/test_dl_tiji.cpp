@@ -8,8 +8,12 @@
 #include "coopnav/tiji/corridor_builder.hpp"
 #include "coopnav/tiji/dl_tiji.hpp"
 #include "coopnav/tiji/setup.hpp"
+#include "corridor_check.hpp"
 
 namespace tiji = coopnav::tiji;
+using coopnav::tiji::testing::footprint_stays_inside;
+using coopnav::tiji::testing::Sweep;
+using coopnav::tiji::testing::sweep;
 namespace kin = coopnav::kinematics;
 using coopnav::core::kPi;
 
@@ -29,87 +33,11 @@ tiji::Corridor s_curve_corridor()
     {}, {{10, 0}, {kPi / 3 * 12, 1.0 / 12}, {kPi / 3 * 12, -1.0 / 12}, {20, 0}}, 3.5);
 }
 
-// Independent check, denser than the library's: every interval re-simulated with 5 sub-steps,
-// 9 points per long side, global projection (no search window).
-bool footprint_stays_inside(const kin::Trajectory & tr, const tiji::Corridor & c,
-                            const kin::CarParams & car)
-{
-  auto inside = [&](const kin::State & s) {
-    const coopnav::core::Vec2 f{std::cos(s.theta_rad), std::sin(s.theta_rad)};
-    const coopnav::core::Vec2 l{-f.y(), f.x()};
-    for (int k = 0; k < 9; ++k) {
-      const double along = -car.rear_axle_offset_m + car.length_m * k / 8.0;
-      for (const double side : {-0.5 * car.width_m, 0.5 * car.width_m}) {
-        const auto pr = c.project(s.position() + along * f + side * l);
-        if (std::abs(pr.lateral_m) > 0.5 * c.lane_width_m(pr.s_m) + 0.02) {
-          return false;
-        }
-      }
-    }
-    return true;
-  };
-  for (std::size_t i = 0; i + 1 < tr.size(); ++i) {
-    kin::State s = tr[i].state;
-    const double h = (tr[i + 1].t_s - tr[i].t_s) / 5.0;
-    for (int k = 0; k < 5; ++k) {
-      if (!inside(s)) {
-        return false;
-      }
-      s = kin::step_rk4(s, tr[i].control, h, car);
-    }
-  }
-  return inside(tr.back().state);
-}
-
-struct Sweep
-{
-  int plans{0};
-  int successes{0};
-  int split{0};
-};
-
-// MDL sweep: start on the centreline at many arc lengths and speeds, phi matching the lane
-// curvature, speed not above the lateral-acceleration limit (what the MDL itself would drive).
-Sweep sweep(const tiji::Corridor & c)
-{
-  const tiji::Setup setup(c);
-  const auto & car = setup.car();
-  Sweep out;
-  for (double s0 = 0.0; s0 < c.length_m() - 10.0; s0 += 2.5) {
-    const double kappa = c.max_abs_curvature_1pm(s0 - 3.0, s0 + 3.0);
-    const double v_cap = kappa > 1e-6 ? std::sqrt(setup.params().a_lat_max_mps2 / kappa) : 13.9;
-    for (double v0 : {0.0, 2.0, 4.0, 6.0, 8.0}) {
-      if (v0 > v_cap + 1e-9) {
-        continue;
-      }
-      const auto p = c.position(s0);
-      const tiji::State st{p.x(), p.y(), c.heading_rad(s0),
-                           std::atan(car.wheelbase_m * c.curvature_1pm(s0)), v0};
-      const tiji::Plan plan = setup.plan_free(st);
-      ++out.plans;
-      EXPECT_EQ(plan.result.inside_corridor,
-                tiji::inside_corridor(plan.trajectory(), c, kin::Footprint::from(car),
-                                      plan.local.s_start_m, 0.0));
-      for (const auto & smp : plan.trajectory()) {
-        EXPECT_TRUE(kin::within_bounds(smp.state, smp.control, car, 1e-9));
-      }
-      if (plan.success()) {
-        ++out.successes;
-        EXPECT_TRUE(footprint_stays_inside(plan.trajectory(), c, car))
-          << "s0=" << s0 << " v0=" << v0;
-        EXPECT_LE(plan.result.cost, setup.params().epsilon);
-        out.split += plan.result.n_used > 1 ? 1 : 0;
-      }
-    }
-  }
-  return out;
-}
-
 }  // namespace
 
 TEST(DlTiji, NinetyDegreeTurnStaysInLane)
 {
-  const Sweep r = sweep(turn_corridor());
+  const Sweep r = sweep(tiji::Setup(turn_corridor()));
   std::printf("90-degree turn: %d/%d plans succeeded, %d needed a split\n", r.successes, r.plans,
               r.split);
   EXPECT_GE(r.successes, r.plans * 95 / 100);
@@ -118,7 +46,7 @@ TEST(DlTiji, NinetyDegreeTurnStaysInLane)
 
 TEST(DlTiji, SCurveStaysInLane)
 {
-  const Sweep r = sweep(s_curve_corridor());
+  const Sweep r = sweep(tiji::Setup(s_curve_corridor()));
   std::printf("S-curve: %d/%d plans succeeded, %d needed a split\n", r.successes, r.plans, r.split);
   EXPECT_GE(r.successes, r.plans * 95 / 100);
   EXPECT_GT(r.split, 0);

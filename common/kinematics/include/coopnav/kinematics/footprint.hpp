@@ -16,7 +16,7 @@ namespace coopnav::kinematics
 struct Footprint
 {
   double length_m{4.0};
-  double width_m{1.75};
+  double width_m{1.8};
   double rear_axle_offset_m{0.8};
 
   static Footprint from(const CarParams & car)

@@ -29,7 +29,10 @@ struct Params
   // --- Alg. 2-4 (DL-Tiji) ---
   int split_max{5};               ///< largest n tried by DL-Tiji (Alg. 4 threshold)
   int split_depth_max{1};         ///< recursion depth of Alg. 3 (a piece that leaves the road is split again)
-  double lane_margin_m{0.0};      ///< clearance kept between the footprint and the lane edge [m]
+  /// Clearance kept between the footprint and the lane edge [m]. The footprint is checked at
+  /// the samples only; 5 cm covers the motion in between (measured: up to 3 cm at the front
+  /// corner on Krems turns at 7 m/s with dt 0.05 s).
+  double lane_margin_m{0.05};
   double intermediate_speed_tolerance_mps{1.0};  ///< |dv| tolerated at split states [m/s]
   double intermediate_phi_tolerance_rad{0.2};    ///< |dphi| tolerated at split states [rad]
 

@@ -1,6 +1,8 @@
 #ifndef COOPNAV__TIJI__SETUP_HPP_
 #define COOPNAV__TIJI__SETUP_HPP_
 
+#include <limits>
+
 #include "coopnav/kinematics/car_params.hpp"
 #include "coopnav/tiji/corridor.hpp"
 #include "coopnav/tiji/dl_tiji.hpp"
@@ -35,9 +37,12 @@ public:
   explicit Setup(Corridor corridor, kinematics::CarParams car = {}, Params params = {});
 
   /// MDL free driving: goal horizon_m ahead, v_g = v_max (capped), t_g optimised.
-  Plan plan_free(const State & current) const;
+  /// `s_hint_m`: the car's progress along the corridor (see make_free_problem); NaN = unknown.
+  Plan plan_free(const State & current,
+                 double s_hint_m = std::numeric_limits<double>::quiet_NaN()) const;
   /// CDL coordination slot: reach arc length s_target_m at t_g_s (fixed) with speed v_g_mps.
-  Plan plan_fixed(const State & current, double s_target_m, double t_g_s, double v_g_mps) const;
+  Plan plan_fixed(const State & current, double s_target_m, double t_g_s, double v_g_mps,
+                  double s_hint_m = std::numeric_limits<double>::quiet_NaN()) const;
   /// DL-Tiji on an explicit problem along this corridor.
   DlResult solve(const Problem & problem) const;
 

@@ -1,0 +1,48 @@
+#ifndef COOPNAV__TIJI__ITINERARY_CORRIDOR_HPP_
+#define COOPNAV__TIJI__ITINERARY_CORRIDOR_HPP_
+
+#include <limits>
+
+#include "coopnav/map/itinerary.hpp"
+#include "coopnav/tiji/corridor.hpp"
+
+namespace coopnav::tiji
+{
+
+/// How a map itinerary is turned into a drivable corridor.
+struct CorridorOptions
+{
+  double step_m{0.5};                   ///< sampling of straights and arcs [m]
+  double simplify_tolerance_m{0.3};     ///< Douglas-Peucker tolerance on the raw polygon [m]
+  double min_piece_m{8.0};              ///< shorter pieces are merged into their corner [m]
+  double max_fillet_radius_m{25.0};     ///< largest arc put at a corner [m]
+  double crossroad_extra_width_m{2.0};  ///< a junction is wider than a lane [m]
+  double crossroad_apron_m{8.0};        ///< ... also this far before and after it (kerb radius),
+                                        ///< then tapering to the lane width over as much again [m]
+};
+
+/// \brief The corridor a car drives along a map itinerary (Pi_A of §5.2.3) between two arc
+/// lengths of the itinerary.
+///
+/// The itinerary is the GG's raw polygon: lanes are OSM polylines with pieces down to a few
+/// centimetres, and every crossroad is a straight connector of 2-7 m, so its heading jumps at
+/// vertices and a 90-degree turn is two 45-degree corners 3 m apart, which no car can follow
+/// inside a 3 m lane. The centreline is therefore (1) simplified (Douglas-Peucker), (2) rid of
+/// pieces shorter than min_piece_m by replacing their two corners with the one where the
+/// neighbouring pieces meet (or by the middle of the piece for an S-jog), and (3) rounded with
+/// a circular fillet at each remaining corner, as large as max_fillet_radius_m allows with each
+/// fillet using at most half of each adjacent piece, so consecutive fillets never overlap.
+/// Widths come from the itinerary at the closest point, plus crossroad_extra_width_m inside a
+/// crossroad pass and crossroad_apron_m around it, where the car turns within the junction and
+/// its rounded kerbs rather than within its lane (a turn's fillet starts up to its radius
+/// before the corner).
+/// The corridor's arc length starts at 0 at `s_from_m` and differs slightly from the
+/// itinerary's: map between the two by projection.
+/// \throws std::invalid_argument unless s_from_m < s_to_m on an itinerary of >= 2 points.
+Corridor corridor_from_itinerary(const map::Itinerary & itinerary, double s_from_m = 0.0,
+                                 double s_to_m = std::numeric_limits<double>::infinity(),
+                                 const CorridorOptions & options = {});
+
+}  // namespace coopnav::tiji
+
+#endif  // COOPNAV__TIJI__ITINERARY_CORRIDOR_HPP_

@@ -1,0 +1,237 @@
+#include "coopnav/tiji/itinerary_corridor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "coopnav/core/angles.hpp"
+
+namespace coopnav::tiji
+{
+namespace
+{
+
+using Points = std::vector<core::Vec2>;
+
+double heading(const core::Vec2 & from, const core::Vec2 & to)
+{
+  return std::atan2(to.y() - from.y(), to.x() - from.x());
+}
+
+// Signed turn at vertex v of p (left > 0).
+double turn_at(const Points & p, std::size_t v)
+{
+  return core::angle_diff(heading(p[v], p[v + 1]), heading(p[v - 1], p[v]));
+}
+
+double distance_to_segment(const core::Vec2 & q, const core::Vec2 & a, const core::Vec2 & b)
+{
+  const core::Vec2 ab = b - a;
+  const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  return (a + t * ab - q).norm();
+}
+
+// The itinerary's polygon restricted to [s_from, s_to], ends interpolated, duplicates dropped.
+Points cut(const map::Itinerary & it, double s_from, double s_to)
+{
+  Points out{it.position(s_from)};
+  auto push = [&out](const core::Vec2 & p) {
+    if ((p - out.back()).norm() >= 1e-3) {
+      out.push_back(p);
+    }
+  };
+  const auto & s = it.arc_lengths();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] > s_from && s[i] < s_to) {
+      push(it.points()[i]);
+    }
+  }
+  push(it.position(s_to));
+  return out;
+}
+
+void douglas_peucker(const Points & p, std::size_t lo, std::size_t hi, double tol,
+                     std::vector<bool> & keep)
+{
+  double worst = 0.0;
+  std::size_t at = lo;
+  for (std::size_t i = lo + 1; i < hi; ++i) {
+    const double d = distance_to_segment(p[i], p[lo], p[hi]);
+    if (d > worst) {
+      worst = d;
+      at = i;
+    }
+  }
+  if (worst > tol) {
+    keep[at] = true;
+    douglas_peucker(p, lo, at, tol, keep);
+    douglas_peucker(p, at, hi, tol, keep);
+  }
+}
+
+Points simplify(const Points & p, double tol)
+{
+  std::vector<bool> keep(p.size(), false);
+  keep.front() = keep.back() = true;
+  douglas_peucker(p, 0, p.size() - 1, tol, keep);
+  Points out;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (keep[i]) {
+      out.push_back(p[i]);
+    }
+  }
+  return out;
+}
+
+// Replaces the shortest piece below min_len by one corner, until none is left. An end piece
+// loses its inner vertex (the itinerary's ends stay where they are).
+Points merge_short_pieces(Points p, double min_len)
+{
+  while (p.size() > 2) {
+    std::size_t best = p.size();
+    double best_len = min_len;
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {  // piece i -> i + 1
+      const double len = (p[i + 1] - p[i]).norm();
+      if (len < best_len) {
+        best_len = len;
+        best = i;
+      }
+    }
+    if (best == p.size()) {
+      break;
+    }
+    const std::size_t i = best;
+    if (i == 0 || i + 2 == p.size()) {
+      p.erase(p.begin() + static_cast<std::ptrdiff_t>(i == 0 ? 1 : i));
+      continue;
+    }
+    const double t0 = turn_at(p, i);
+    const double t1 = turn_at(p, i + 1);
+    const core::Vec2 middle = 0.5 * (p[i] + p[i + 1]);
+    core::Vec2 corner = middle;
+    if (t0 * t1 > 0.0 && std::abs(t0 + t1) > 0.05 && std::abs(t0 + t1) < 0.9 * core::kPi) {
+      // Where the pieces before and after meet: both corners turn the same way.
+      const core::Vec2 d0 = (p[i] - p[i - 1]).normalized();
+      const core::Vec2 d1 = (p[i + 2] - p[i + 1]).normalized();
+      const double cross = d0.x() * d1.y() - d0.y() * d1.x();
+      const core::Vec2 w = p[i + 1] - p[i];
+      const core::Vec2 meet = p[i] + (w.x() * d1.y() - w.y() * d1.x()) / cross * d0;
+      // Nearly parallel neighbours meet far away: that would be a spike, not a corner.
+      if ((meet - middle).norm() <= 2.0 * best_len + 1.0) {
+        corner = meet;
+      }
+    }
+    p[i] = corner;
+    p.erase(p.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+  }
+  return p;
+}
+
+// Fillets every corner of p, sampled every step_m.
+Points fillet(const Points & p, const CorridorOptions & o)
+{
+  Points out{p.front()};
+  auto emit = [&out](const core::Vec2 & q) {
+    if ((q - out.back()).norm() >= 1e-3) {
+      out.push_back(q);
+    }
+  };
+  auto straight_to = [&](const core::Vec2 & to) {
+    const core::Vec2 from = out.back();
+    const int k = std::max(1, static_cast<int>(std::ceil((to - from).norm() / o.step_m)));
+    for (int j = 1; j <= k; ++j) {
+      emit(from + (to - from) * (static_cast<double>(j) / k));
+    }
+  };
+  for (std::size_t v = 1; v + 1 < p.size(); ++v) {
+    const double turn = turn_at(p, v);
+    const double half = 0.5 * std::abs(turn);
+    if (half < 1e-4 || half > 0.5 * core::kPi - 1e-3) {  // straight on, or a full U-turn
+      straight_to(p[v]);
+      continue;
+    }
+    const core::Vec2 d_in = (p[v] - p[v - 1]).normalized();
+    const double tangent = std::min({0.5 * (p[v] - p[v - 1]).norm(), 0.5 * (p[v + 1] - p[v]).norm(),
+                                     o.max_fillet_radius_m * std::tan(half)});
+    const double radius = tangent / std::tan(half);
+    const core::Vec2 a = p[v] - tangent * d_in;
+    straight_to(a);
+    const core::Vec2 centre = a + (turn > 0.0 ? 1.0 : -1.0) * radius * core::Vec2{-d_in.y(), d_in.x()};
+    const core::Vec2 r0 = a - centre;
+    const int k = std::max(2, static_cast<int>(std::ceil(radius * std::abs(turn) / o.step_m)));
+    for (int j = 1; j <= k; ++j) {
+      const double c = std::cos(turn * j / k);
+      const double s = std::sin(turn * j / k);
+      emit(centre + core::Vec2{c * r0.x() - s * r0.y(), s * r0.x() + c * r0.y()});
+    }
+  }
+  straight_to(p.back());
+  return out;
+}
+
+// Width at each corridor point: the itinerary's at the closest point, searched forward from
+// the previous match (the itinerary may pass the same place twice).
+std::vector<double> widths_along(const Points & pts, const map::Itinerary & it, double s_from,
+                                 const CorridorOptions & o)
+{
+  const auto & ip = it.points();
+  const auto & is = it.arc_lengths();
+  std::size_t seg = 0;
+  while (seg + 2 < is.size() && is[seg + 1] <= s_from) {
+    ++seg;
+  }
+  std::vector<double> out;
+  out.reserve(pts.size());
+  for (const core::Vec2 & q : pts) {
+    double best = 1e18;
+    double best_s = is[seg];
+    std::size_t best_seg = seg;
+    double walked = 0.0;  // beyond the previous match's segment, however long that one is
+    for (std::size_t j = seg; j + 1 < ip.size() && walked < 40.0; ++j) {
+      const core::Vec2 ab = ip[j + 1] - ip[j];
+      const double t = std::clamp((q - ip[j]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+      const double d = (ip[j] + t * ab - q).norm();
+      if (d < best) {
+        best = d;
+        best_s = is[j] + t * (is[j + 1] - is[j]);
+        best_seg = j;
+      }
+      walked += j > seg ? ab.norm() : 0.0;
+    }
+    seg = best_seg;
+    // Full extra width over the pass and its aprons, tapering to none over the next
+    // apron length (a kerb does not step).
+    double extra = 0.0;
+    for (const auto & pass : it.crossroads()) {
+      const double outside = std::max({0.0, pass.entry_s_m - o.crossroad_apron_m - best_s,
+                                       best_s - pass.exit_s_m - o.crossroad_apron_m});
+      extra = std::max(extra, o.crossroad_extra_width_m *
+                                std::clamp(1.0 - outside / std::max(o.crossroad_apron_m, 1e-6), 0.0, 1.0));
+    }
+    out.push_back(it.lane_width_m(best_s) + extra);
+  }
+  return out;
+}
+
+}  // namespace
+
+Corridor corridor_from_itinerary(const map::Itinerary & itinerary, double s_from_m, double s_to_m,
+                                 const CorridorOptions & options)
+{
+  s_to_m = std::min(s_to_m, itinerary.length_m());
+  s_from_m = std::max(s_from_m, 0.0);
+  if (itinerary.points().size() < 2 || !(s_to_m - s_from_m > 1e-3)) {
+    throw std::invalid_argument("corridor_from_itinerary: empty stretch [" +
+                                std::to_string(s_from_m) + ", " + std::to_string(s_to_m) + "]");
+  }
+  Points pts = fillet(merge_short_pieces(simplify(cut(itinerary, s_from_m, s_to_m),
+                                                  options.simplify_tolerance_m),
+                                         options.min_piece_m),
+                      options);
+  std::vector<double> widths = widths_along(pts, itinerary, s_from_m, options);
+  return Corridor(std::move(pts), std::move(widths));
+}
+
+}  // namespace coopnav::tiji
