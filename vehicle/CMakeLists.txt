@@ -1,10 +1,11 @@
 # The vehicle: coopnav_vehicle holds the onboard stack without the middleware (unit tested
 # directly); coopnav-vehicle is the process that wires it to DDS.
-add_library(coopnav_vehicle src/onboard.cpp)
+add_library(coopnav_vehicle src/onboard.cpp src/platooning.cpp)
 add_library(coopnav::vehicle ALIAS coopnav_vehicle)
 target_include_directories(coopnav_vehicle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_vehicle
-  PUBLIC coopnav::map coopnav::scenario coopnav::traffic coopnav::priority coopnav_wire)
+  PUBLIC coopnav::map coopnav::scenario coopnav::traffic coopnav::priority coopnav::platoon
+         coopnav_wire)
 
 add_executable(coopnav-vehicle src/main.cpp)
 target_link_libraries(coopnav-vehicle PRIVATE coopnav::vehicle coopnav::runtime

@@ -5,7 +5,8 @@
      the participant range sized to the fleet (deploy/lib/fleetlib.py), so edits need no rebuild.
      Loopback only: UDPv4 on 127.0.0.1 (no shared-memory transport, so mixed fleets with
      Cyclone use the same data path), discovery by initial unicast peers on 127.0.0.1 for up
-     to 400 participants per host (the default of 4 breaks fleets; DDS-NOTES), plus Fast's
+     to 400 participants per host (the default of 4 breaks fleets; DDS-NOTES; mutation_tries raised
+     with it), plus Fast's
      SPDP multicast, which the whitelist keeps on lo. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -35,6 +36,10 @@
               <udpv4><address>127.0.0.1</address></udpv4>
             </locator>
           </initialPeersList>
+          <!-- Ports tried for a participant before it gives up; the default of 100 silently
+               leaves the 101st participant on a host undiscovered (measured: exactly 100 of
+               110 processes ever matched, no error logged). -->
+          <mutation_tries>400</mutation_tries>
         </builtin>
       </rtps>
     </participant>

@@ -224,6 +224,14 @@ def percentile(values, q):
     return v[min(len(v) - 1, int(q * (len(v) - 1) + 0.5))]
 
 
+def crossroad(v):
+    return v["crossroad_coordinations"] > 0
+
+
+def platoon(v):
+    return v["platoon_coordinations"] > 0
+
+
 def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
     vehicles = read_json_files(out / "vehicles")
     owners = read_json_files(out / "infrastructure")
@@ -273,20 +281,24 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "real_time_factor": round(cfg["fleet.time_scale"] * (1.0 - miss), 3),
         "mean_delay_pct": round(statistics.mean(delays), 2) if delays else None,
         "max_delay_pct": round(max(delays), 2) if delays else None,
-        # The study's nine features (MISSION.md "Evaluation"); platooning is not built yet,
-        # so its features are null rather than a zero that was never measured.
+        # The study's nine features (MISSION.md "Evaluation").
         "possible_conflicts": sum(o.get("conflicts", 0) for o in owners),
         "crossroad_coordinations_per_agent":
             round(statistics.mean([v["crossroad_coordinations"] for v in agents]), 3) if agents else None,
-        "platoon_coordinations_per_agent": None,
+        "platoon_coordinations_per_agent":
+            round(statistics.mean([v["platoon_coordinations"] for v in agents]), 3) if agents else None,
         "mean_crossroad_coordination_s":
             round(sum(v["coordination_time_s"] for v in agents) /
                   max(1, sum(v["crossroad_coordinations"] for v in agents)), 3) if agents else None,
         "max_crossroad_coordination_s": round(max([v["coordination_max_s"] for v in agents], default=0.0), 3),
-        "agents_no_coordination": sum(1 for v in agents if v["crossroad_coordinations"] == 0),
-        "agents_crossroad_only": sum(1 for v in agents if v["crossroad_coordinations"] > 0),
-        "agents_platoon_only": None,
-        "agents_both": None,
+        "agents_no_coordination": sum(1 for v in agents if not crossroad(v) and not platoon(v)),
+        "agents_crossroad_only": sum(1 for v in agents if crossroad(v) and not platoon(v)),
+        "agents_platoon_only": sum(1 for v in agents if platoon(v) and not crossroad(v)),
+        "agents_both": sum(1 for v in agents if crossroad(v) and platoon(v)),
+        "platoon_merges": sum(v["platoon_merges"] for v in agents),
+        "mean_platoon_time_s":
+            round(sum(v["platoon_time_s"] for v in agents) /
+                  max(1, sum(v["platoon_coordinations"] for v in agents)), 3) if agents else None,
         "slots_given_up": sum(v["slots_given_up"] for v in agents),
         "orders": sum(o["orders"] for o in owners),
         "acks": sum(o["acks"] for o in owners),
@@ -321,8 +333,10 @@ def print_table(s, out):
         ("possible conflicts", s["possible_conflicts"]),
         ("crossroad coordinations / agent", f"{s['crossroad_coordinations_per_agent']} "
                                             f"(mean {s['mean_crossroad_coordination_s']} s, max {s['max_crossroad_coordination_s']} s)"),
-        ("agents: none / crossroad only", f"{s['agents_no_coordination']} / {s['agents_crossroad_only']}"
-                                          " (platooning not built yet)"),
+        ("platoon coordinations / agent", f"{s['platoon_coordinations_per_agent']} "
+                                          f"(mean {s['mean_platoon_time_s']} s, merges {s['platoon_merges']})"),
+        ("agents: none / crossroad / platoon / both",
+         f"{s['agents_no_coordination']} / {s['agents_crossroad_only']} / {s['agents_platoon_only']} / {s['agents_both']}"),
         ("orders / ACKs / ACK timeouts", f"{s['orders']} / {s['acks']} / {s['ack_timeouts']}"),
         ("slots given back", s["slots_given_up"]),
     ]

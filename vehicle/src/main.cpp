@@ -30,6 +30,7 @@ int run_vehicle(const config::Config & cfg)
   vehicle::OnboardParams params;
   params.length_m = car.length_m;
   params.width_m = car.width_m;
+  params.rear_axle_offset_m = car.rear_axle_offset_m;
   params.a_max_mps2 = car.a_max_mps2;
   params.min_gap_m = cfg.get_double("vehicle.min_gap_m");
   params.headway_s = cfg.get_double("vehicle.headway_s");
@@ -55,6 +56,8 @@ int run_vehicle(const config::Config & cfg)
   mw::Publisher<wire::RouteAnnouncement> route_pub(*participant);
   mw::Publisher<wire::CoordinationAck> ack_pub(*participant);
   mw::Publisher<wire::Release> release_pub(*participant);
+  mw::Publisher<wire::PlatoonMessage> platoon_pub(*participant);
+  mw::Subscription<wire::PlatoonMessage> platoon_msgs(*participant);
   mw::Subscription<wire::VehicleState> states(*participant);
   mw::Subscription<wire::RouteAnnouncement> routes(*participant);
   mw::Subscription<wire::CoordinationOrder> orders(*participant);
@@ -67,6 +70,7 @@ int run_vehicle(const config::Config & cfg)
   route_pub.publish(onboard.route_message(clock.now_s()));
 
   double next_state_s = -1e300;
+  std::uint32_t platoon_leader = wire::kNone;
   double last_s = ticker.next();
   bool announced_departure = false;
   int result = runtime::kExitFailure;
@@ -89,10 +93,27 @@ int run_vehicle(const config::Config & cfg)
     for (const auto & a : slots.take()) {
       onboard.on_slots(a, now);
     }
+    for (const auto & m : platoon_msgs.take()) {
+      onboard.on_platoon(m, now);
+    }
     onboard.step(now, std::min(now - last_s, 0.2));
     last_s = now;
     for (const auto & r : onboard.take_releases()) {
       release_pub.publish(r);
+    }
+    if (onboard.platooning().leader_id() != platoon_leader) {
+      platoon_leader = onboard.platooning().leader_id();
+      if (platoon_leader != wire::kNone) {
+        spdlog::info("t={:.1f} s: platooning behind vehicle {} (platoon {})", now, platoon_leader,
+                     onboard.platooning().platoon_id());
+      } else {
+        spdlog::info("t={:.1f} s: left the platoon", now);
+      }
+    }
+    for (const auto & m : onboard.take_platoon_messages()) {
+      platoon_pub.publish(m);
+      spdlog::debug("platoon event {} to {} (platoon {})", static_cast<int>(m.event), m.target_id,
+                    m.platoon_id);
     }
     if (onboard.departed() && !announced_departure) {
       announced_departure = true;
@@ -149,7 +170,9 @@ int run_vehicle(const config::Config & cfg)
                       {"crossroads_ordered", c.crossroads_ordered},
                       {"coordination_time_s", c.coordination_time_s},
                       {"coordination_max_s", c.coordination_max_s},
-                      {"platoon_coordinations", 0},
+                      {"platoon_coordinations", c.platoon_coordinations},
+                      {"platoon_merges", c.platoon_merges},
+                      {"platoon_time_s", c.platoon_time_s},
                       {"stopped_time_s", c.stopped_time_s},
                       {"control_ticks_missed", ticker.missed()}};
   runtime::write_output(cfg, "vehicles/" + name + ".json", j);

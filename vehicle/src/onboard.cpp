@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "coopnav/core/angles.hpp"
+#include "coopnav/platoon/l_psi.hpp"
 #include "coopnav/priority/travel_time.hpp"
 
 namespace coopnav::vehicle
@@ -27,7 +28,11 @@ constexpr double kConflictWindowS = 10.0;
 
 Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
                  const OnboardParams & params)
-: city_(city), trip_(trip), params_(params), itinerary_(city, trip.route)
+: city_(city),
+  trip_(trip),
+  params_(params),
+  itinerary_(city, trip.route),
+  platooning_(trip.vehicle_id, !trip.dynamic_obstacle, params.platoon)
 {
   picture_.set_self(trip.vehicle_id);
   const auto & lanes = itinerary_.lanes();
@@ -352,6 +357,10 @@ void Onboard::step(double now_s, double dt_s)
                           lead->v_mps * lead->v_mps / (2.0 * params_.a_max_mps2);
     v_target = std::min(v_target, stop_law(stop_s, dt_s));
   }
+  platooning_.update(lead ? std::optional<CarAhead>(car_ahead(*lead)) : std::nullopt, now_s);
+  if (lead && platooning_.following() && platooning_.leader_id() == lead->id) {
+    v_target = std::min(v_target, platoon_speed(*lead));
+  }
   Pass * pass = next_pass();
   if (pass && !pass->committed) {
     const double stop_s = pass->where.entry_s_m - params_.stop_margin_m;
@@ -401,7 +410,78 @@ void Onboard::step(double now_s, double dt_s)
   if (s_ >= s_goal_) {
     ended_ = true;
     arrival_s_ = now_s + dt_s;
+    platooning_.end(arrival_s_);
   }
+  counters_.platoon_coordinations = platooning_.joins();
+  counters_.platoon_merges = platooning_.merges();
+  counters_.platoon_time_s = platooning_.time_following_s(now_s + dt_s);
+}
+
+void Onboard::on_platoon(const wire::PlatoonMessage & msg, double now_s)
+{
+  platooning_.on_message(msg, now_s);
+}
+
+CarAhead Onboard::car_ahead(const Leader & lead) const
+{
+  CarAhead ahead;
+  ahead.id = lead.id;
+  ahead.gap_m = lead.rear_s - front();
+  const traffic::KnownVehicle * known = picture_.find(lead.id);
+  ahead.agent = known && !known->dynamic_obstacle();
+  ahead.platoon_id = known && known->state ? known->state->platoon_id : wire::kNone;
+  // Same path: the lane it is on is ours now or next, and its next lane is the one we take
+  // after that (or we end on that lane).
+  ahead.same_next_lane = false;
+  if (known && known->state && known->route) {
+    const auto & mine = itinerary_.lanes();
+    const auto & theirs = known->route->edges;
+    const std::uint32_t their_index = known->state->route_index;
+    std::size_t i = 0;
+    while (i + 1 < mine.size() && s_ > mine[i].end_s_m) {
+      ++i;
+    }
+    for (std::size_t j = i; j < std::min(i + 2, mine.size()); ++j) {
+      if (mine[j].tg_edge == known->state->tg_edge) {
+        const std::uint32_t my_after = j + 1 < mine.size() ? mine[j + 1].tg_edge : wire::kNone;
+        const std::uint32_t their_after =
+          their_index + 1 < theirs.size() ? theirs[their_index + 1] : wire::kNone;
+        ahead.same_next_lane = my_after == wire::kNone || my_after == their_after;
+        break;
+      }
+    }
+  }
+  return ahead;
+}
+
+double Onboard::platoon_speed(const Leader & lead) const
+{
+  const traffic::KnownVehicle * known = picture_.find(lead.id);
+  if (!known || !known->state) {
+    return 0.0;
+  }
+  const auto & st = *known->state;
+  const double s_lead = lead.rear_s + 0.5 * st.length_m;
+  platoon::Motion leader{st.x_m, st.y_m, st.theta_rad, st.v_mps,
+                         st.v_mps * itinerary_.curvature(s_lead)};
+  const double heading = itinerary_.heading_rad(s_);
+  const core::Vec2 rear_axle = itinerary_.position(s_) -
+                               (0.5 * params_.length_m - params_.rear_axle_offset_m) *
+                                 core::Vec2{std::cos(heading), std::sin(heading)};
+  platoon::Motion me{rear_axle.x(), rear_axle.y(), heading, v_, v_ * itinerary_.curvature(s_)};
+  // Desired bumper gap: the car-following law's own equilibrium spacing plus 1 m, so that the
+  // platoon law tracks it smoothly and the car-following bound stays a backstop.
+  const double a = params_.a_max_mps2;
+  const double gap = params_.min_gap_m + params_.headway_s * v_ +
+                     v_ * v_ / (2.0 * a) * (1.0 / params_.plan_brake_fraction - 1.0) + 1.0;
+  platoon::Formation desired;
+  desired.l_m = 0.5 * st.length_m + gap + params_.length_m - params_.rear_axle_offset_m -
+                params_.platoon_d_m;
+  platoon::Gains gains;
+  gains.k_l = params_.platoon_k_l;
+  gains.d_m = params_.platoon_d_m;
+  const platoon::Command cmd = platoon::l_psi_control(leader, me, desired, gains);
+  return std::clamp(cmd.v_mps, 0.0, trip_.v_max_mps);
 }
 
 wire::VehicleState Onboard::state_message(double now_s)
@@ -414,9 +494,12 @@ wire::VehicleState Onboard::state_message(double now_s)
                                    : wire::VehicleKind::KIND_AGENT;
   st.state = wire::LayerState::STATE_FREE;
   st.crossroad_id = wire::kNone;
+  if (platooning_.following()) {
+    st.state = wire::LayerState::STATE_COORDINATION_PLATOONING;
+  }
   for (const auto & p : passes_) {
     if (!p.done && p.coordinated) {
-      st.state = wire::LayerState::STATE_COORDINATION_CROSSING;
+      st.state = wire::LayerState::STATE_COORDINATION_CROSSING;  // the crossroad decides first
     }
     if (!p.done && p.slot) {
       st.crossroad_id = p.where.node;
@@ -445,8 +528,8 @@ wire::VehicleState Onboard::state_message(double now_s)
   st.s_m = s_;
   st.itinerary_length_m = itinerary_.length_m();
   st.route_seq = 1;
-  st.platoon_id = wire::kNone;
-  st.leader_id = wire::kNone;
+  st.platoon_id = platooning_.platoon_id();
+  st.leader_id = platooning_.leader_id();
   st.length_m = params_.length_m;
   st.width_m = params_.width_m;
   return st;

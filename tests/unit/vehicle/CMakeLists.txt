@@ -1,4 +1,4 @@
 # coopnav::vehicle exists only when the processes are built (COOPNAV_WITH_PROCESSES).
 if(TARGET coopnav::vehicle)
-  coopnav_add_gtest(test_onboard SOURCES test_onboard.cpp LIBS coopnav::vehicle)
+  coopnav_add_gtest(test_onboard SOURCES test_onboard.cpp test_platooning.cpp LIBS coopnav::vehicle)
 endif()

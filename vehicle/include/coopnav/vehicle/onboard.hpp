@@ -10,6 +10,7 @@
 #include "coopnav/map/itinerary.hpp"
 #include "coopnav/scenario/scenario.hpp"
 #include "coopnav/traffic/traffic_picture.hpp"
+#include "coopnav/vehicle/platooning.hpp"
 #include "coopnav/wire/messages.hpp"
 
 namespace coopnav::vehicle
@@ -19,6 +20,7 @@ struct OnboardParams
 {
   double length_m{4.0};
   double width_m{1.8};
+  double rear_axle_offset_m{0.8};  ///< rear bumper to rear axle (l-psi control point)
   double a_max_mps2{2.0};
   /// Stop laws plan with this share of a_max, so a late decision still has braking left.
   double plan_brake_fraction{0.8};
@@ -29,6 +31,9 @@ struct OnboardParams
   double follow_range_m{80.0};
   double entry_slack_s{1.5};
   double spawn_clear_m{20.0};      ///< nobody this close to the spawn point, or wait
+  PlatoonParams platoon;
+  double platoon_k_l{0.5};         ///< l-psi gain on the separation [1/s]
+  double platoon_d_m{1.5};         ///< l-psi control point ahead of the rear axle [m]
 };
 
 /// What the onboard stack did, for the vehicle's result file and the run summary.
@@ -47,13 +52,17 @@ struct OnboardCounters
   double coordination_time_s{0.0}; ///< total time in Coordination-crossing at counted crossroads
   double coordination_max_s{0.0};  ///< longest single crossroad coordination (order -> release)
   double stopped_time_s{0.0};      ///< time at standstill after departure
+  int platoon_coordinations{0};    ///< platoons joined as a follower (accepted joins)
+  int platoon_merges{0};           ///< joins that brought our own followers along
+  double platoon_time_s{0.0};      ///< total time as a platoon follower
 };
 
 /// The onboard platform of one vehicle, without the middleware: the process feeds it the
 /// messages it received and publishes what it returns. Its own car is simulated here.
 ///
 /// Skeleton behaviour (W1): the car moves along its itinerary under a bounded longitudinal
-/// law (speed limited by the curvature ahead, by the car ahead and by stop lines); it may
+/// law (speed limited by the curvature ahead, by the car ahead and by stop lines; behind a
+/// platoon leader also by the l-psi law, which never overrides the car-following bound); it may
 /// enter a crossroad only inside a slot from the crossroad's owner (agents) or when the
 /// crossroad is free of others and nobody with an earlier arrival is coming (dynamic
 /// obstacles). Without a slot an agent stops before the stop line: a lost or late message
@@ -72,6 +81,7 @@ public:
   std::optional<wire::CoordinationAck> on_order(const wire::CoordinationOrder & order,
                                                 double now_s);
   void on_slots(const wire::SlotAssignment & slots, double now_s);
+  void on_platoon(const wire::PlatoonMessage & msg, double now_s);
 
   /// Advances the car from now_s by dt_s.
   void step(double now_s, double dt_s);
@@ -84,8 +94,11 @@ public:
   wire::RouteAnnouncement route_message(double now_s) const;
   /// Releases due since the last call (slots used or given back).
   std::vector<wire::Release> take_releases();
+  /// Platoon handshake messages due since the last call.
+  std::vector<wire::PlatoonMessage> take_platoon_messages() { return platooning_.take_outgoing(); }
 
   const OnboardCounters & counters() const { return counters_; }
+  const Platooning & platooning() const { return platooning_; }
   const map::Itinerary & itinerary() const { return itinerary_; }
   double departure_s() const { return departure_s_; }
   double arrival_s() const { return arrival_s_; }
@@ -128,6 +141,11 @@ private:
     std::uint32_t id{0};
   };
   std::optional<Leader> leader() const;
+  /// Pilot surveillance's view of the leader: kind, platoon and whether its route goes on
+  /// where ours does.
+  CarAhead car_ahead(const Leader & lead) const;
+  /// Speed command of the l-psi law behind `lead` (thesis eq 5.40-5.42).
+  double platoon_speed(const Leader & lead) const;
   double stop_law(double stop_s, double dt_s) const;
   bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const;
   bool others_inside_or_coming(const Pass & pass, double now_s, double my_clear_s,
@@ -144,6 +162,7 @@ private:
   std::set<std::uint32_t> heard_;
   std::vector<wire::Release> releases_;
   OnboardCounters counters_;
+  Platooning platooning_;
   double s_start_{0.0};
   double s_goal_{0.0};
   double s_{0.0};
