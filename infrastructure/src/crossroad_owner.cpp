@@ -156,6 +156,8 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
   for (const auto & a : here) {
     const auto & v = *picture_.find(a.vehicle_id);
     const double v_max = v.route->v_max_mps;
+    // Inside the region no faster than the car's own turn bound (0 = not announced).
+    const double v_cross = a.stretch->v_limit_mps > 0.0 ? std::min(v_max, a.stretch->v_limit_mps) : v_max;
     const double a_max = v.route->a_max_mps2 > 0.0 ? v.route->a_max_mps2 : params_.default_a_max_mps2;
     const double through = a.stretch->s_exit_m - a.stretch->s_entry_m + v.state->length_m;
     const bool dynamic = v.dynamic_obstacle();
@@ -167,8 +169,9 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
       // Somebody in the region without a slot of ours: it is there until it is through.
       if (c.granted.count(a.vehicle_id) == 0) {
         const double left = through + a.front_to_entry_m;
-        busy.push_back({now_s, now_s + priority::fastest_travel(std::max(0.0, left), a.v_mps,
-                                                                v_max, a_max).time_s +
+        busy.push_back({now_s, now_s + priority::fastest_travel(std::max(0.0, left),
+                                                                std::min(a.v_mps, v_cross),
+                                                                v_cross, a_max).time_s +
                                  kCrossingPadS});
       }
       continue;
@@ -184,9 +187,10 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
     cand.id = a.vehicle_id;
     cand.dynamic_obstacle = uncontrolled;
     cand.t_free_s = now_s + arrive.time_s;
-    cand.cross_free_s =
-      priority::fastest_travel(through, arrive.end_speed_mps, v_max, a_max).time_s + kCrossingPadS;
-    cand.cross_from_rest_s = priority::fastest_travel(through, 0.0, v_max, a_max).time_s + kCrossingPadS;
+    cand.cross_free_s = priority::fastest_travel(through, std::min(arrive.end_speed_mps, v_cross),
+                                                 v_cross, a_max).time_s +
+                        kCrossingPadS;
+    cand.cross_from_rest_s = priority::fastest_travel(through, 0.0, v_cross, a_max).time_s + kCrossingPadS;
     cand.rest_s = std::max(0.0, v.route->length_m - a.stretch->s_exit_m) / v_max;
     candidates.push_back(cand);
     region[a.vehicle_id] = {a.stretch->s_entry_m, a.stretch->s_exit_m};

@@ -43,9 +43,30 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
   s_ = s_start_;
   for (const auto & c : itinerary_.crossroads()) {
     if (city_.tg().node(c.node).is_crossroad()) {
-      passes_.push_back({c, std::nullopt, 0, wire::kNone, false, false, false});
+      Pass pass{c, std::nullopt, 0, wire::kNone, false, false, false};
+      // The same curvature bound as the speed law in step(), over the whole body's passage.
+      pass.v_limit_mps = trip_.v_max_mps;
+      for (double s = c.entry_s_m; s <= c.exit_s_m + params_.length_m; s += 0.5) {
+        const double kappa = std::abs(itinerary_.curvature(s));
+        if (kappa > 1e-6) {
+          pass.v_limit_mps = std::min(pass.v_limit_mps, std::sqrt(params_.lateral_accel_mps2 / kappa));
+        }
+      }
+      passes_.push_back(pass);
     }
   }
+}
+
+double Onboard::clear_time_s(const Pass & pass) const
+{
+  const double to_entry = std::max(0.0, pass.where.entry_s_m - front());
+  const double through = std::min(pass.where.exit_s_m + params_.length_m - front(),
+                                  pass.where.exit_s_m - pass.where.entry_s_m + params_.length_m);
+  const auto arrive = priority::fastest_travel(to_entry, v_, trip_.v_max_mps, params_.a_max_mps2);
+  return arrive.time_s + priority::fastest_travel(std::max(0.0, through),
+                                                  std::min(arrive.end_speed_mps, pass.v_limit_mps),
+                                                  pass.v_limit_mps, params_.a_max_mps2)
+                           .time_s;
 }
 
 double Onboard::free_flow_s() const
@@ -283,9 +304,7 @@ bool Onboard::others_inside_or_coming(const Pass & pass, double now_s, double my
 bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const
 {
   const double to_entry = std::max(0.0, pass.where.entry_s_m - front());
-  const double through = (pass.where.exit_s_m - pass.where.entry_s_m) + params_.length_m;
-  const double clear_s =
-    priority::fastest_travel(to_entry + through, v_, trip_.v_max_mps, params_.a_max_mps2).time_s;
+  const double clear_s = clear_time_s(pass);
   // Do not block the box: there must be room for the whole car beyond the exit.
   if (lead && lead->rear_s < pass.where.exit_s_m + params_.length_m + params_.min_gap_m &&
       lead->v_mps < 1.0) {
@@ -549,7 +568,7 @@ wire::RouteAnnouncement Onboard::route_message(double now_s) const
   r.edges = trip_.route.edges;
   for (const auto & p : passes_) {
     r.stretches.push_back({p.where.node, p.where.in_edge, p.where.out_edge, p.where.entry_s_m,
-                           p.where.exit_s_m});
+                           p.where.exit_s_m, p.v_limit_mps});
   }
   r.length_m = itinerary_.length_m();
   r.v_max_mps = trip_.v_max_mps;

@@ -126,6 +126,7 @@ private:
     double order_s{0.0};      ///< when the first order for this pass arrived
     bool committed{false};    ///< front past the point of no stopping, or in the region
     bool done{false};         ///< rear past the region
+    double v_limit_mps{0.0};  ///< our speed bound through the region (turn curvature)
   };
 
   double front() const { return s_ + 0.5 * params_.length_m; }
@@ -141,6 +142,9 @@ private:
     std::uint32_t id{0};
   };
   std::optional<Leader> leader() const;
+  /// Time until the rear is out of the pass's region at best (full acceleration, but no
+  /// faster than the turn allows inside it).
+  double clear_time_s(const Pass & pass) const;
   /// Pilot surveillance's view of the leader: kind, platoon and whether its route goes on
   /// where ours does.
   CarAhead car_ahead(const Leader & lead) const;
