@@ -33,6 +33,10 @@ def main():
                      help="YAML file over the defaults (repeatable, applied in order)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="sets",
                      help="override one key (repeatable); see docs/CONFIG.md")
+    run.add_argument("--vehicle-set", action="append", default=[], metavar="ID:KEY=VALUE",
+                     dest="vehicle_sets",
+                     help="override one key for vehicle ID only (repeatable), e.g. a car that "
+                          "never hears orders: 3:faults.drop=1.0 3:faults.topics=[order]")
     run.add_argument("--out", metavar="DIR", help="output folder (default runs/fleet-<time>)")
     run.add_argument("--no-build", action="store_true",
                      help="do not install packages or build first (deploy/fleet does both by default)")
@@ -40,7 +44,8 @@ def main():
     args = parser.parse_args()
     if args.command == "run":
         out = Path(args.out) if args.out else REPO / "runs" / time.strftime("fleet-%Y%m%d-%H%M%S")
-        summary = fleetlib.run_fleet(REPO, args.config, args.sets, out, quiet=args.quiet)
+        summary = fleetlib.run_fleet(REPO, args.config, args.sets, out, quiet=args.quiet,
+                                     vehicle_sets=args.vehicle_sets)
         fleetlib.print_table(summary, out)
         sys.exit(0 if summary["success"] else 1)
 

@@ -132,8 +132,25 @@ def read_json_files(folder):
     return out
 
 
-def run_fleet(repo, configs, sets, out, quiet=False):
+def per_vehicle_sets(repo, configs, sets, vehicle_sets, n):
+    """--vehicle-set ID:KEY=VALUE -> {id: [KEY=VALUE, ...]}, each vehicle's configuration
+    validated as a whole before anything starts."""
+    out = {}
+    for item in vehicle_sets:
+        vid, sep, assignment = item.partition(":")
+        if not sep or not vid.isdigit() or "=" not in assignment:
+            raise ConfigError(f"--vehicle-set {item}: expected ID:KEY=VALUE")
+        if int(vid) >= n:
+            raise ConfigError(f"--vehicle-set {item}: vehicle {vid} is not below fleet.vehicles ({n})")
+        out.setdefault(int(vid), []).append(assignment)
+    for vid, extra in out.items():
+        effective_config(repo, configs, sets + extra)
+    return out
+
+
+def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
     cfg = effective_config(repo, configs, sets)
+    own_sets = per_vehicle_sets(repo, configs, sets, list(vehicle_sets), cfg["fleet.vehicles"])
     out = Path(out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     bindir = build_dir(repo) / "bin"
@@ -177,8 +194,9 @@ def run_fleet(repo, configs, sets, out, quiet=False):
                         ["--set", f"infrastructure.id={i}"])
             time.sleep(spacing)
         for i in range(n):
+            extra = [a for s in own_sets.get(i, []) for a in ("--set", s)]
             fleet.start(f"vehicle-{i}", [str(bindir / "coopnav-vehicle")] + base +
-                        ["--set", f"vehicle.id={i}"])
+                        ["--set", f"vehicle.id={i}"] + extra)
             time.sleep(spacing)
         deadline = t_start + cfg["fleet.timeout_s"]
         last_report = 0.0

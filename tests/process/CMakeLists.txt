@@ -20,6 +20,13 @@ add_test(NAME Fleet.Krems.mixed
 set_tests_properties(Fleet.Krems.mixed PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
 
+# Protocol: an agent that never hears orders is treated as a dynamic obstacle (mixed vendors).
+add_test(NAME Protocol.SilentAgentIsTreatedAsDynamicObstacle
+         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_protocol.py --vendor mixed
+                 --out ${CMAKE_BINARY_DIR}/test-output/protocol-silent-agent)
+set_tests_properties(Protocol.SilentAgentIsTreatedAsDynamicObstacle PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 300 RUN_SERIAL TRUE LABELS "process;fleet")
+
 foreach(case bad_input help signals config_doc)
   add_test(NAME Executables.${case}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_executables.py ${case})
