@@ -96,24 +96,22 @@ def dds_profiles(repo, cfg, out, participants):
     Unicast discovery on loopback probes every index of the range (Fast: initial peers,
     Cyclone: MaxAutoParticipantIndex), so the shipped 400 costs a fleet of 20 twenty times
     the discovery traffic it needs. A configuration that names its own files is kept."""
-    args = []
     size = participants + PROFILE_MARGIN
     folder = out / "dds"
     folder.mkdir(parents=True, exist_ok=True)
+
+    def sized_copy(name, tag):
+        text = (repo / "deploy" / "dds" / name).read_text()
+        shipped = f"<{tag}>400</{tag}>"
+        assert shipped in text, f"deploy/dds/{name} changed"
+        (folder / name).write_text(text.replace(shipped, f"<{tag}>{size}</{tag}>"))
+        return folder / name
+
+    args = []
     if cfg["dds.fastdds_profiles"] == "builtin":
-        text = (repo / "deploy" / "dds" / "fastdds.xml").read_text()
-        assert "<maxInitialPeersRange>400</maxInitialPeersRange>" in text, "deploy/dds/fastdds.xml changed"
-        text = text.replace("<maxInitialPeersRange>400</maxInitialPeersRange>",
-                            f"<maxInitialPeersRange>{size}</maxInitialPeersRange>")
-        (folder / "fastdds.xml").write_text(text)
-        args += ["--set", f"dds.fastdds_profiles={folder / 'fastdds.xml'}"]
+        args += ["--set", f"dds.fastdds_profiles={sized_copy('fastdds.xml', 'maxInitialPeersRange')}"]
     if cfg["dds.cyclonedds_uri"] == "builtin":
-        text = (repo / "deploy" / "dds" / "cyclonedds.xml").read_text()
-        assert "<MaxAutoParticipantIndex>400</MaxAutoParticipantIndex>" in text, "deploy/dds/cyclonedds.xml changed"
-        text = text.replace("<MaxAutoParticipantIndex>400</MaxAutoParticipantIndex>",
-                            f"<MaxAutoParticipantIndex>{size}</MaxAutoParticipantIndex>")
-        (folder / "cyclonedds.xml").write_text(text)
-        args += ["--set", f"dds.cyclonedds_uri=file://{folder / 'cyclonedds.xml'}"]
+        args += ["--set", f"dds.cyclonedds_uri=file://{sized_copy('cyclonedds.xml', 'MaxAutoParticipantIndex')}"]
     return args
 
 

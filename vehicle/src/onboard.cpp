@@ -47,14 +47,18 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
       // The same curvature bound as the speed law in step(), over the whole body's passage.
       pass.v_limit_mps = trip_.v_max_mps;
       for (double s = c.entry_s_m; s <= c.exit_s_m + params_.length_m; s += 0.5) {
-        const double kappa = std::abs(itinerary_.curvature(s));
-        if (kappa > 1e-6) {
-          pass.v_limit_mps = std::min(pass.v_limit_mps, std::sqrt(params_.lateral_accel_mps2 / kappa));
-        }
+        pass.v_limit_mps = std::min(pass.v_limit_mps, turn_speed_mps(s));
       }
       passes_.push_back(pass);
     }
   }
+}
+
+double Onboard::turn_speed_mps(double s_m) const
+{
+  const double kappa = std::abs(itinerary_.curvature(s_m));
+  return kappa > 1e-6 ? std::sqrt(params_.lateral_accel_mps2 / kappa)
+                      : std::numeric_limits<double>::infinity();
 }
 
 double Onboard::clear_time_s(const Pass & pass) const
@@ -362,13 +366,9 @@ void Onboard::step(double now_s, double dt_s)
   // Turns: the curvature over the braking distance ahead bounds the speed.
   const double look = v_ * v_ / (2.0 * params_.a_max_mps2) + 10.0;
   for (double ds = 0.0; ds <= look; ds += 2.0) {
-    const double kappa = std::abs(itinerary_.curvature(front() + ds));
-    if (kappa > 1e-6) {
-      const double v_turn = std::sqrt(params_.lateral_accel_mps2 / kappa);
-      v_target = std::min(v_target, std::sqrt(v_turn * v_turn +
-                                              2.0 * params_.plan_brake_fraction *
-                                                params_.a_max_mps2 * ds));
-    }
+    const double v_turn = turn_speed_mps(front() + ds);
+    v_target = std::min(v_target, std::sqrt(v_turn * v_turn + 2.0 * params_.plan_brake_fraction *
+                                                                params_.a_max_mps2 * ds));
   }
   const auto lead = leader();
   if (lead) {

@@ -142,6 +142,8 @@ private:
     std::uint32_t id{0};
   };
   std::optional<Leader> leader() const;
+  /// Speed bound of the lateral-acceleration limit at arc length s (infinite on a straight).
+  double turn_speed_mps(double s_m) const;
   /// Time until the rear is out of the pass's region at best (full acceleration, but no
   /// faster than the turn allows inside it).
   double clear_time_s(const Pass & pass) const;
