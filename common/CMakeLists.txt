@@ -8,6 +8,7 @@ set(COOPNAV_LIBRARIES
   routing     # L2 A*, D* Lite over the TG
   tiji        # L2 Tiji and DL-Tiji trajectory generation
   conflict    # L3 conflict regions, non-return points, windows
+  locality    # L2 tiles of the city as DDS partition names (who hears whom)
   traffic     # L1 latest states and routes of the others (wire types, no DDS)
   scenario    # L3 trips of a fleet (seeded), crossroad ownership partition
   priority    # L4 crossing order over k!, time slots

@@ -33,6 +33,13 @@ faults:
   seed: 1
   topics: []
 
+# Who hears whom (docs/ARCHITECTURE.md): the city is cut into square tiles, one DDS
+# partition each; a vehicle publishes its state into its tile and reads the tiles near it.
+locality:
+  tile_m: 200.0
+  hearing_m: 150.0
+  lookahead_m: 60.0
+
 vehicle:
   id: 0
   v_max_mps: 10.0

@@ -35,6 +35,10 @@ faults.reorder: {type: double, min: 0.0, max: 1.0, description: "Probability tha
 faults.seed: {type: int, min: 0, max: 4294967295, description: "Seed of the fault streams (mixed with the process identity)."}
 faults.topics: {type: strings, values: [vehicle_state, route, order, ack, slots, release, platoon, ownership], description: "Topics the faults apply to; [] = every topic."}
 
+locality.tile_m: {type: double, min: 0.0, max: 100000.0, unit: m, description: "Side of the square tiles the city is cut into, one DDS partition per tile (tile_I_J): a vehicle publishes its state into its tile and reads the tiles near it, owners read the tiles near their crossroads, the observer reads every tile with a road. 0 = no partitions, every process hears every other (the topology that collapses near 75 processes on 2 cores, DDS-NOTES)."}
+locality.hearing_m: {type: double, min: 10.0, max: 100000.0, unit: m, description: "A vehicle hears the state, route and platoon messages of every vehicle within this distance; an owner hears this far around its crossroads. At least the car-following range (85 m) and infrastructure.approach_distance_m."}
+locality.lookahead_m: {type: double, min: 0.0, max: 10000.0, unit: m, description: "A vehicle makes the state writer of a tile this far ahead on its itinerary before it enters it, so the readers there have matched it by then."}
+
 vehicle.id: {type: int, min: 0, max: 65535, description: "This vehicle's id (unique in the fleet). Set per process by deploy/fleet."}
 vehicle.v_max_mps: {type: double, min: 0.5, max: 40.0, unit: m/s, description: "Top speed."}
 vehicle.a_max_mps2: {type: double, min: 0.1, max: 10.0, unit: m/s^2, description: "Largest acceleration and braking."}

@@ -9,6 +9,7 @@
 #include "coopnav/infrastructure/crossroad_owner.hpp"
 #include "coopnav/middleware/pubsub.hpp"
 #include "coopnav/runtime/fleet.hpp"
+#include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/process.hpp"
 
 namespace
@@ -34,6 +35,7 @@ int run_infrastructure(const config::Config & cfg)
   }
   const std::string name = "infrastructure-" + std::to_string(index);
   runtime::Fleet fleet = runtime::load_fleet(cfg);
+  const std::optional<runtime::Locality> loc = runtime::load_locality(cfg, *fleet.city);
   const auto crossroads = scenario::owned_crossroads(*fleet.city, index, owners);
 
   infrastructure::OwnerParams params;
@@ -54,8 +56,22 @@ int run_infrastructure(const config::Config & cfg)
   mw::Publisher<wire::CoordinationOrder> order_pub(*participant);
   mw::Publisher<wire::SlotAssignment> slot_pub(*participant);
   mw::Publisher<wire::CrossroadOwnership> ownership_pub(*participant);
-  mw::Subscription<wire::VehicleState> states(*participant);
-  mw::Subscription<wire::RouteAnnouncement> routes(*participant);
+  // It hears the tiles within locality.hearing_m of its crossroads (docs/ARCHITECTURE.md).
+  std::set<locality::Tile> near_mine;
+  for (const auto id : crossroads) {
+    if (loc) {
+      for (const auto & t : loc->tiling.tiles_near(fleet.city->tg().node(id).position, loc->hearing_m)) {
+        near_mine.insert(t);
+      }
+    }
+  }
+  const mw::EndpointOptions heard{runtime::partitions_of(loc, near_mine)};
+  mw::Subscription<wire::VehicleState> states(*participant, heard);
+  mw::Subscription<wire::RouteAnnouncement> routes(*participant, heard);
+  if (loc) {
+    spdlog::info("locality: reads {} tiles of {} m around its crossroads", near_mine.size(),
+                 loc->tiling.tile_m());
+  }
   mw::Subscription<wire::CoordinationAck> acks(*participant);
   mw::Subscription<wire::Release> releases(*participant);
 

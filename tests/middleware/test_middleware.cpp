@@ -1,5 +1,6 @@
 // The middleware contract, run for every (writer vendor, reader vendor) pair inside one
-// process: delivery, keyed instances beyond Fast's default limit of 10, partitions,
+// process: delivery, keyed instances beyond Fast's default limit of 10, partitions (fixed and
+// moving with a vehicle),
 // invalid samples refused, and fault injection measured over real DDS traffic.
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 
 #include "child_process.hpp"
 #include "coopnav/middleware/make_participant.hpp"
+#include "coopnav/middleware/partitioned.hpp"
 #include "coopnav/middleware/pubsub.hpp"
 #include "coopnav/wire/testing.hpp"
 
@@ -127,6 +129,51 @@ TEST_P(MiddlewarePair, PartitionsSeparateNeighbourhoods)
   EXPECT_EQ(collect(near, 1).size(), 1u);
   std::this_thread::sleep_for(200ms);
   EXPECT_TRUE(far.take().empty());
+}
+
+TEST_P(MiddlewarePair, MovingSubscriptionHearsItsNewTilesAndNoLongerItsOldOnes)
+{
+  auto w = make(GetParam().writer, "writer");
+  auto r = make(GetParam().reader, "reader");
+  mw::PartitionedPublisher<wire::CoordinationAck> pub(*w);
+  pub.prepare("tile_0_0");
+  pub.prepare("tile_5_5");
+  EXPECT_EQ(pub.writers(), 2u);
+  mw::MovingSubscription<wire::CoordinationAck> sub(*r, {"tile_0_0"}, 300ms);
+  // Publishes `id` into `tile` until it is heard (samples sent before the match are lost).
+  const auto heard = [&](std::uint32_t id, const std::string& tile) {
+    wire::CoordinationAck m;
+    wire::testing::fill(id, m);
+    for (int k = 0; k < 100; ++k) {
+      pub.publish(m, tile);
+      std::this_thread::sleep_for(50ms);
+      for (const auto& got : sub.take()) {
+        if (got.vehicle_id == m.vehicle_id) {
+          return true;
+        }
+      }
+    }
+    return false;
+  };
+  ASSERT_TRUE(heard(1, "tile_0_0"));
+  EXPECT_TRUE(sub.set_partitions({"tile_5_5"}));
+  EXPECT_FALSE(sub.set_partitions({"tile_5_5", "tile_5_5"}));
+  ASSERT_TRUE(heard(2, "tile_5_5"));
+  std::this_thread::sleep_for(400ms);
+  sub.take();  // the old reader's handover is over: it goes
+  EXPECT_EQ(sub.readers(), 1u);
+  wire::CoordinationAck old;
+  wire::testing::fill(3, old);
+  for (int k = 0; k < 5; ++k) {
+    pub.publish(old, "tile_0_0");
+  }
+  std::this_thread::sleep_for(300ms);
+  for (const auto& got : sub.take()) {
+    EXPECT_NE(got.vehicle_id, old.vehicle_id);
+  }
+  EXPECT_EQ(sub.changes(), 2u);
+  pub.retain({"tile_5_5"});
+  EXPECT_EQ(pub.writers(), 1u);
 }
 
 TEST_P(MiddlewarePair, InvalidSamplesAreRefusedAndCounted)

@@ -55,6 +55,8 @@ def case_bad_input(f):
         (["--set", "vehicle.id=20"], {}, "vehicle.id", ["coopnav-vehicle"]),
         (["--set", "infrastructure.id=1"], {}, "infrastructure.id", ["coopnav-infrastructure"]),
         (["--no-such-option"], {}, "--no-such-option", PROCESSES),
+        (["--set", "locality.hearing_m=40"], {}, "locality.hearing_m", PROCESSES),
+        (["--set", "locality.tile_m=-5"], {}, "locality.tile_m", every),
     ]
     for args, env, needle, exes in table:
         for exe in exes:

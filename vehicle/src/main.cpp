@@ -5,8 +5,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "coopnav/middleware/partitioned.hpp"
 #include "coopnav/middleware/pubsub.hpp"
 #include "coopnav/runtime/fleet.hpp"
+#include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/planning_params.hpp"
 #include "coopnav/runtime/process.hpp"
 #include "coopnav/vehicle/onboard.hpp"
@@ -19,6 +21,7 @@ int run_vehicle(const config::Config & cfg)
 {
   const auto id = static_cast<std::uint32_t>(cfg.get_int("vehicle.id"));
   runtime::Fleet fleet = runtime::load_fleet(cfg);
+  const std::optional<runtime::Locality> loc = runtime::load_locality(cfg, *fleet.city);
   if (id >= fleet.trips.size()) {
     throw config::ConfigError("vehicle.id: " + std::to_string(id) + " is not below fleet.vehicles (" +
                               std::to_string(fleet.trips.size()) + ")");
@@ -52,16 +55,53 @@ int run_vehicle(const config::Config & cfg)
                onboard.itinerary().crossroads().size(), onboard.itinerary().length_m(),
                trip.depart_s, mw::to_string(participant->vendor()));
 
-  mw::Publisher<wire::VehicleState> state_pub(*participant);
-  mw::Publisher<wire::RouteAnnouncement> route_pub(*participant);
+  // Who hears whom (docs/ARCHITECTURE.md): the state goes into the tile the car is in, the
+  // route and platoon messages into every tile of the itinerary; the car reads the tiles near
+  // it. Orders, slots, ACKs and releases stay in the default partition (few writers or few
+  // readers: the owners).
+  const auto & itinerary = onboard.itinerary();
+  const auto itinerary_tiles =
+    loc ? loc->tiling.tiles_along(itinerary.points(), 0.0) : std::set<locality::Tile>{};
+  const mw::EndpointOptions on_itinerary{runtime::partitions_of(loc, itinerary_tiles)};
+  std::optional<locality::Neighbourhood> hood;
+  if (loc) {
+    hood.emplace(loc->tiling, loc->hearing_m);
+    hood->update(itinerary.position(onboard.s_m()));
+  }
+  const auto heard = [&] { return hood ? hood->partitions() : std::vector<std::string>{}; };
+  mw::PartitionedPublisher<wire::VehicleState> state_pub(*participant);
+  mw::Publisher<wire::RouteAnnouncement> route_pub(*participant, on_itinerary);
   mw::Publisher<wire::CoordinationAck> ack_pub(*participant);
   mw::Publisher<wire::Release> release_pub(*participant);
-  mw::Publisher<wire::PlatoonMessage> platoon_pub(*participant);
-  mw::Subscription<wire::PlatoonMessage> platoon_msgs(*participant);
-  mw::Subscription<wire::VehicleState> states(*participant);
-  mw::Subscription<wire::RouteAnnouncement> routes(*participant);
+  mw::Publisher<wire::PlatoonMessage> platoon_pub(*participant, on_itinerary);
+  mw::MovingSubscription<wire::PlatoonMessage> platoon_msgs(*participant, heard());
+  mw::MovingSubscription<wire::VehicleState> states(*participant, heard());
+  mw::MovingSubscription<wire::RouteAnnouncement> routes(*participant, heard());
   mw::Subscription<wire::CoordinationOrder> orders(*participant);
   mw::Subscription<wire::SlotAssignment> slots(*participant);
+  // The state writer of the tile the car is in, made `lookahead_m` before it gets there.
+  const auto state_partition = [&](double s_m) -> std::string {
+    if (!loc) {
+      return {};
+    }
+    std::set<std::string> keep;
+    for (double ds = 0.0; ds <= loc->lookahead_m; ds += 0.25 * loc->tiling.tile_m()) {
+      const double s = std::min(s_m + ds, itinerary.length_m());
+      keep.insert(locality::Tiling::partition(loc->tiling.tile_of(itinerary.position(s))));
+    }
+    const std::string here = locality::Tiling::partition(loc->tiling.tile_of(itinerary.position(s_m)));
+    keep.insert(here);
+    state_pub.retain(keep);
+    for (const auto & p : keep) {
+      state_pub.prepare(p);
+    }
+    return here;
+  };
+  state_partition(onboard.s_m());
+  if (loc) {
+    spdlog::info("locality: {} m tiles, hears {} m: {} tiles on the itinerary, reads {} now",
+                 loc->tiling.tile_m(), loc->hearing_m, itinerary_tiles.size(), heard().size());
+  }
 
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
@@ -98,6 +138,12 @@ int run_vehicle(const config::Config & cfg)
     }
     onboard.step(now, std::min(now - last_s, 0.2));
     last_s = now;
+    if (hood && hood->update(itinerary.position(onboard.s_m()))) {
+      states.set_partitions(hood->partitions());
+      routes.set_partitions(hood->partitions());
+      platoon_msgs.set_partitions(hood->partitions());
+      spdlog::debug("t={:.1f} s: now reading {} tiles", now, hood->tiles().size());
+    }
     for (const auto & r : onboard.take_releases()) {
       release_pub.publish(r);
     }
@@ -120,13 +166,13 @@ int run_vehicle(const config::Config & cfg)
       spdlog::info("departed at t={:.2f} s", onboard.departure_s());
     }
     if (onboard.departed() && now >= next_state_s) {
-      state_pub.publish(onboard.state_message(now));
+      state_pub.publish(onboard.state_message(now), state_partition(onboard.s_m()));
       next_state_s = now + state_period;
     }
     if (onboard.ended()) {
       // END is sent a few times: the state topic is best effort.
       for (int i = 0; i < 3; ++i) {
-        state_pub.publish(onboard.state_message(now));
+        state_pub.publish(onboard.state_message(now), state_partition(onboard.s_m()));
       }
       result = runtime::kExitOk;
       outcome = "arrived";
@@ -174,7 +220,9 @@ int run_vehicle(const config::Config & cfg)
                       {"platoon_merges", c.platoon_merges},
                       {"platoon_time_s", c.platoon_time_s},
                       {"stopped_time_s", c.stopped_time_s},
-                      {"control_ticks_missed", ticker.missed()}};
+                      {"control_ticks_missed", ticker.missed()},
+                      {"neighbourhood_changes", states.changes()},
+                      {"state_writers", state_pub.writers()}};
   runtime::write_output(cfg, "vehicles/" + name + ".json", j);
   runtime::write_traffic_stats(cfg, name, participant->vendor(), participant->stats());
   return result;

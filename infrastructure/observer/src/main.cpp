@@ -11,6 +11,7 @@
 #include "coopnav/middleware/pubsub.hpp"
 #include "coopnav/observer/collision_monitor.hpp"
 #include "coopnav/runtime/fleet.hpp"
+#include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/process.hpp"
 
 namespace
@@ -32,12 +33,20 @@ const char * state_name(wire::LayerState s)
 int run_observer(const config::Config & cfg)
 {
   runtime::Fleet fleet = runtime::load_fleet(cfg);
+  const std::optional<runtime::Locality> loc = runtime::load_locality(cfg, *fleet.city);
   auto participant =
     mw::make_participant(runtime::participant_config(cfg, "observer", runtime::Role::Observer, 0));
   spdlog::info("watching {} vehicles on {}, vendor {}", fleet.trips.size(), cfg.get_string("map"),
                mw::to_string(participant->vendor()));
-  mw::Subscription<wire::VehicleState> states(*participant);
-  mw::Subscription<wire::RouteAnnouncement> routes(*participant);
+  // The one reader of the whole fleet: every tile with a road (docs/ARCHITECTURE.md).
+  const mw::EndpointOptions everywhere{runtime::partitions_of(
+    loc, loc ? locality::road_tiles(*fleet.city, loc->tiling, 10.0) : std::set<locality::Tile>{})};
+  if (loc) {
+    spdlog::info("locality: reads all {} road tiles of {} m", everywhere.partitions.size(),
+                 loc->tiling.tile_m());
+  }
+  mw::Subscription<wire::VehicleState> states(*participant, everywhere);
+  mw::Subscription<wire::RouteAnnouncement> routes(*participant, everywhere);
   mw::Subscription<wire::CoordinationOrder> orders(*participant);
   mw::Subscription<wire::CoordinationAck> acks(*participant);
   mw::Subscription<wire::SlotAssignment> slots(*participant);
