@@ -5,7 +5,7 @@ add_library(coopnav_infrastructure src/crossroad_owner.cpp)
 add_library(coopnav::infrastructure ALIAS coopnav_infrastructure)
 target_include_directories(coopnav_infrastructure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_infrastructure
-  PUBLIC coopnav::traffic coopnav::priority coopnav_wire)
+  PUBLIC coopnav::traffic coopnav::priority coopnav::conflict coopnav_wire)
 
 add_executable(coopnav-infrastructure src/main.cpp)
 target_link_libraries(coopnav-infrastructure PRIVATE coopnav::infrastructure coopnav::runtime

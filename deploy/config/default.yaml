@@ -86,6 +86,7 @@ infrastructure:
   id: 0
   heartbeat_hz: 2.0
   approach_distance_m: 45.0
+  order_horizon_s: 6.0
   ack_timeout_s: 0.5
   gap_s: 0.5
   gamma1: 1.0

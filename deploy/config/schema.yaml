@@ -80,7 +80,8 @@ tiji.curvature_window_m: {type: double, min: 0.0, max: 100.0, unit: m, descripti
 
 infrastructure.id: {type: int, min: 0, max: 63, description: "This infrastructure process's index in [0, fleet.infrastructure). Set per process by deploy/fleet."}
 infrastructure.heartbeat_hz: {type: double, min: 0.5, max: 50.0, unit: "Hz (wall)", description: "Rate of the CrossroadOwnership heartbeat."}
-infrastructure.approach_distance_m: {type: double, min: 5.0, max: 1000.0, unit: m, description: "An agent whose front is this close to an owned crossroad's entry is sent a coordination order (must exceed the braking distance at top speed)."}
+infrastructure.approach_distance_m: {type: double, min: 5.0, max: 1000.0, unit: m, description: "The owner watches vehicles this far before each owned crossroad's entry; an agent there is sent a coordination order once it is within infrastructure.order_horizon_s of the entry (must exceed the braking distance at top speed)."}
+infrastructure.order_horizon_s: {type: double, min: 0.5, max: 120.0, unit: "s (sim)", description: "An agent is ordered once it could reach the entry within this time at full acceleration: at top speed well before its non-return point (x1 - v^2 / 2 a_max), so the ACK round and the decision are done before it must brake for want of a slot."}
 infrastructure.ack_timeout_s: {type: double, min: 0.05, max: 30.0, unit: "s (sim)", description: "Time an owner waits for ACKs to an order; an agent that has not answered by then gets no slot in this round (it is asked again)."}
 infrastructure.gap_s: {type: double, min: 0.0, max: 10.0, unit: "s (sim)", description: "Clearance between two consecutive slots at one crossroad."}
 infrastructure.gamma1: {type: double, min: 0.0, max: 1000.0, description: "Weight of max T (the latest arrival at the goal) in the crossing-order cost (eq 5.35)."}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "coopnav/conflict/conflict.hpp"
 #include "coopnav/priority/travel_time.hpp"
 
 namespace coopnav::infrastructure
@@ -105,7 +106,14 @@ CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
       std::vector<traffic::Approach> waiting;
       for (const auto & a : picture_.approaching(id, params_.approach_distance_m, now_s)) {
         const auto * v = picture_.find(a.vehicle_id);
-        if (!a.inside && !v->dynamic_obstacle() && c.granted.count(a.vehicle_id) == 0) {
+        if (a.inside || v->dynamic_obstacle() || c.granted.count(a.vehicle_id) != 0) {
+          continue;
+        }
+        const double a_max =
+          v->route->a_max_mps2 > 0.0 ? v->route->a_max_mps2 : params_.default_a_max_mps2;
+        const double arrive_s =
+          priority::fastest_travel(a.front_to_entry_m, a.v_mps, v->route->v_max_mps, a_max).time_s;
+        if (arrive_s <= params_.order_horizon_s) {
           waiting.push_back(a);
         }
       }
@@ -197,7 +205,21 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
   }
   const priority::Decision d = priority::choose_crossing_order(candidates, busy, params_.priority);
   ++counters_.decisions;
-  if (candidates.size() + busy.size() >= 2) {
+  // The alarm: somebody's earliest window [t_free, t_free + crossing] meets another's.
+  std::vector<conflict::TimeWindow> windows;
+  for (const auto & b : busy) {
+    windows.push_back({b.begin_s, b.end_s});
+  }
+  for (const auto & cand : candidates) {
+    windows.push_back({cand.t_free_s, cand.t_free_s + cand.cross_free_s});
+  }
+  bool alarm = false;
+  for (std::size_t i = 0; i < windows.size() && !alarm; ++i) {
+    for (std::size_t j = i + 1; j < windows.size() && !alarm; ++j) {
+      alarm = conflict::windows_overlap(windows[i], windows[j], params_.priority.gap_s);
+    }
+  }
+  if (alarm) {
     ++counters_.conflicts;
   }
   counters_.orders_evaluated += d.orders_evaluated;

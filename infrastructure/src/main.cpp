@@ -40,6 +40,7 @@ int run_infrastructure(const config::Config & cfg)
 
   infrastructure::OwnerParams params;
   params.approach_distance_m = cfg.get_double("infrastructure.approach_distance_m");
+  params.order_horizon_s = cfg.get_double("infrastructure.order_horizon_s");
   params.ack_timeout_s = cfg.get_double("infrastructure.ack_timeout_s");
   params.republish_s = cfg.get_double("infrastructure.republish_s");
   params.default_a_max_mps2 = cfg.get_double("vehicle.a_max_mps2");

@@ -238,9 +238,9 @@ TEST_F(OwnerTwoAgents, GrantedSlotsAreRepublishedUnchanged)
 TEST_F(OwnerTwoAgents, LaterArrivalIsPlacedAroundTheGrantedSlots)
 {
   const auto a = decided();
-  // A third agent comes up lane 12, 40 m from the entry.
+  // A third agent stands on lane 12, 30 m from the entry (from rest it is there in 5.5 s).
   owner.on_route(route(3, 12));
-  owner.on_state(state(3, 1, 0.6, 56.0), 0.6);
+  owner.on_state(state(3, 1, 0.6, 66.0), 0.6);
   auto out = owner.step(0.6);
   ASSERT_EQ(out.orders.size(), 1u);
   EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{3}));
@@ -259,7 +259,21 @@ TEST_F(OwnerTwoAgents, LaterArrivalIsPlacedAroundTheGrantedSlots)
     EXPECT_EQ(b.slots[i].rank, i);
     EXPECT_LE(b.slots[i].t_exit_s + gap, b.slots[i + 1].t_entry_s + kTol);
   }
-  EXPECT_GE(slot_of(b, 3)->t_entry_s, 0.8 + from_rest_s(40.0) - 1e-6);
+  EXPECT_GE(slot_of(b, 3)->t_entry_s, 0.8 + from_rest_s(30.0) - 1e-6);
+}
+
+TEST_F(OwnerTwoAgents, AnAgentIsOrderedOnceItCouldReachTheEntryWithinTheHorizon)
+{
+  decided();
+  // At rest 42 m out it needs 6.5 s to the entry: beyond the 6 s horizon, no order yet.
+  owner.on_route(route(3, 12));
+  owner.on_state(state(3, 1, 0.6, 56.0), 0.6);
+  EXPECT_TRUE(owner.step(0.6).orders.empty());
+  // At 10 m/s, 44 m out (its nrp is 25 m before the entry) it is ordered at once.
+  owner.on_state(state(3, 2, 0.7, 54.0, 10.0), 0.7);
+  const auto out = owner.step(0.7);
+  ASSERT_EQ(out.orders.size(), 1u);
+  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{3}));
 }
 
 TEST_F(OwnerTwoAgents, NoAckNoSlotAndANewOrderFollows)
@@ -445,6 +459,29 @@ TEST(CrossroadOwner, AgentSlotAvoidsTheDynamicObstacleWindow)
               s.t_entry_s - p.priority.gap_s >= do_exit_min - kTol)
     << "agent [" << s.t_entry_s << ", " << s.t_exit_s << "] vs obstacle from " << do_entry;
   EXPECT_GE(s.t_entry_s, 0.1 + from_rest_s(3.0) - 1e-6);
+}
+
+TEST(CrossroadOwner, ALoneAgentGetsASlotWithoutAlarmTwoWhoseWindowsMeetRaiseOne)
+{
+  CrossroadOwner owner(kOwner, {kCrossroad}, OwnerParams{});
+  owner.on_route(route(1, 10));
+  owner.on_state(state(1, 1, 0.0, 80.0), 0.0);  // 18 m out, alone
+  auto out = owner.step(0.0);
+  ASSERT_EQ(out.orders.size(), 1u);
+  owner.on_ack(ack(1, out.orders[0].order_seq, 0.1), 0.1);
+  out = owner.step(0.2);
+  ASSERT_EQ(out.slots.size(), 1u);
+  EXPECT_EQ(owner.counters().decisions, 1u);
+  EXPECT_EQ(owner.counters().conflicts, 0u);
+  // A second agent that arrives while 1's slot is still running: its window meets that slot.
+  owner.on_route(route(2, 11));
+  owner.on_state(state(2, 1, 0.3, 75.0, 5.0), 0.3);
+  out = owner.step(0.3);
+  ASSERT_EQ(out.orders.size(), 1u);
+  owner.on_ack(ack(2, out.orders[0].order_seq, 0.4), 0.4);
+  owner.step(0.5);
+  EXPECT_EQ(owner.counters().decisions, 2u);
+  EXPECT_EQ(owner.counters().conflicts, 1u);
 }
 
 TEST(CrossroadOwner, IgnoresCrossroadsItDoesNotOwnAndFarVehicles)

@@ -15,7 +15,13 @@ namespace coopnav::infrastructure
 
 struct OwnerParams
 {
-  double approach_distance_m{45.0};  ///< agents this close to an entry get an order
+  double approach_distance_m{45.0};  ///< the owner watches this far before each entry
+  /// An agent gets its order once it could reach the entry within this time at full
+  /// acceleration: at v_max = 10 m/s, a_max = 2 m/s^2 that is 2.5 s before its non-return
+  /// point (nrp = x1 - v^2 / 2 a_max, 25 m before the entry), leaving the ACK round and the
+  /// decision time before the car must brake for want of a slot (approach_distance_m binds
+  /// first at top speed; the horizon holds back slow and stopped cars further out).
+  double order_horizon_s{6.0};
   double ack_timeout_s{0.5};
   double republish_s{1.0};
   double slot_grace_s{2.0};          ///< an unreleased slot is dropped this long after its exit
@@ -32,7 +38,9 @@ struct OwnerCounters
   std::uint64_t rejected{0};          ///< ACKs/releases for crossroads or orders not ours
   std::uint64_t late_acks{0};         ///< ACKs of an earlier round of the same approach, accepted
   std::uint64_t decisions{0};         ///< priority evaluations
-  std::uint64_t conflicts{0};         ///< decisions with two or more vehicles in play (alarms)
+  /// Alarms: decisions where the arrival windows of two vehicles in play (or one and a granted
+  /// slot, or one and a vehicle inside) overlap, widened by the priority gap.
+  std::uint64_t conflicts{0};
   std::uint64_t orders_evaluated{0};  ///< permutations evaluated, summed
   std::uint64_t slots{0};             ///< agent slots granted
   std::uint64_t releases{0};
