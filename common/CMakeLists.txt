@@ -13,7 +13,8 @@ set(COOPNAV_LIBRARIES
   scenario    # L3 trips of a fleet (seeded), crossroad ownership partition
   priority    # L4 crossing order over k!, time slots
   platoon     # L2 l-psi leader-follower control
-  occupancy   # L2 OctoMap wrapper
+  sensing     # L2 simulated planar range sensor (ray casting against the ground truth)
+  occupancy   # L3 OctoMap occupancy grid from scans, swept-footprint queries  (OctoMap)
   escape      # L3 OMPL kinodynamic escape
   config      # yaml-cpp -> validated configuration              (processes only)
   middleware  # typed pub/sub interface + Fast DDS / Cyclone DDS backends + faults

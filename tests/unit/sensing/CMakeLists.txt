@@ -1,0 +1,1 @@
+coopnav_add_gtest(test_sensing SOURCES test_range_sensor.cpp LIBS coopnav::sensing)
