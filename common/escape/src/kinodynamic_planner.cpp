@@ -5,6 +5,7 @@
 #include <memory>
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/control/SimpleDirectedControlSampler.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/control/SimpleSetup.h>
@@ -134,6 +135,10 @@ EscapeResult KinodynamicPlanner::solve(const EscapeProblem & problem) const
     const kinematics::State s = to_state(st);
     return !is_valid || is_valid(s.x_m, s.y_m, s.theta_rad);
   });
+  const auto k = static_cast<unsigned>(std::max(1, params_.control_samples));
+  si->setDirectedControlSamplerAllocator([k](const oc::SpaceInformation * info) {
+    return std::make_shared<oc::SimpleDirectedControlSampler>(info, k);
+  });
   si->setPropagationStepSize(params_.propagation_step_s);
   si->setMinMaxControlDuration(static_cast<unsigned>(params_.min_control_steps),
                                static_cast<unsigned>(params_.max_control_steps));
@@ -154,7 +159,13 @@ EscapeResult KinodynamicPlanner::solve(const EscapeProblem & problem) const
   }
 
   EscapeResult result;
-  const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(params_.solve_time_s));
+  // Stop at the first exact solution: an escape is needed now, not optimal (the MDL takes over
+  // from its end state). Measured: OMPL 1.5's SST hands its solution to the problem definition
+  // only when solve() returns, so it still spends the whole budget; RRT stops early.
+  ss.setup();
+  const ob::PlannerStatus status = ss.solve(ob::plannerOrTerminationCondition(
+    ob::timedPlannerTerminationCondition(params_.solve_time_s),
+    ob::exactSolnPlannerTerminationCondition(ss.getProblemDefinition())));
   if (status != ob::PlannerStatus::EXACT_SOLUTION && status != ob::PlannerStatus::APPROXIMATE_SOLUTION) {
     return result;
   }

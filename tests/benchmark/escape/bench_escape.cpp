@@ -90,6 +90,7 @@ int main(int argc, char ** argv)
   app.add_option("--goal-tolerance", escape_params.goal_position_tolerance_m, "goal position tolerance [m]");
   app.add_option("--heading-tolerance", escape_params.goal_heading_tolerance_rad, "goal heading tolerance [rad]");
   app.add_option("--goal-bias", escape_params.goal_bias, "probability of sampling the goal");
+  app.add_option("--control-samples", escape_params.control_samples, "controls tried per extension");
   app.add_option("--step", escape_params.propagation_step_s, "OMPL propagation step [s]");
   app.add_option("--max-steps", escape_params.max_control_steps, "longest control duration [steps]");
   app.add_option("--speed-tolerance", escape_params.goal_speed_tolerance_mps, "goal speed tolerance [m/s]");
@@ -102,10 +103,10 @@ int main(int argc, char ** argv)
   escape::KinodynamicPlanner::set_seed(seed);
 
   std::vector<double> scan_ms, insert_ms, query_us;
-  std::printf("budget %.0f ms, goal tolerance %.2f m / %.2f rad / %.1f m/s, goal bias %.2f, step %.2f s, "
+  std::printf("budget %.0f ms, goal tolerance %.2f m / %.2f rad / %.1f m/s, goal bias %.2f, %d controls per extension, step %.2f s, "
               "%d rays over %.0f m, cells %.2f m, shadow %.1f m\n\n",
               budget_ms, escape_params.goal_position_tolerance_m, escape_params.goal_heading_tolerance_rad,
-              escape_params.goal_speed_tolerance_mps, escape_params.goal_bias,
+              escape_params.goal_speed_tolerance_mps, escape_params.goal_bias, escape_params.control_samples,
               escape_params.propagation_step_s, sensor_params.rays, sensor_params.range_m,
               grid_params.resolution_m, grid_params.shadow_depth_m);
   std::printf("| planner | cases | success | median ms | p90 ms | p99 ms | truth collisions | bound violations |\n");

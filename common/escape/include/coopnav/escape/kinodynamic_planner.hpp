@@ -26,6 +26,9 @@ struct EscapeParams
   int max_control_steps{10};         ///< longest control duration, in propagation steps
   int integration_substeps{2};       ///< RK4 steps per propagation step
   double goal_bias{0.1};             ///< probability of sampling the goal
+  /// Controls drawn per tree extension, the one that lands closest to the sampled state kept
+  /// (OMPL's SimpleDirectedControlSampler k; 1 = OMPL's default of one random control).
+  int control_samples{1};
   double goal_position_tolerance_m{0.5};
   double goal_heading_tolerance_rad{0.1};
   double goal_speed_tolerance_mps{1.0};
