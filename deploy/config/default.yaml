@@ -18,6 +18,7 @@ fleet:
   min_route_m: 150.0
   max_route_m: 0.0
   dynamic_speed_fraction: 0.7
+  trips: []
 
 dds:
   vendor: cyclonedds

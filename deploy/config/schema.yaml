@@ -22,6 +22,15 @@ fleet.departure_spacing_s: {type: double, min: 0.0, max: 60.0, unit: "s (sim)", 
 fleet.min_route_m: {type: double, min: 0.0, max: 100000.0, unit: m, description: "Trips shorter than this are redrawn (while another start/goal pair can be found)."}
 fleet.max_route_m: {type: double, min: 0.0, max: 1000000.0, unit: m, description: "Trips longer than this are redrawn (0 = no bound); keeps runs on a large map short."}
 fleet.dynamic_speed_fraction: {type: double, min: 0.1, max: 1.0, description: "Each dynamic obstacle's top speed is drawn uniformly in [fraction, 1] * vehicle.v_max_mps."}
+fleet.trips:
+  type: strings
+  description: >-
+    Pinned trips: entry i is vehicle i's route as TG node ids joined by '-' ("3-4-5": the lane
+    from node 3 to 4, then on to 5; at least 3 nodes, each pair joined by a lane, first lane
+    listed if several), driven from the start of its first lane to the end of its last one.
+    Kind, departure and speed are drawn as usual; vehicles without an entry keep the trips
+    drawn without pins. [] = every trip drawn. Node ids: on grid:RxC node r*C+c is at
+    (c, r) * block_m; on any map `coopnav-map route MAP --from A --to B` prints them.
 
 dds.vendor: {type: enum, values: [fastdds, cyclonedds, mixed], description: "DDS implementation. mixed: processes alternate vendors on one domain (even vehicle id and infrastructure id -> fastdds, odd -> cyclonedds, observer -> cyclonedds). Environment COOPNAV_DDS_VENDOR overrides it."}
 dds.domain_id: {type: int, min: 0, max: 232, description: "DDS domain of the run; parallel runs on one host need different domains."}

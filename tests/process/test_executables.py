@@ -52,6 +52,9 @@ def case_bad_input(f):
         (["--set", "map=/nonexistent/city.osm"], {}, "/nonexistent/city.osm", PROCESSES),
         (["--set", f"map={not_osm}"], {}, str(not_osm), PROCESSES),
         (["--set", "map=grid:0x3"], {}, "grid:0x3", PROCESSES),
+        (["--set", "fleet.trips=0-1-2"], {}, "fleet.trips", every),
+        (["--set", "fleet.trips=[0-1-x]"], {}, "fleet.trips[0]", PROCESSES),
+        (["--set", "fleet.trips=[0-1-2, 0-5-10]"], {}, "fleet.trips[1]", PROCESSES),
         (["--set", "vehicle.id=20"], {}, "vehicle.id", ["coopnav-vehicle"]),
         (["--set", "infrastructure.id=1"], {}, "infrastructure.id", ["coopnav-infrastructure"]),
         (["--no-such-option"], {}, "--no-such-option", PROCESSES),
@@ -70,6 +73,7 @@ def case_bad_input(f):
     # deploy/fleet: the same errors, and nothing left behind.
     for args, needle in [(["--set", "fleet.vehicles=-1"], "fleet.vehicles"),
                          (["--set", "map=/nonexistent/city.osm"], "/nonexistent/city.osm"),
+                         (["--set", "fleet.trips=[0-5-10]"], "fleet.trips[0]"),
                          (["--config", "/nonexistent/coopnav.yaml"], "/nonexistent/coopnav.yaml")]:
         out = tmp / f"fleet-{len(args)}-{abs(hash(needle))}"
         p = run([str(REPO / "deploy" / "fleet"), "run", "--no-build", "--out", str(out)] + args +

@@ -27,10 +27,21 @@ Fleet load_fleet(const config::Config & cfg)
   p.max_route_m = cfg.get_double("fleet.max_route_m");
   p.v_max_mps = cfg.get_double("vehicle.v_max_mps");
   p.dynamic_speed_fraction = cfg.get_double("fleet.dynamic_speed_fraction");
+  const auto pins = cfg.get_strings("fleet.trips");
+  for (std::size_t i = 0; i < pins.size(); ++i) {
+    try {
+      p.pinned_routes.push_back(scenario::parse_node_path(pins[i]));
+    } catch (const scenario::ScenarioError & e) {
+      throw config::ConfigError("fleet.trips[" + std::to_string(i) + "] '" + pins[i] +
+                                "': " + e.what());
+    }
+  }
   try {
     fleet.trips = scenario::make_trips(*fleet.city, p);
   } catch (const scenario::ScenarioError & e) {
-    throw config::ConfigError(std::string("fleet: ") + e.what());
+    // Messages that already name their key (fleet.vehicles, fleet.trips[i]) are kept as they are.
+    const std::string what = e.what();
+    throw config::ConfigError(what.rfind("fleet.", 0) == 0 ? what : "fleet: " + what);
   }
   return fleet;
 }

@@ -39,7 +39,73 @@ bool has_u_turn(const map::TopologicalGraph & tg, const map::Route & route)
   return false;
 }
 
+std::string path_text(const std::vector<std::uint32_t> & nodes)
+{
+  std::string out;
+  for (const auto n : nodes) {
+    out += (out.empty() ? "" : "-") + std::to_string(n);
+  }
+  return out;
+}
+
+// The route through exactly `nodes`; on a street with several lanes from one node to the
+// next, the first lane the node lists.
+map::Route pinned_route(const map::CityMap & city, const std::vector<std::uint32_t> & nodes,
+                        std::size_t index)
+{
+  const auto & tg = city.tg();
+  const std::string where =
+    "fleet.trips[" + std::to_string(index) + "] (" + path_text(nodes) + "): ";
+  if (nodes.size() < 3) {
+    throw ScenarioError(where + "needs at least 3 nodes (a start lane and a goal lane)");
+  }
+  for (const auto n : nodes) {
+    if (n >= tg.num_nodes()) {
+      throw ScenarioError(where + "no node " + std::to_string(n) + " on " + city.source() +
+                          " (nodes 0.." + std::to_string(tg.num_nodes() - 1) + ")");
+    }
+  }
+  map::Route route;
+  route.nodes = nodes;
+  for (std::size_t k = 0; k + 1 < nodes.size(); ++k) {
+    std::uint32_t lane = map::kInvalidId;
+    for (const auto e : tg.node(nodes[k]).out_edges) {
+      if (tg.edge(e).to == nodes[k + 1]) {
+        lane = e;
+        break;
+      }
+    }
+    if (lane == map::kInvalidId) {
+      throw ScenarioError(where + "no lane from node " + std::to_string(nodes[k]) + " to node " +
+                          std::to_string(nodes[k + 1]) + " on " + city.source());
+    }
+    route.edges.push_back(lane);
+    route.cost_m += tg.edge(lane).length_m;
+  }
+  return route;
+}
+
 }  // namespace
+
+std::vector<std::uint32_t> parse_node_path(const std::string & text)
+{
+  const ScenarioError bad("expected TG node ids joined by '-', e.g. 3-4-5");
+  std::vector<std::uint32_t> nodes;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t end = std::min(text.find('-', begin), text.size());
+    const std::string part = text.substr(begin, end - begin);
+    if (part.empty() || part.size() > 9 ||
+        !std::all_of(part.begin(), part.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      throw bad;
+    }
+    nodes.push_back(static_cast<std::uint32_t>(std::stoul(part)));
+    if (end == text.size()) {
+      return nodes;
+    }
+    begin = end + 1;
+  }
+}
 
 std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params)
 {
@@ -49,6 +115,15 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
   }
   if (tg.num_edges() < 2) {
     throw ScenarioError("map " + city.source() + " has fewer than two lanes");
+  }
+  if (params.pinned_routes.size() > static_cast<std::size_t>(params.vehicles)) {
+    throw ScenarioError("fleet.trips: " + std::to_string(params.pinned_routes.size()) +
+                        " pinned trips for " + std::to_string(params.vehicles) +
+                        " vehicles (fleet.vehicles)");
+  }
+  std::vector<map::Route> pinned;
+  for (std::size_t i = 0; i < params.pinned_routes.size(); ++i) {
+    pinned.push_back(pinned_route(city, params.pinned_routes[i], i));
   }
   Draw draw(params.seed);
   const auto n = static_cast<std::size_t>(params.vehicles);
@@ -130,6 +205,12 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
     }
     trip.goal_edge = best_goal;
     trip.route = std::move(*best);
+  }
+  // Pins replace the draws only now, so that the vehicles without one keep theirs.
+  for (std::size_t i = 0; i < pinned.size(); ++i) {
+    trips[i].route = std::move(pinned[i]);
+    trips[i].start_edge = trips[i].route.edges.front();
+    trips[i].goal_edge = trips[i].route.edges.back();
   }
   return trips;
 }

@@ -1,1 +1,2 @@
 coopnav_add_gtest(test_planning_params SOURCES test_planning_params.cpp LIBS coopnav::runtime)
+coopnav_add_gtest(test_fleet SOURCES test_fleet.cpp LIBS coopnav::runtime)

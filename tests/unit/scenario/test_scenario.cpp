@@ -298,5 +298,72 @@ TEST(Scenario, CrossroadOwnershipIsAPartition)
   }
 }
 
+// fleet.trips: pinned routes are driven exactly; everything else is drawn as without pins.
+TEST(Scenario, PinnedTripsAreDrivenExactlyAndLeaveTheOthersAlone)
+{
+  ScenarioParams p;
+  p.vehicles = 6;
+  p.dynamic_ratio = 0.5;
+  p.seed = 11;
+  const auto drawn = make_trips(grid3(), p);
+  // grid:3x3 node r*3+c: 3-4-5 crosses the centre west to east, 1-4-7 south to north.
+  p.pinned_routes = {{3, 4, 5}, {1, 4, 7}};
+  const auto pinned = make_trips(grid3(), p);
+  ASSERT_EQ(pinned.size(), drawn.size());
+  const std::vector<std::vector<std::uint32_t>> want = {{3, 4, 5}, {1, 4, 7}};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Trip & t = pinned[i];
+    expect_valid_trip(grid3(), t);
+    EXPECT_EQ(t.route.nodes, want[i]);
+    EXPECT_NEAR(t.route.cost_m, 200.0, 1e-6);  // two 100 m blocks
+    EXPECT_EQ(t.dynamic_obstacle, drawn[i].dynamic_obstacle);
+    EXPECT_EQ(t.depart_s, drawn[i].depart_s);
+    EXPECT_EQ(t.v_max_mps, drawn[i].v_max_mps);
+  }
+  const std::vector<Trip> rest_pinned(pinned.begin() + 2, pinned.end());
+  const std::vector<Trip> rest_drawn(drawn.begin() + 2, drawn.end());
+  EXPECT_TRUE(same_trips(rest_pinned, rest_drawn));
+  // Longer pins, and a pin may repeat a drawn start lane (vehicles then wait for each other).
+  p.pinned_routes = {{0, 1, 2, 5, 8}};
+  const auto one = make_trips(grid3(), p);
+  expect_valid_trip(grid3(), one[0]);
+  EXPECT_EQ(one[0].route.edges.size(), 4u);
+}
+
+TEST(Scenario, ParseNodePath)
+{
+  EXPECT_EQ(parse_node_path("3-4-5"), (std::vector<std::uint32_t>{3, 4, 5}));
+  EXPECT_EQ(parse_node_path("120"), (std::vector<std::uint32_t>{120}));
+  for (const char * bad : {"", "-", "3-", "-3", "3--4", "3-x", "3 4", "3-4 ", "+3-4", "3.0-4",
+                           "1234567890-1"}) {
+    EXPECT_THROW(parse_node_path(bad), ScenarioError) << "'" << bad << "'";
+  }
+}
+
+TEST(Scenario, BadPinsThrowNamingTheEntry)
+{
+  auto message = [](std::vector<std::vector<std::uint32_t>> pins, int vehicles) {
+    ScenarioParams p;
+    p.vehicles = vehicles;
+    p.pinned_routes = std::move(pins);
+    try {
+      make_trips(grid3(), p);
+    } catch (const ScenarioError & e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message({{3, 4, 5}, {1, 4, 7}}, 1),
+            "fleet.trips: 2 pinned trips for 1 vehicles (fleet.vehicles)");
+  EXPECT_EQ(message({{3, 4, 5}, {1, 4}}, 2),
+            "fleet.trips[1] (1-4): needs at least 3 nodes (a start lane and a goal lane)");
+  EXPECT_EQ(message({{3, 4, 99}}, 2),
+            "fleet.trips[0] (3-4-99): no node 99 on grid:3x3 (nodes 0..8)");
+  EXPECT_EQ(message({{3, 4, 5}, {0, 4, 8}}, 2),
+            "fleet.trips[1] (0-4-8): no lane from node 0 to node 4 on grid:3x3");
+  EXPECT_EQ(message({{3, 3, 4}}, 2),
+            "fleet.trips[0] (3-3-4): no lane from node 3 to node 3 on grid:3x3");
+}
+
 }  // namespace
 }  // namespace coopnav::scenario::test

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "coopnav/map/city_map.hpp"
@@ -30,6 +31,11 @@ struct ScenarioParams
   double v_max_mps{10.0};         ///< agents' speed bound
   /// Dynamic obstacles drive at their own speed, drawn in [fraction, 1] * v_max.
   double dynamic_speed_fraction{0.7};
+  /// Pinned routes (key fleet.trips): entry i is vehicle i's route as TG node ids, driven
+  /// exactly (start lane nodes[0] -> nodes[1], ..., goal lane ending at nodes.back()). Kind,
+  /// departure and speed are drawn as usual, and every vehicle without a pin gets the trip
+  /// it would have without any pin (the draws are made and then replaced).
+  std::vector<std::vector<std::uint32_t>> pinned_routes;
 };
 
 /// One vehicle's trip: a route from the start of one lane to the end of another.
@@ -49,8 +55,14 @@ struct Trip
 /// as many lanes as vehicles; routes U-turn at a crossroad only where the start lane leads
 /// nowhere else (at a dead end they must).
 /// Route lengths are kept in [min_route_m, max_route_m] where a draw allows it.
-/// \throws ScenarioError.
+/// Pinned routes replace the drawn ones of their vehicles (see ScenarioParams::pinned_routes).
+/// \throws ScenarioError, for a pinned route naming its entry as `fleet.trips[i] (a-b-c)`:
+/// more pins than vehicles, fewer than 3 nodes, an unknown node, two nodes no lane joins.
 std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params);
+
+/// Reads a pinned route "3-4-5" (TG node ids joined by '-', no spaces) into its node ids.
+/// \throws ScenarioError saying what is wrong with the text (not naming any key).
+std::vector<std::uint32_t> parse_node_path(const std::string & text);
 
 /// The infrastructure process (0 .. owners-1) that owns `crossroad`: a fixed partition
 /// known to everybody, so an order from anyone else is recognisably foreign.
