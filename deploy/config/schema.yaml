@@ -93,7 +93,7 @@ infrastructure.gamma2: {type: double, min: 0.0, max: 1000.0, unit: s, descriptio
 infrastructure.republish_s: {type: double, min: 0.1, max: 60.0, unit: "s (sim)", description: "Slot assignments are sent again this often while they hold slots, so that a lost one is repaired."}
 
 observer.collision_margin_m: {type: double, min: 0.0, max: 5.0, unit: m, description: "Footprints are grown by this margin before the ground-truth collision test."}
-observer.trace: {type: bool, description: "Write every received state to trace.jsonl for replay."}
+observer.trace: {type: bool, description: "Write every received state to trace.jsonl and every coordination message (routes, orders, ACKs, slots, releases) to protocol.jsonl, for replay and tests."}
 observer.settle_s: {type: double, min: 0.0, max: 60.0, unit: "wall s", description: "After the last agent ended, keep listening this long for late states."}
 
 log.level: {type: enum, values: [trace, debug, info, warn, error, off], description: "spdlog level of every process."}

@@ -1,5 +1,5 @@
 // coopnav-observer: listens to every topic, checks footprint collisions on the broadcast
-// states, and records the run (observer.json, trace.jsonl). It never publishes.
+// states, and records the run (observer.json, trace.jsonl, protocol.jsonl). It never publishes.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -44,12 +44,22 @@ int run_observer(const config::Config & cfg)
   mw::Subscription<wire::Release> releases(*participant);
   mw::Subscription<wire::CrossroadOwnership> ownership(*participant);
 
-  std::ofstream trace;
+  std::ofstream trace, protocol;
   const std::string out_dir = cfg.get_string("run.out_dir");
   if (!out_dir.empty() && cfg.get_bool("observer.trace")) {
     std::filesystem::create_directories(out_dir);
     trace.open(std::filesystem::path(out_dir) / "trace.jsonl");
+    protocol.open(std::filesystem::path(out_dir) / "protocol.jsonl");
   }
+  // One line per coordination message heard: what went over the wire, for tests and replay.
+  // t is the observer's sim time at reception; stamp_s is the sender's.
+  auto record = [&protocol](double t_s, const char * topic, nlohmann::json j) {
+    if (protocol.is_open()) {
+      j["t"] = t_s;
+      j["topic"] = topic;
+      protocol << j.dump() << "\n";
+    }
+  };
   observer::CollisionMonitor monitor(cfg.get_double("observer.collision_margin_m"));
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, 2.0 * cfg.get_double("fleet.state_rate_hz"));
@@ -80,11 +90,54 @@ int run_observer(const config::Config & cfg)
               << "\n";
       }
     }
-    n_routes += routes.take().size();
-    n_orders += orders.take().size();
-    n_acks += acks.take().size();
-    n_slots += slots.take().size();
-    n_releases += releases.take().size();
+    for (const auto & r : routes.take()) {
+      ++n_routes;
+      nlohmann::json stretches = nlohmann::json::array();
+      for (const auto & s : r.stretches) {
+        stretches.push_back({{"crossroad", s.crossroad_id}, {"s_entry_m", s.s_entry_m},
+                             {"s_exit_m", s.s_exit_m}, {"v_limit_mps", s.v_limit_mps}});
+      }
+      nlohmann::json profile = nlohmann::json::array();
+      for (const auto & s : r.speed_profile) {
+        profile.push_back({s.t_s, s.s_m, s.v_mps});
+      }
+      record(now, "route", {{"vehicle", r.vehicle_id}, {"route_seq", r.route_seq},
+                            {"kind", r.kind == wire::VehicleKind::KIND_AGENT ? "agent" : "dynamic"},
+                            {"nodes", r.nodes}, {"edges", r.edges}, {"stretches", stretches},
+                            {"speed_profile", profile}, {"length_m", r.length_m},
+                            {"v_max_mps", r.v_max_mps},
+                            {"a_max_mps2", r.a_max_mps2},
+                            {"vehicle_length_m", r.vehicle_length_m}});
+    }
+    for (const auto & o : orders.take()) {
+      ++n_orders;
+      record(now, "order", {{"crossroad", o.crossroad_id}, {"owner", o.owner_id},
+                            {"order_seq", o.order_seq}, {"stamp_s", o.stamp_s},
+                            {"ack_deadline_s", o.ack_deadline_s}, {"vehicles", o.vehicles}});
+    }
+    for (const auto & a : acks.take()) {
+      ++n_acks;
+      record(now, "ack", {{"vehicle", a.vehicle_id}, {"crossroad", a.crossroad_id},
+                          {"owner", a.owner_id}, {"order_seq", a.order_seq},
+                          {"stamp_s", a.stamp_s}, {"accepted", a.accepted}});
+    }
+    for (const auto & a : slots.take()) {
+      ++n_slots;
+      nlohmann::json list = nlohmann::json::array();
+      for (const auto & s : a.slots) {
+        list.push_back({{"vehicle", s.vehicle_id}, {"rank", s.rank}, {"t_entry_s", s.t_entry_s},
+                        {"t_exit_s", s.t_exit_s}, {"x1_m", s.x1_m}, {"x2_m", s.x2_m},
+                        {"dynamic_obstacle", s.dynamic_obstacle}});
+      }
+      record(now, "slots", {{"crossroad", a.crossroad_id}, {"owner", a.owner_id},
+                            {"order_seq", a.order_seq}, {"stamp_s", a.stamp_s}, {"slots", list}});
+    }
+    for (const auto & r : releases.take()) {
+      ++n_releases;
+      record(now, "release", {{"vehicle", r.vehicle_id}, {"crossroad", r.crossroad_id},
+                              {"owner", r.owner_id}, {"order_seq", r.order_seq},
+                              {"stamp_s", r.stamp_s}});
+    }
     for (const auto & h : ownership.take()) {
       if (owners.insert(h.owner_id).second) {
         spdlog::info("owner {} announces {} crossroads", h.owner_id, h.crossroads.size());
@@ -127,7 +180,8 @@ int run_observer(const config::Config & cfg)
 int main(int argc, char ** argv)
 {
   CLI::App app{"coopnav-observer: records a run from outside the cars. Checks footprint collisions "
-               "on every broadcast state and writes observer.json and trace.jsonl to run.out_dir. "
+               "on every broadcast state and writes observer.json, trace.jsonl (states) and "
+               "protocol.jsonl (routes, orders, ACKs, slots, releases) to run.out_dir. "
                "Runs until SIGINT/SIGTERM.\nExit codes: 0 stopped cleanly, 2 bad configuration, "
                "3 runtime error."};
   return coopnav::runtime::run_process("coopnav-observer", app, argc, argv, run_observer);
