@@ -27,6 +27,16 @@ add_test(NAME Protocol.SilentAgentIsTreatedAsDynamicObstacle
 set_tests_properties(Protocol.SilentAgentIsTreatedAsDynamicObstacle PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 300 RUN_SERIAL TRUE LABELS "process;fleet")
 
+# Protocol: two agents meeting at one crossroad (pinned trips, fleet.trips) are ordered by its
+# owner and never overlap in the region (per vendor, and mixed).
+foreach(vendor fastdds cyclonedds mixed)
+  add_test(NAME Protocol.TwoCarsAtOneCrossroadAreOrdered.${vendor}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_protocol_crossing.py --vendor ${vendor}
+                   --out ${CMAKE_BINARY_DIR}/test-output/protocol-crossing-${vendor})
+  set_tests_properties(Protocol.TwoCarsAtOneCrossroadAreOrdered.${vendor} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 200 RUN_SERIAL TRUE LABELS "process;fleet")
+endforeach()
+
 foreach(case bad_input help signals config_doc)
   add_test(NAME Executables.${case}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_executables.py ${case})

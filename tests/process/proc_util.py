@@ -58,6 +58,56 @@ def run(argv, timeout=60, env=None):
                           env={**os.environ, **(env or {})})
 
 
+def fleet_pids(out):
+    """The PIDs deploy/fleet recorded in OUT/pids (one "PID NAME" a line)."""
+    path = Path(out) / "pids"
+    if not path.exists():
+        return []
+    return [int(line.split()[0]) for line in path.read_text().splitlines() if line.strip()]
+
+
+def stop_pids(pids, grace=5.0):
+    """SIGTERM, then SIGKILL after `grace`, each PID that is alive and still a coopnav
+    executable (a PID reused by something else since is left alone)."""
+    def ours(pid):
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                return b"coopnav-" in f.read()
+        except OSError:
+            return False
+    mine = [pid for pid in pids if alive(pid) and ours(pid)]
+    for pid in mine:
+        try:
+            os.kill(pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+    deadline = time.monotonic() + grace
+    while time.monotonic() < deadline and any(alive(pid) for pid in mine):
+        time.sleep(0.1)
+    for pid in mine:
+        if alive(pid):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+    return mine
+
+
+def run_fleet(out, args, timeout):
+    """deploy/fleet run --no-build --quiet --out OUT ARGS, bounded by `timeout`. If it has to be
+    killed, the fleet's own children (started in sessions of their own, so the kill does not
+    reach them) are stopped by the PIDs it recorded; returncode is then None."""
+    argv = [str(REPO / "deploy" / "fleet"), "run", "--no-build", "--quiet", "--out", str(out)] + list(args)
+    try:
+        return run(argv, timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        stopped = stop_pids(fleet_pids(out))
+        text = lambda b: b.decode(errors="replace") if isinstance(b, bytes) else (b or "")
+        return subprocess.CompletedProcess(
+            argv, None, text(e.stdout),
+            text(e.stderr) + f"\ndeploy/fleet still running after {timeout} s: killed, stopped {stopped}")
+
+
 class Failures:
     def __init__(self):
         self.items = []
