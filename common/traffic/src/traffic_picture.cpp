@@ -1,6 +1,7 @@
 #include "coopnav/traffic/traffic_picture.hpp"
 
 #include <algorithm>
+#include <iterator>
 
 namespace coopnav::traffic
 {
@@ -55,12 +56,14 @@ bool TrafficPicture::update(const wire::RouteAnnouncement & route)
 void TrafficPicture::forget_stale(double now_s, double max_age_s)
 {
   for (auto it = vehicles_.begin(); it != vehicles_.end();) {
-    const bool ended = it->second.state && it->second.state->state == wire::LayerState::STATE_END;
-    if (it->second.state && (ended || now_s - it->second.received_s > max_age_s)) {
-      it = vehicles_.erase(it);
-    } else {
-      ++it;
+    KnownVehicle & v = it->second;
+    const bool ended = v.state && v.state->state == wire::LayerState::STATE_END;
+    // A silent vehicle loses its state but keeps its route: routes are latched and arrive
+    // once, so a vehicle heard again (back in our tiles) must still be known with its route.
+    if (v.state && now_s - v.received_s > max_age_s) {
+      v.state.reset();
     }
+    it = ended || (!v.state && !v.route) ? vehicles_.erase(it) : std::next(it);
   }
 }
 

@@ -125,6 +125,22 @@ TEST(TrafficPicture, ForgetStaleDropsEndedAndSilentVehicles)
   EXPECT_NE(pic.find(5), nullptr);
 }
 
+TEST(TrafficPicture, ASilentVehicleKeepsItsRouteForWhenItIsHeardAgain)
+{
+  // An owner stops hearing a car while it drives through tiles far from its crossroads; the
+  // route (latched, delivered once) must survive, or the car is never ordered again.
+  TrafficPicture pic;
+  pic.update(route(3));
+  pic.update(state(3, 1, 0.0, 80.0, 5.0), 0.0);
+  pic.forget_stale(10.0, 5.0);
+  ASSERT_NE(pic.find(3), nullptr);
+  EXPECT_FALSE(pic.find(3)->state);
+  EXPECT_FALSE(pic.find(3)->on_road());
+  EXPECT_TRUE(pic.approaching(kCrossroad, 45.0, 10.0).empty());
+  pic.update(state(3, 2, 20.0, 80.0, 5.0), 20.0);
+  EXPECT_EQ(pic.approaching(kCrossroad, 45.0, 20.0).size(), 1u);
+}
+
 TEST(TrafficPicture, ApproachExtrapolatesAtConstantSpeed)
 {
   TrafficPicture pic;

@@ -51,7 +51,9 @@ public:
   /// \return false if the sample was ignored (older seq than known, or own id).
   bool update(const wire::VehicleState & state, double now_s);
   bool update(const wire::RouteAnnouncement & route);
-  /// Drops vehicles whose state is older than max_age_s (they are presumed gone).
+  /// Forgets the state of vehicles not heard for more than max_age_s (they are presumed gone
+  /// from where they were; their route is kept for when they are heard again) and drops
+  /// vehicles that ended.
   void forget_stale(double now_s, double max_age_s);
 
   const KnownVehicle * find(std::uint32_t id) const;
