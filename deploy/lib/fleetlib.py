@@ -130,6 +130,10 @@ def read_json_files(folder):
     return out
 
 
+SHARED_KEYS = {"map", "dds.domain_id", "vehicle.id", "infrastructure.id", "run.out_dir"}
+SHARED_PREFIXES = ("fleet.", "locality.")
+
+
 def per_vehicle_sets(repo, configs, sets, vehicle_sets, n):
     """--vehicle-set ID:KEY=VALUE -> {id: [KEY=VALUE, ...]}, each vehicle's configuration
     validated as a whole before anything starts."""
@@ -140,6 +144,11 @@ def per_vehicle_sets(repo, configs, sets, vehicle_sets, n):
             raise ConfigError(f"--vehicle-set {item}: expected ID:KEY=VALUE")
         if int(vid) >= n:
             raise ConfigError(f"--vehicle-set {item}: vehicle {vid} is not below fleet.vehicles ({n})")
+        key = assignment.split("=", 1)[0].strip()
+        # Keys every process must agree on (the map, everybody's trips, the clock, the domain,
+        # the tiles) would give one car a different picture of the run than the others have.
+        if key in SHARED_KEYS or key.startswith(SHARED_PREFIXES):
+            raise ConfigError(f"--vehicle-set {item}: {key} must be the same for every process; use --set")
         out.setdefault(int(vid), []).append(assignment)
     for vid, extra in out.items():
         effective_config(repo, configs, sets + extra)

@@ -76,6 +76,8 @@ def case_bad_input(f):
     for args, needle in [(["--set", "fleet.vehicles=-1"], "fleet.vehicles"),
                          (["--set", "map=/nonexistent/city.osm"], "/nonexistent/city.osm"),
                          (["--set", "fleet.trips=[0-5-10]"], "fleet.trips[0]"),
+                         (["--vehicle-set", "1:fleet.seed=7"], "fleet.seed must be the same"),
+                         (["--vehicle-set", "1:locality.tile_m=50"], "locality.tile_m must be the same"),
                          (["--config", "/nonexistent/coopnav.yaml"], "/nonexistent/coopnav.yaml")]:
         out = tmp / f"fleet-{len(args)}-{abs(hash(needle))}"
         p = run([str(REPO / "deploy" / "fleet"), "run", "--no-build", "--out", str(out)] + args +
