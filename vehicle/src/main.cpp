@@ -136,7 +136,10 @@ int run_vehicle(const config::Config & cfg)
     for (const auto & m : platoon_msgs.take()) {
       onboard.on_platoon(m, now);
     }
-    onboard.step(now, std::min(now - last_s, 0.2));
+    // The step takes the car from now to now + dt: its state is stamped with that instant.
+    const double dt = std::min(now - last_s, 0.2);
+    onboard.step(now, dt);
+    const double stepped = now + dt;
     last_s = now;
     if (hood && hood->update(itinerary.position(onboard.s_m()))) {
       states.set_partitions(hood->partitions());
@@ -166,13 +169,13 @@ int run_vehicle(const config::Config & cfg)
       spdlog::info("departed at t={:.2f} s", onboard.departure_s());
     }
     if (onboard.departed() && now >= next_state_s) {
-      state_pub.publish(onboard.state_message(now), state_partition(onboard.s_m()));
+      state_pub.publish(onboard.state_message(stepped), state_partition(onboard.s_m()));
       next_state_s = now + state_period;
     }
     if (onboard.ended()) {
       // END is sent a few times: the state topic is best effort.
       for (int i = 0; i < 3; ++i) {
-        state_pub.publish(onboard.state_message(now), state_partition(onboard.s_m()));
+        state_pub.publish(onboard.state_message(stepped), state_partition(onboard.s_m()));
       }
       result = runtime::kExitOk;
       outcome = "arrived";
