@@ -7,7 +7,8 @@ add_library(coopnav_map
   src/load_city.cpp
   src/osm_reader.cpp
   src/polyline.cpp
-  src/projection.cpp)
+  src/projection.cpp
+  src/stop_lines.cpp)
 add_library(coopnav::map ALIAS coopnav_map)
 target_include_directories(coopnav_map
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

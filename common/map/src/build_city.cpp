@@ -117,13 +117,28 @@ double heading_of(const core::Vec2 & a, const core::Vec2 & b)
 }  // namespace
 
 CityMap::CityMap(std::string source, GeometricGraph gg, TopologicalGraph tg, LoadReport report,
-                 LocalProjection projection)
+                 LocalProjection projection, const StopLineParams & stop_lines)
 : source_(std::move(source)),
   gg_(std::move(gg)),
   tg_(std::move(tg)),
   report_(std::move(report)),
-  projection_(projection)
+  projection_(projection),
+  stop_line_params_(stop_lines),
+  limits_(compute_crossroad_limits(gg_, tg_, stop_line_params_))
 {
+  report_.stop_lines = report_.stop_lines_set_back = report_.stop_lines_capped = 0;
+  report_.clear_points_capped = 0;
+  report_.max_stop_setback_m = 0.0;
+  for (std::uint32_t e = 0; e < tg_.num_edges(); ++e) {
+    const LaneCrossroadLimits & lim = limits_[e];
+    if (tg_.node(tg_.edge(e).to).is_crossroad()) {
+      ++report_.stop_lines;
+      report_.stop_lines_set_back += lim.stop_setback_m > 0.0 ? 1 : 0;
+      report_.stop_lines_capped += lim.stop_capped ? 1 : 0;
+      report_.max_stop_setback_m = std::max(report_.max_stop_setback_m, lim.stop_setback_m);
+    }
+    report_.clear_points_capped += lim.clear_capped ? 1 : 0;
+  }
   bool first = true;
   auto grow = [&](const core::Vec2 & p) {
     if (first) {
@@ -142,7 +157,8 @@ CityMap::CityMap(std::string source, GeometricGraph gg, TopologicalGraph tg, Loa
 }
 
 CityMap build_city(const StreetNetwork & net, const std::string & source,
-                   const LocalProjection & projection, LoadReport report)
+                   const LocalProjection & projection, LoadReport report,
+                   const StopLineParams & stop_lines)
 {
   report.source = source;
   const std::size_t num_nodes = net.nodes.size();
@@ -458,7 +474,7 @@ CityMap build_city(const StreetNetwork & net, const std::string & source,
 
   return CityMap(source, GeometricGraph(std::move(gg_nodes), std::move(gg_edges)),
                  TopologicalGraph(std::move(tg_nodes), std::move(tg_edges), std::move(tg_streets)),
-                 std::move(report), projection);
+                 std::move(report), projection, stop_lines);
 }
 
 }  // namespace coopnav::map

@@ -49,6 +49,11 @@ Itinerary::Itinerary(const CityMap & city, const Route & route) : route_(route)
       append(gg.node(e.gg_nodes.front()).position, e.width_m);  // the straight connector
       pass.exit_s_m = s;
       pass.s_m = 0.5 * (pass.entry_s_m + pass.exit_s_m);
+      const LaneCrossroadLimits & in_lim = city.crossroad_limits(pass.in_edge);
+      const LaneCrossroadLimits & out_lim = city.crossroad_limits(pass.out_edge);
+      pass.stop_s_m = pass.entry_s_m - in_lim.stop_setback_m;
+      pass.clear_s_m = pass.exit_s_m + out_lim.clear_advance_m;
+      pass.limits_capped = in_lim.stop_capped || out_lim.clear_capped;
       crossroads_.push_back(pass);
     }
     LaneStretch lane{route.edges[i], e.street, e.forward, s, s};
@@ -76,6 +81,14 @@ Itinerary Itinerary::from_polyline(std::vector<core::Vec2> points, double lane_w
     it.width_.assign(it.points_.size() - 1, lane_width_m);
   }
   it.crossroads_ = std::move(crossroads);
+  for (CrossroadPass & c : it.crossroads_) {
+    if (std::isnan(c.stop_s_m)) {
+      c.stop_s_m = c.entry_s_m;
+    }
+    if (std::isnan(c.clear_s_m)) {
+      c.clear_s_m = c.exit_s_m;
+    }
+  }
   it.lanes_ = std::move(lanes);
   it.finish();
   return it;

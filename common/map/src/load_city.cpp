@@ -61,7 +61,7 @@ GridParams parse_grid_spec(const std::string & spec)
 
 }  // namespace
 
-CityMap make_grid_city(const GridParams & p)
+CityMap make_grid_city(const GridParams & p, const StopLineParams & stop_lines)
 {
   const std::string source = grid_spec(p);
   if (p.rows < 1 || p.cols < 1 || p.rows * p.cols < 2) {
@@ -97,13 +97,14 @@ CityMap make_grid_city(const GridParams & p)
     }
   }
   LoadReport report;
-  return build_city(net, source, LocalProjection(kGridOriginLatDeg, kGridOriginLonDeg), report);
+  return build_city(net, source, LocalProjection(kGridOriginLatDeg, kGridOriginLonDeg), report,
+                    stop_lines);
 }
 
-CityMap load_city(const std::string & spec)
+CityMap load_city(const std::string & spec, const StopLineParams & stop_lines)
 {
   if (spec.rfind("grid:", 0) == 0) {
-    CityMap city = make_grid_city(parse_grid_spec(spec));
+    CityMap city = make_grid_city(parse_grid_spec(spec), stop_lines);
     return city;
   }
   if (spec.empty()) {
@@ -112,7 +113,7 @@ CityMap load_city(const std::string & spec)
   LoadReport report;
   LocalProjection projection;
   const StreetNetwork net = detail::read_osm(spec, report, projection);
-  return build_city(net, spec, projection, std::move(report));
+  return build_city(net, spec, projection, std::move(report), stop_lines);
 }
 
 }  // namespace coopnav::map

@@ -1,6 +1,6 @@
 coopnav_add_gtest(test_map
   SOURCES test_osm_import.cpp test_grid_city.cpp test_itinerary.cpp test_bad_input.cpp
-          test_geojson.cpp test_build_city.cpp
+          test_geojson.cpp test_build_city.cpp test_stop_lines.cpp
   # Osmium only to write .osm.gz / .osm.pbf copies of a shared map for the format test.
   LIBS coopnav::map Osmium::Osmium nlohmann_json::nlohmann_json)
 

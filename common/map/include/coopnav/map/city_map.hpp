@@ -9,6 +9,7 @@
 #include "coopnav/core/types.hpp"
 #include "coopnav/map/geometric_graph.hpp"
 #include "coopnav/map/projection.hpp"
+#include "coopnav/map/stop_lines.hpp"
 #include "coopnav/map/street_network.hpp"
 #include "coopnav/map/topological_graph.hpp"
 
@@ -59,6 +60,12 @@ struct LoadReport
   std::size_t gg_edges{0};
   std::size_t gg_connectors{0};
   double lane_length_m{0.0};          ///< sum of lane centreline lengths (TgEdge::length_m) [m]
+  // Geometric stop lines (CityMap::crossroad_limits), over the lanes ending at a crossroad.
+  std::size_t stop_lines{0};          ///< lanes ending at a crossroad
+  std::size_t stop_lines_set_back{0}; ///< of those, with stop_setback_m > 0
+  std::size_t stop_lines_capped{0};   ///< of those, capped (clear of the turns only)
+  std::size_t clear_points_capped{0}; ///< lanes starting at a crossroad, clearing point capped
+  double max_stop_setback_m{0.0};     ///< largest stop_setback_m [m]
 };
 
 /// Axis-aligned bounds in the local frame [m].
@@ -79,12 +86,15 @@ struct GridParams
 };
 
 /// The city model: Geometric Graph + Topological Graph of the largest strongly connected
-/// part of the drivable network (thesis §5.1). Immutable; share it by const reference.
+/// part of the drivable network (thesis §5.1), with the geometric stop line and clearing point
+/// of every lane at its crossroads for the fleet's car. Immutable; share it by const reference.
 class CityMap
 {
 public:
+  /// Computes the crossroad limits (compute_crossroad_limits) for `stop_lines` and adds their
+  /// counts to `report`.
   CityMap(std::string source, GeometricGraph gg, TopologicalGraph tg, LoadReport report,
-          LocalProjection projection);
+          LocalProjection projection, const StopLineParams & stop_lines = {});
 
   const GeometricGraph & gg() const { return gg_; }
   const TopologicalGraph & tg() const { return tg_; }
@@ -94,6 +104,15 @@ public:
   const BoundingBox & bbox() const { return bbox_; }
   /// Local frame <-> WGS84 (generated maps are placed at Grenoble, the study's city).
   const LocalProjection & projection() const { return projection_; }
+  /// Stop line at the end of TG edge `tg_edge` (at its `to` crossroad) and clearing point at its
+  /// start (at its `from` crossroad). Itinerary::CrossroadPass carries them as stop_s_m /
+  /// clear_s_m. \throws std::out_of_range for a bad id.
+  const LaneCrossroadLimits & crossroad_limits(std::uint32_t tg_edge) const
+  {
+    return limits_.at(tg_edge);
+  }
+  /// The car and margins the limits were computed for.
+  const StopLineParams & stop_line_params() const { return stop_line_params_; }
 
 private:
   std::string source_;
@@ -102,23 +121,27 @@ private:
   LoadReport report_;
   LocalProjection projection_;
   BoundingBox bbox_;
+  StopLineParams stop_line_params_;
+  std::vector<LaneCrossroadLimits> limits_;  // by TG edge
 };
 
 /// Loads a city from `spec`: "grid:RxC", "grid:RxC:block_m", or a path to .osm, .osm.gz,
 /// .osm.bz2 or .osm.pbf. Deterministic: the same input gives the same ids.
+/// `stop_lines`: the fleet's car, for the crossroad limits.
 /// \throws MapError naming the spec/file and the cause (missing/unreadable file, bad XML,
 ///   not OSM, no car-drivable road, no strongly connected network, malformed grid spec).
-CityMap load_city(const std::string & spec);
+CityMap load_city(const std::string & spec, const StopLineParams & stop_lines = {});
 
 /// Builds the generated grid city. \throws MapError on invalid parameters.
-CityMap make_grid_city(const GridParams & params);
+CityMap make_grid_city(const GridParams & params, const StopLineParams & stop_lines = {});
 
 /// Builds GG + TG from a street network: keeps the largest strongly connected part, sets lane
 /// ends back at crossroads, offsets lanes (right-hand traffic) and adds crossroad connectors.
 /// `report` carries the reader's counts in; the builder fills in the rest.
 /// \throws MapError (message starts with `source`) if nothing strongly connected remains.
 CityMap build_city(const StreetNetwork & network, const std::string & source,
-                   const LocalProjection & projection, LoadReport report = {});
+                   const LocalProjection & projection, LoadReport report = {},
+                   const StopLineParams & stop_lines = {});
 
 }  // namespace coopnav::map
 

@@ -2,6 +2,7 @@
 #define COOPNAV__MAP__ITINERARY_HPP_
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "coopnav/core/types.hpp"
@@ -19,14 +20,31 @@ class Itinerary
 {
 public:
   /// A crossroad the itinerary drives through (not its start or goal node).
+  ///
+  /// entry/exit are the connector's geometry (conflict regions, Tiji corridors); stop/clear
+  /// are where a car must stand without a slot and where it has left the crossroad, from
+  /// CityMap::crossroad_limits (see compute_crossroad_limits):
+  /// stop_s_m <= entry_s_m <= exit_s_m <= clear_s_m.
   struct CrossroadPass
   {
     std::uint32_t node{kInvalidId};     ///< TG node
     double s_m{0.0};                    ///< middle of the turn
-    double entry_s_m{0.0};              ///< end of the in-lane (stop line)
-    double exit_s_m{0.0};               ///< start of the out-lane
+    double entry_s_m{0.0};              ///< end of the in-lane: the connector starts here
+    double exit_s_m{0.0};               ///< start of the out-lane: the connector ends here
     std::uint32_t in_edge{kInvalidId};  ///< TG edge arriving
     std::uint32_t out_edge{kInvalidId};  ///< TG edge leaving
+    /// Geometric stop line: a car without a slot keeps its front bumper at or before it; a car
+    /// standing there (or further back) keeps the clearance from every turn of the crossroad
+    /// that starts on another in-lane [m of arc length]. from_polyline: entry_s_m if left NaN.
+    double stop_s_m{std::numeric_limits<double>::quiet_NaN()};
+    /// Clearing point: once the rear bumper is past it, the car keeps the clearance from every
+    /// path of the crossroad that leaves on another out-lane, including cars standing at their
+    /// stop lines [m]. from_polyline: exit_s_m if left NaN.
+    double clear_s_m{std::numeric_limits<double>::quiet_NaN()};
+    /// The stop line or the clearing point hit the cap (StopLineParams::max_setback_m or the
+    /// lane's length; LaneCrossroadLimits::stop_capped / clear_capped): it keeps clear of the
+    /// turns only, NOT of every other path (the lanes themselves overlap, or are too short).
+    bool limits_capped{false};
   };
 
   /// A lane (TG edge) the itinerary drives along.

@@ -1,0 +1,566 @@
+// Geometric stop lines and clearing points at crossroads (see stop_lines.hpp).
+#include "coopnav/map/stop_lines.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "coopnav/core/angles.hpp"
+
+namespace coopnav::map
+{
+namespace
+{
+
+using core::Vec2;
+// A convex counter-clockwise polygon: a rectangle, or the Minkowski sum of two (<= 8
+// vertices). Fixed storage: the exact test runs tens of thousands of times per city.
+struct Polygon
+{
+  std::array<Vec2, 8> v;
+  std::size_t n{0};
+
+  std::size_t size() const { return n; }
+  const Vec2 & operator[](std::size_t i) const { return v[i]; }
+  void push_back(const Vec2 & p) { v[n++] = p; }
+};
+
+// Lane pieces within this angle of the standing car's heading (or its reverse) are lanes
+// alongside: only overlap counts there (see the header).
+const double kParallelSin = std::sin(core::deg_to_rad(10.0));
+// Stop lines and clearing points land this far beyond the last blocked position, so that the
+// car there is strictly clear of the margin, not touching it.
+constexpr double kEpsM = 0.01;
+// Rounds of the per-crossroad fixed point before a crossroad still creeping outwards is
+// treated as overlapping lanes; in practice one or two rounds change anything.
+constexpr int kMaxRounds = 12;
+constexpr double kSamePointM = 1e-9;
+
+double cross(const Vec2 & a, const Vec2 & b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Minkowski sum of two convex counter-clockwise polygons, by merging their edges by angle.
+Polygon minkowski_sum(const Polygon & a, const Polygon & b)
+{
+  auto lowest = [](const Polygon & poly) {
+    std::size_t k = 0;
+    for (std::size_t i = 1; i < poly.size(); ++i) {
+      if (poly[i].y() < poly[k].y() || (poly[i].y() == poly[k].y() && poly[i].x() < poly[k].x())) {
+        k = i;
+      }
+    }
+    return k;
+  };
+  const std::size_t n = a.size();
+  const std::size_t m = b.size();
+  const std::size_t i0 = lowest(a);
+  const std::size_t j0 = lowest(b);
+  Polygon out;
+  std::size_t i = 0;
+  std::size_t j = 0;
+  while ((i < n || j < m) && out.size() < out.v.size()) {
+    out.push_back(a[(i0 + i) % n] + b[(j0 + j) % m]);
+    if (i == n) {
+      ++j;
+      continue;
+    }
+    if (j == m) {
+      ++i;
+      continue;
+    }
+    const double c = cross(a[(i0 + i + 1) % n] - a[(i0 + i) % n],
+                           b[(j0 + j + 1) % m] - b[(j0 + j) % m]);
+    if (c >= 0.0) {
+      ++i;
+    }
+    if (c <= 0.0) {
+      ++j;
+    }
+  }
+  return out;
+}
+
+// Rectangle centred at c along the unit direction t, half sizes along and across.
+Polygon rectangle(const Vec2 & c, const Vec2 & t, double half_len, double half_wid)
+{
+  const Vec2 n(-t.y(), t.x());
+  Polygon r;
+  r.push_back(c - half_len * t - half_wid * n);
+  r.push_back(c + half_len * t - half_wid * n);
+  r.push_back(c + half_len * t + half_wid * n);
+  r.push_back(c - half_len * t + half_wid * n);
+  return r;
+}
+
+// Parameter interval [t0, t1] of p0 + t (p1 - p0), t in [0, 1], inside the convex polygon
+// (boundary included); false if the segment misses it (Cyrus-Beck).
+bool clip_segment(const Polygon & poly, const Vec2 & p0, const Vec2 & p1, double & t0, double & t1)
+{
+  t0 = 0.0;
+  t1 = 1.0;
+  const Vec2 d = p1 - p0;
+  const std::size_t n = poly.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 & a = poly[i];
+    const Vec2 e = poly[(i + 1) % n] - a;
+    // Inside: cross(e, p - a) >= 0 for a counter-clockwise polygon.
+    const double f0 = cross(e, p0 - a);
+    const double df = cross(e, d);
+    if (std::abs(df) < 1e-15) {
+      if (f0 < 0.0) {
+        return false;
+      }
+      continue;
+    }
+    const double t = -f0 / df;
+    if (df > 0.0) {
+      t0 = std::max(t0, t);
+    } else {
+      t1 = std::min(t1, t);
+    }
+    if (t0 > t1) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Parameter interval of p0 + t (p1 - p0), t in [0, 1], within distance m of the convex polygon
+// (the polygon grown by a disc: itself, one strip per edge, one disc per vertex; the union is
+// convex, so the hull of the pieces' intervals is the answer).
+bool clip_segment_grown(const Polygon & poly, double m, const Vec2 & p0, const Vec2 & p1,
+                        double & lo, double & hi)
+{
+  lo = std::numeric_limits<double>::infinity();
+  hi = -lo;
+  auto take = [&](double a, double b) {
+    lo = std::min(lo, a);
+    hi = std::max(hi, b);
+  };
+  double a = 0.0;
+  double b = 0.0;
+  if (clip_segment(poly, p0, p1, a, b)) {
+    take(a, b);
+  }
+  if (m <= 0.0) {
+    return lo <= hi;
+  }
+  const Vec2 d = p1 - p0;
+  const double dd = d.squaredNorm();
+  const std::size_t n = poly.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 & q = poly[i];
+    const Vec2 e = poly[(i + 1) % n] - q;
+    const double len = e.norm();
+    if (len > 1e-12) {
+      // Outward strip of the edge (the polygon is counter-clockwise: outward is -left).
+      const Vec2 out = Vec2(e.y(), -e.x()) / len * m;
+      Polygon strip;  // counter-clockwise
+      strip.push_back(q);
+      strip.push_back(q + out);
+      strip.push_back(q + e + out);
+      strip.push_back(q + e);
+      if (clip_segment(strip, p0, p1, a, b)) {
+        take(a, b);
+      }
+    }
+    // Disc of radius m at the vertex: |p0 + t d - q|^2 <= m^2.
+    const Vec2 w = p0 - q;
+    if (dd < 1e-18) {
+      if (w.squaredNorm() <= m * m) {
+        take(0.0, 1.0);
+      }
+      continue;
+    }
+    const double bq = w.dot(d) / dd;
+    const double disc = bq * bq - (w.squaredNorm() - m * m) / dd;
+    if (disc >= 0.0) {
+      const double r = std::sqrt(disc);
+      const double t0 = std::max(0.0, -bq - r);
+      const double t1 = std::min(1.0, -bq + r);
+      if (t0 <= t1) {
+        take(t0, t1);
+      }
+    }
+  }
+  return lo <= hi;
+}
+
+// A polyline with arc lengths, pieces i -> i+1.
+struct Path
+{
+  std::vector<Vec2> pts;
+  std::vector<double> s;
+  std::vector<char> connector;  // per piece
+
+  void add(const Vec2 & p, bool is_connector)
+  {
+    if (!pts.empty()) {
+      const double d = (p - pts.back()).norm();
+      if (d <= kSamePointM) {
+        return;
+      }
+      s.push_back(s.back() + d);
+      connector.push_back(is_connector ? 1 : 0);
+    } else {
+      s.push_back(0.0);
+    }
+    pts.push_back(p);
+  }
+  double heading(std::size_t piece) const
+  {
+    const Vec2 d = dir(piece);
+    return std::atan2(d.y(), d.x());
+  }
+  Vec2 dir(std::size_t piece) const { return (pts[piece + 1] - pts[piece]).normalized(); }
+  Vec2 at(std::size_t piece, double s_m) const
+  {
+    const double t = (s_m - s[piece]) / (s[piece + 1] - s[piece]);
+    return pts[piece] + t * (pts[piece + 1] - pts[piece]);
+  }
+  std::size_t pieces() const { return pts.empty() ? 0 : pts.size() - 1; }
+};
+
+// The polyline of a lane, extended straight by `ext_m` before its start and after its end
+// (stands in for the neighbouring crossroads when a lane is shorter than a car).
+Path lane_path(const GeometricGraph & gg, const TgEdge & e, double ext_m)
+{
+  std::vector<Vec2> p;
+  for (const std::uint32_t n : e.gg_nodes) {
+    if (p.empty() || (gg.node(n).position - p.back()).norm() > kSamePointM) {
+      p.push_back(gg.node(n).position);
+    }
+  }
+  Path path;
+  if (p.size() < 2) {
+    return path;
+  }
+  path.add(p.front() - ext_m * (p[1] - p[0]).normalized(), false);
+  for (const auto & q : p) {
+    path.add(q, false);
+  }
+  path.add(p.back() + ext_m * (p.back() - p[p.size() - 2]).normalized(), false);
+  return path;
+}
+
+// One (in-lane, out-lane) path through a crossroad.
+struct Through
+{
+  std::uint32_t in;
+  std::uint32_t out;
+  Path path;
+  double entry_s{0.0};  // in-lane end
+  double exit_s{0.0};   // out-lane start
+  double allowance_m{0.0};
+};
+
+// Swept area of the body along one piece of a path, inside the window.
+struct Sweep
+{
+  Polygon hull;
+  Vec2 centre;
+  double radius{0.0};
+  Vec2 dir;  // of travel, unit
+  bool connector{false};
+  double allowance_m{0.0};
+  std::uint32_t in;
+  std::uint32_t out;
+};
+
+std::vector<Sweep> sweeps_of(const Through & t, double w0, double w1, const StopLineParams & p)
+{
+  std::vector<Sweep> out;
+  if (!(w0 < w1)) {
+    return out;
+  }
+  const double hl = 0.5 * p.car_length_m;
+  const double hw = 0.5 * p.car_width_m;
+  const Path & path = t.path;
+  for (std::size_t k = 0; k < path.pieces(); ++k) {
+    const double a = std::max(w0, path.s[k]);
+    const double b = std::min(w1, path.s[k + 1]);
+    if (a > b) {
+      continue;
+    }
+    // The body slides along its own axis: the swept area is the body lengthened by the slide.
+    const Vec2 h = path.dir(k);
+    Sweep sw;
+    sw.hull = rectangle(0.5 * (path.at(k, a) + path.at(k, b)), h, hl + 0.5 * (b - a), hw);
+    sw.centre = 0.5 * (path.at(k, a) + path.at(k, b));
+    sw.radius = 0.5 * (b - a) + std::hypot(hl, hw);
+    sw.dir = h;
+    sw.connector = path.connector[k] != 0;
+    sw.allowance_m = sw.connector ? t.allowance_m : 0.0;
+    sw.in = t.in;
+    sw.out = t.out;
+    out.push_back(std::move(sw));
+  }
+  return out;
+}
+
+// Largest d in [0, cap] at which the body centred at `origin_s + sign * (d + L/2)` on `body`
+// comes within the margin of one of `obstacles`; -1 if none does.
+double farthest_blocked(const Path & body, double origin_s, double sign, double cap,
+                        const std::vector<const Sweep *> & obstacles, const StopLineParams & p)
+{
+  const double hl = 0.5 * p.car_length_m;
+  const double hw = 0.5 * p.car_width_m;
+  const double body_radius = std::hypot(hl, hw);
+  // Centre range of the body [c_lo, c_hi] as d runs over [0, cap].
+  const double c_a = origin_s + sign * hl;
+  const double c_b = origin_s + sign * (cap + hl);
+  const double c_lo = std::min(c_a, c_b);
+  const double c_hi = std::max(c_a, c_b);
+  struct Candidate
+  {
+    double d_bound;
+    double margin;
+    const Sweep * sweep;
+  };
+  std::vector<Candidate> candidates;
+  double worst = -1.0;
+  for (std::size_t k = 0; k < body.pieces(); ++k) {
+    const double a = std::max(c_lo, body.s[k]);
+    const double b = std::min(c_hi, body.s[k + 1]);
+    if (a > b) {
+      continue;
+    }
+    const Vec2 t = body.dir(k);
+    const Vec2 pa = body.at(k, a);
+    const Vec2 pb = body.at(k, b);
+    const Vec2 ab = pb - pa;
+    const double ab2 = ab.squaredNorm();
+    // Bound first: the centres within reach of each sweep's bounding circle give the farthest d
+    // it could block; the exact test runs farthest bound first and stops below `worst`.
+    candidates.clear();
+    for (const Sweep * sw : obstacles) {
+      double margin = p.clearance_m + sw->allowance_m;
+      if (!sw->connector && std::abs(cross(t, sw->dir)) <= kParallelSin) {
+        margin = 0.0;
+      }
+      const Vec2 w = pa - sw->centre;
+      const double reach = body_radius + sw->radius + margin;
+      double u0 = 0.0;
+      double u1 = 1.0;
+      if (ab2 > 0.0) {
+        const double bq = w.dot(ab) / ab2;
+        const double disc = bq * bq - (w.squaredNorm() - reach * reach) / ab2;
+        if (disc < 0.0) {
+          continue;
+        }
+        u0 = std::max(0.0, -bq - std::sqrt(disc));
+        u1 = std::min(1.0, -bq + std::sqrt(disc));
+        if (u0 > u1) {
+          continue;
+        }
+      } else if (w.norm() > reach) {
+        continue;
+      }
+      double d_bound = std::max(sign * (a + u0 * (b - a) - origin_s),
+                                sign * (a + u1 * (b - a) - origin_s)) - hl;
+      // Along the piece the body reaches hl + margin from its centre: it cannot touch the sweep
+      // once its centre is further back than that from the sweep's nearest extent.
+      double lo = std::numeric_limits<double>::infinity();
+      double hi = -lo;
+      for (std::size_t i = 0; i < sw->hull.size(); ++i) {
+        const double x = (sw->hull[i] - pa).dot(t);
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+      d_bound = std::min(d_bound, sign < 0.0 ? origin_s - a - lo + margin
+                                             : a + hi - origin_s + margin);
+      if (d_bound < 0.0) {
+        continue;
+      }
+      candidates.push_back({d_bound, margin, sw});
+    }
+    std::sort(candidates.begin(), candidates.end(),
+              [](const Candidate & x, const Candidate & y) { return x.d_bound > y.d_bound; });
+    // The body centred at the origin, mirrored: still counter-clockwise, and symmetric.
+    const Polygon minus_body = rectangle(Vec2::Zero(), t, hl, hw);
+    for (const Candidate & cand : candidates) {
+      if (cand.d_bound <= worst) {
+        break;
+      }
+      // The body centred at c overlaps the sweep iff c is in the convex set sweep (-) body, and
+      // comes within the margin of it iff c is within the margin of that set.
+      const Polygon forbidden = minkowski_sum(cand.sweep->hull, minus_body);
+      double t0 = 0.0;
+      double t1 = 0.0;
+      if (forbidden.size() < 3 || !clip_segment_grown(forbidden, cand.margin, pa, pb, t0, t1)) {
+        continue;
+      }
+      for (const double tt : {t0, t1}) {
+        worst = std::max(worst, sign * (a + tt * (b - a) - origin_s) - hl);
+      }
+    }
+  }
+  return std::min(worst, cap);
+}
+
+}  // namespace
+
+double turn_allowance_m(const StopLineParams & p, double chord_m, double turn_rad)
+{
+  const double turn = std::abs(turn_rad);
+  if (turn < 1e-3 || p.wheelbase_m <= 0.0) {
+    return 0.0;
+  }
+  const double r_min = p.wheelbase_m / std::tan(std::clamp(p.max_steer_rad, 1e-3, 1.5));
+  const double r_arc = chord_m / (2.0 * std::sin(0.5 * std::min(turn, core::kPi)));
+  const double r = std::max(r_arc, r_min);
+  return std::sqrt(r * r + p.wheelbase_m * p.wheelbase_m) - r;
+}
+
+std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph & gg,
+                                                          const TopologicalGraph & tg,
+                                                          const StopLineParams & p)
+{
+  std::vector<LaneCrossroadLimits> limits(tg.num_edges());
+  const double L = p.car_length_m;
+  const double ext = L;
+  std::vector<Path> lanes(tg.num_edges());
+  for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
+    lanes[e] = lane_path(gg, tg.edge(e), ext);
+  }
+  auto lane_len = [&](std::uint32_t e) {
+    const Path & l = lanes[e];
+    return l.pieces() < 2 ? 0.0 : l.s[l.s.size() - 2] - l.s[1];
+  };
+
+  for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
+    const TgNode & node = tg.node(v);
+    if (!node.is_crossroad()) {
+      continue;
+    }
+    // The paths: in-lane (with its extension before the start), connector, out-lane (with its
+    // extension after the end).
+    std::vector<Through> paths;
+    for (const std::uint32_t in : node.in_edges) {
+      for (const std::uint32_t out : node.out_edges) {
+        const TgEdge & ei = tg.edge(in);
+        const TgEdge & eo = tg.edge(out);
+        if (!p.include_u_turns && ei.street == eo.street && ei.forward != eo.forward) {
+          continue;
+        }
+        const Path & li = lanes[in];
+        const Path & lo = lanes[out];
+        if (li.pieces() < 3 || lo.pieces() < 3) {
+          continue;
+        }
+        Through t{in, out, {}, 0.0, 0.0, 0.0};
+        for (std::size_t k = 0; k + 1 < li.pts.size(); ++k) {
+          t.path.add(li.pts[k], false);
+        }
+        t.entry_s = t.path.s.back();
+        t.path.add(lo.pts[1], true);
+        t.exit_s = t.path.s.back();
+        for (std::size_t k = 2; k < lo.pts.size(); ++k) {
+          t.path.add(lo.pts[k], false);
+        }
+        const double h_in = li.heading(li.pieces() - 2);
+        const double h_out = lo.heading(1);
+        t.allowance_m =
+          p.off_tracking
+            ? turn_allowance_m(p, t.exit_s - t.entry_s, core::angle_diff(h_out, h_in))
+            : 0.0;
+        paths.push_back(std::move(t));
+      }
+    }
+
+    // Fixed point: the sweeps run from the stop lines to the clearing points, which only grow.
+    // Where lanes themselves overlap (carriageways meeting at a small angle, lanes shorter than
+    // the setback) the stop line and the clearing point of the two lanes chase each other
+    // outwards; once one hits its cap it is solved against the turns (connector sweeps) alone,
+    // flagged, and the crossroad is solved again from scratch. Each restart caps one more lane,
+    // so this ends.
+    for (bool restart = true; restart;) {
+      restart = false;
+      for (const std::uint32_t in : node.in_edges) {
+        limits[in].stop_setback_m = 0.0;
+      }
+      for (const std::uint32_t out : node.out_edges) {
+        limits[out].clear_advance_m = 0.0;
+      }
+      // Windows already swept, per path: a round only tests the lanes against what the
+      // windows grew by (limits only grow, so what was blocked stays blocked).
+      std::vector<double> done0(paths.size(), std::numeric_limits<double>::infinity());
+      std::vector<double> done1(paths.size(), -std::numeric_limits<double>::infinity());
+      bool changed = true;
+      for (int round = 0; changed && !restart; ++round) {
+        changed = false;
+        std::vector<std::pair<std::uint32_t, bool>> moved;  // (lane, is_stop) that grew
+        std::vector<Sweep> all;
+        for (std::size_t i = 0; i < paths.size(); ++i) {
+          const Through & t = paths[i];
+          const double w0 = t.entry_s - limits[t.in].stop_setback_m - 0.5 * L;
+          const double w1 = t.exit_s + limits[t.out].clear_advance_m + 0.5 * L;
+          std::vector<Sweep> sw;
+          if (done0[i] > done1[i]) {  // first round: the whole window
+            sw = sweeps_of(t, w0, w1, p);
+          } else {
+            sw = sweeps_of(t, w0, done0[i], p);
+            auto ahead = sweeps_of(t, done1[i], w1, p);
+            sw.insert(sw.end(), ahead.begin(), ahead.end());
+          }
+          done0[i] = w0;
+          done1[i] = w1;
+          all.insert(all.end(), sw.begin(), sw.end());
+        }
+        // One lane: its stop line (is_stop) or its clearing point. Returns false when it hit
+        // the cap for the first time.
+        auto solve = [&](std::uint32_t e, bool is_stop) {
+          LaneCrossroadLimits & lim = limits[e];
+          bool & capped = is_stop ? lim.stop_capped : lim.clear_capped;
+          double & value = is_stop ? lim.stop_setback_m : lim.clear_advance_m;
+          std::vector<const Sweep *> obstacles;
+          for (const Sweep & sw : all) {
+            if ((is_stop ? sw.in : sw.out) != e && (sw.connector || !capped)) {
+              obstacles.push_back(&sw);
+            }
+          }
+          const Path & body = lanes[e];
+          if (body.pieces() < 3) {
+            return true;  // a degenerate lane: nowhere to stand
+          }
+          const double cap = std::min(p.max_setback_m, lane_len(e));
+          const double origin = is_stop ? body.s[body.s.size() - 2] : body.s[1];
+          const double d = farthest_blocked(body, origin, is_stop ? -1.0 : 1.0, cap, obstacles, p);
+          if (d >= cap && !capped) {
+            capped = true;
+            return false;
+          }
+          const double want = d < 0.0 ? 0.0 : std::min(d + kEpsM, cap);
+          if (want > value + 1e-6) {
+            value = want;
+            changed = true;
+            moved.emplace_back(e, is_stop);
+          }
+          return true;
+        };
+        for (const std::uint32_t in : node.in_edges) {
+          restart = restart || !solve(in, true);
+        }
+        for (const std::uint32_t out : node.out_edges) {
+          restart = restart || !solve(out, false);
+        }
+        if (changed && !restart && round + 1 >= kMaxRounds) {
+          // Still creeping outwards: treat the lanes that moved as lanes that overlap (if they
+          // all are already, keep what we have: capped lanes do not move after their first
+          // round, so this does not happen, but it must not loop).
+          for (const auto & [e, is_stop] : moved) {
+            bool & capped = is_stop ? limits[e].stop_capped : limits[e].clear_capped;
+            restart = restart || !capped;
+            capped = true;
+          }
+          changed = false;
+        }
+      }
+    }
+  }
+  return limits;
+}
+
+}  // namespace coopnav::map
