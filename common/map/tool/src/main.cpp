@@ -1,9 +1,11 @@
 // coopnav-map: inspect a city map, route on it, export it as GeoJSON.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -36,6 +38,9 @@ void print_info(const CityMap & city)
             << "gg nodes: " << r.gg_nodes << "\n"
             << "gg edges: " << r.gg_edges << " (" << r.gg_connectors << " connectors)\n"
             << "lane length: " << r.lane_length_m / 1000.0 << " km\n"
+            << "stop lines: " << r.stop_lines << " at crossroads, " << r.stop_lines_set_back
+            << " set back (max " << r.max_stop_setback_m << " m), " << r.stop_lines_capped
+            << " capped; " << r.clear_points_capped << " clearing points capped\n"
             << "bbox: [" << bb.min.x() << ", " << bb.min.y() << "] - [" << bb.max.x() << ", "
             << bb.max.y() << "] m (" << bb.max.x() - bb.min.x() << " x " << bb.max.y() - bb.min.y()
             << " m)\n"
@@ -91,6 +96,58 @@ int print_route(const CityMap & city, std::uint32_t from, std::uint32_t to)
   return 0;
 }
 
+double percentile(std::vector<double> v, double q)
+{
+  if (v.empty()) {
+    return 0.0;
+  }
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+/// Distribution of the stop-line setbacks and clearing-point advances, and every capped one.
+void print_stop_lines(const CityMap & city)
+{
+  const auto & tg = city.tg();
+  std::vector<double> stop;
+  std::vector<double> clear;
+  for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
+    const auto & lim = city.crossroad_limits(e);
+    if (tg.node(tg.edge(e).to).is_crossroad()) {
+      stop.push_back(lim.stop_setback_m);
+    }
+    if (tg.node(tg.edge(e).from).is_crossroad()) {
+      clear.push_back(lim.clear_advance_m);
+    }
+  }
+  const auto & p = city.stop_line_params();
+  std::cout << std::fixed << std::setprecision(2) << "car " << p.car_length_m << " x "
+            << p.car_width_m << " m, clearance " << p.clearance_m << " m, cap "
+            << p.max_setback_m << " m\n";
+  auto row = [](const char * name, const std::vector<double> & v) {
+    const auto positive = std::count_if(v.begin(), v.end(), [](double x) { return x > 0.0; });
+    std::cout << name << ": " << v.size() << ", " << positive << " > 0, median "
+              << percentile(v, 0.5) << " m, p90 " << percentile(v, 0.9) << " m, p99 "
+              << percentile(v, 0.99) << " m, max " << percentile(v, 1.0) << " m\n";
+  };
+  row("stop setbacks", stop);
+  row("clear advances", clear);
+  for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
+    const auto & lim = city.crossroad_limits(e);
+    const auto & edge = tg.edge(e);
+    if (lim.stop_capped) {
+      std::cout << "capped stop line: lane " << e << " (" << edge.lane_length_m << " m) into node "
+                << edge.to << " (osm " << tg.node(edge.to).osm_id << "): " << lim.stop_setback_m
+                << " m\n";
+    }
+    if (lim.clear_capped) {
+      std::cout << "capped clearing point: lane " << e << " (" << edge.lane_length_m
+                << " m) out of node " << edge.from << " (osm " << tg.node(edge.from).osm_id
+                << "): " << lim.clear_advance_m << " m\n";
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char ** argv)
@@ -109,6 +166,10 @@ int main(int argc, char ** argv)
   route->add_option("--from", from, "start TG node id")->required();
   route->add_option("--to", to, "goal TG node id")->required();
 
+  auto * stops = app.add_subcommand(
+    "stop-lines", "Geometric stop lines and clearing points: distribution and capped ones");
+  stops->add_option("FILE", file, "map")->required();
+
   bool geojson = false;
   std::string out_path = "-";
   auto * exp = app.add_subcommand("export", "Write the map as GeoJSON");
@@ -125,6 +186,10 @@ int main(int argc, char ** argv)
     }
     if (*route) {
       return print_route(city, from, to);
+    }
+    if (*stops) {
+      print_stop_lines(city);
+      return 0;
     }
     if (out_path == "-") {
       coopnav::map::write_geojson(city, std::cout);
