@@ -14,7 +14,14 @@ Fleet load_fleet(const config::Config & cfg)
 {
   Fleet fleet;
   try {
-    fleet.city = std::make_unique<map::CityMap>(map::load_city(cfg.get_string("map")));
+    // Stop lines and clearing points are laid out for the configured car (its body and
+    // tightest turn), so that one standing at its line is clear of the others' sweeps.
+    map::StopLineParams lines;
+    lines.car_length_m = cfg.get_double("vehicle.length_m");
+    lines.car_width_m = cfg.get_double("vehicle.width_m");
+    lines.wheelbase_m = cfg.get_double("vehicle.wheelbase_m");
+    lines.max_steer_rad = cfg.get_double("vehicle.phi_max_rad");
+    fleet.city = std::make_unique<map::CityMap>(map::load_city(cfg.get_string("map"), lines));
   } catch (const map::MapError & e) {
     throw config::ConfigError(std::string("map: ") + e.what());
   }
