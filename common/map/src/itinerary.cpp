@@ -178,6 +178,28 @@ double Itinerary::project(const core::Vec2 & p) const
   return best_s;
 }
 
+double Itinerary::project(const core::Vec2 & p, double s_lo_m, double s_hi_m) const
+{
+  if (points_.size() < 2) {
+    return 0.0;
+  }
+  s_lo_m = std::clamp(s_lo_m, 0.0, length_m());
+  s_hi_m = std::clamp(std::max(s_hi_m, s_lo_m), 0.0, length_m());
+  double best_d2 = std::numeric_limits<double>::infinity();
+  double best_s = s_lo_m;
+  for (std::size_t i = piece_at(s_lo_m); i + 1 < points_.size() && s_[i] <= s_hi_m; ++i) {
+    const core::Vec2 d = points_[i + 1] - points_[i];
+    const double t = std::clamp((p - points_[i]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    const double s = std::clamp(s_[i] + t * (s_[i + 1] - s_[i]), s_lo_m, s_hi_m);
+    const double d2 = (position(s) - p).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best_s = s;
+    }
+  }
+  return best_s;
+}
+
 double Itinerary::distance_to_next_crossroad_m(double s_m) const
 {
   for (const CrossroadPass & c : crossroads_) {

@@ -118,5 +118,21 @@ TEST(MapItinerary, ClampsOutsideArcLength)
   EXPECT_NEAR(it.project(core::Vec2(20, 20)), 20.0, 1e-12);
 }
 
+// Out and back along one street, 3 m apart: the window picks the pass the vehicle is on.
+TEST(MapItinerary, ProjectionWithinAWindow)
+{
+  const Itinerary it = Itinerary::from_polyline({{0, 0}, {50, 0}, {50, 3}, {0, 3}}, 3.0);
+  const core::Vec2 p(10.0, 1.4);  // nearer the way out
+  EXPECT_NEAR(it.project(p), 10.0, 1e-12);
+  EXPECT_NEAR(it.project(p, 0.0, 30.0), 10.0, 1e-12);
+  EXPECT_NEAR(it.project(p, 80.0, 100.0), 93.0, 1e-12);  // on the way back: 50 + 3 + 40
+  // The answer stays inside the window (clamped to its ends), and to [0, length].
+  EXPECT_NEAR(it.project(p, 20.0, 30.0), 20.0, 1e-12);
+  EXPECT_NEAR(it.project(p, -10.0, 5.0), 5.0, 1e-12);
+  EXPECT_NEAR(it.project(core::Vec2(-5.0, 3.0), 90.0, 200.0), 103.0, 1e-12);
+  // An empty window is its low end.
+  EXPECT_NEAR(it.project(p, 12.0, 11.0), 12.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace coopnav::map::test

@@ -60,6 +60,11 @@ public:
   double lane_width_m(double s_m) const;
   /// Arc length of the point of the itinerary closest to p [m].
   double project(const core::Vec2 & p) const;
+  /// Same, among the pieces overlapping [s_lo_m, s_hi_m] only: O(log n + pieces searched).
+  /// For a moving vehicle that knows roughly where it is (an itinerary can pass the same
+  /// place twice, out and back along one street). The result lies in [s_lo, s_hi] clamped
+  /// to [0, length].
+  double project(const core::Vec2 & p, double s_lo_m, double s_hi_m) const;
   /// Distance from s to the entry of the next crossroad pass (0 inside a crossroad,
   /// +infinity when no crossroad is ahead; the goal node is not a pass) [m].
   double distance_to_next_crossroad_m(double s_m) const;
