@@ -145,16 +145,73 @@ Points fillet(const Points & p, const CorridorOptions & o)
       emit(from + (to - from) * (static_cast<double>(j) / k));
     }
   };
+  auto rotate = [](const core::Vec2 & r, double a) -> core::Vec2 {
+    return core::Vec2{std::cos(a) * r.x() - std::sin(a) * r.y(),
+                      std::sin(a) * r.x() + std::cos(a) * r.y()};
+  };
+  // Arc from `from` around `centre` by the signed angle `angle`; returns its end.
+  auto arc = [&](const core::Vec2 & centre, const core::Vec2 & from, double angle) -> core::Vec2 {
+    const double radius = (from - centre).norm();
+    const int k = std::max(2, static_cast<int>(std::ceil(radius * std::abs(angle) / o.step_m)));
+    for (int j = 1; j <= k; ++j) {
+      emit(centre + rotate(from - centre, angle * j / k));
+    }
+    return centre + rotate(from - centre, angle);
+  };
   for (std::size_t v = 1; v + 1 < p.size(); ++v) {
     const double turn = turn_at(p, v);
     const double half = 0.5 * std::abs(turn);
+    const double room = std::min(0.5 * (p[v] - p[v - 1]).norm(), 0.5 * (p[v + 1] - p[v]).norm());
+    const double r_u = o.u_turn_radius_m;
+    if (r_u > 0.0 && std::abs(turn) > 2.0 * core::kPi / 3.0 && room / std::tan(half) < r_u) {
+      // Light bulb: turn away by beta, around by |turn| + 2 beta, away again by beta; three
+      // arcs of radius r_u tangent to each other and to both pieces, symmetric about the axis
+      // through the corner perpendicular to the corner's bisector. The middle arc's centre c2
+      // lies on that axis: at the corner (beta = 60 degrees, sqrt(3) r_u of each piece used)
+      // or, where the pieces are shorter than that, moved along the axis past the corner
+      // until the loop starts within half of each piece.
+      const double sigma = turn > 0.0 ? 1.0 : -1.0;
+      const core::Vec2 x = (p[v] - p[v - 1]).normalized();
+      const core::Vec2 y = sigma * core::Vec2{-x.y(), x.x()};  // towards the turn
+      const core::Vec2 axis = -std::sin(half) * x + std::cos(half) * y;
+      // Along the incoming piece, where the first arc starts for c2 = corner + k * axis
+      // (local frame: corner at the origin, x along the piece, y towards the turn).
+      auto start_of = [&](double k) {
+        const double cx = -k * std::sin(half);
+        const double cy = k * std::cos(half);
+        const double dy = r_u + cy;
+        return cx - std::sqrt(std::max(0.0, 4.0 * r_u * r_u - dy * dy));
+      };
+      double k = 0.0;
+      if (-start_of(0.0) > room) {
+        double lo = -(2.0 * r_u + room);  // past the corner: k < 0
+        double hi = 0.0;
+        for (int it = 0; it < 40; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (-start_of(mid) > room ? hi : lo) = mid;
+        }
+        k = lo;
+      }
+      const core::Vec2 c2 = p[v] + k * axis;
+      const core::Vec2 a = p[v] + start_of(k) * x;
+      const core::Vec2 c1 = a - r_u * y;
+      const core::Vec2 to_c2 = c2 - c1;
+      const double beta = std::atan2(to_c2.dot(x), to_c2.dot(y));
+      straight_to(a);
+      const core::Vec2 p1 = arc(c1, a, -sigma * beta);
+      const core::Vec2 p2 = arc(c2, p1, sigma * (std::abs(turn) + 2.0 * beta));
+      arc(2.0 * p2 - c2, p2, -sigma * beta);
+      continue;
+    }
     if (half < 1e-4 || half > 0.5 * core::kPi - 1e-3) {  // straight on, or a full U-turn
       straight_to(p[v]);
       continue;
     }
     const core::Vec2 d_in = (p[v] - p[v - 1]).normalized();
-    const double tangent = std::min({0.5 * (p[v] - p[v - 1]).norm(), 0.5 * (p[v + 1] - p[v]).norm(),
-                                     o.max_fillet_radius_m * std::tan(half)});
+    // Corner point to arc: radius * (1 / cos(half) - 1).
+    const double offset_radius = o.max_corner_offset_m / (1.0 / std::cos(half) - 1.0);
+    const double tangent =
+      std::min({room, std::min(o.max_fillet_radius_m, offset_radius) * std::tan(half)});
     const double radius = tangent / std::tan(half);
     const core::Vec2 a = p[v] - tangent * d_in;
     straight_to(a);

@@ -29,7 +29,7 @@ double progress_on(const Corridor & corridor, const State & current, double s_hi
 
 LocalProblem make_free_problem(const Corridor & corridor, const State & current,
                                const kinematics::CarParams & car, const Params & params,
-                               double s_hint_m)
+                               double s_hint_m, double v_cap_mps)
 {
   LocalProblem lp;
   lp.s_start_m = progress_on(corridor, current, s_hint_m);
@@ -45,6 +45,7 @@ LocalProblem make_free_problem(const Corridor & corridor, const State & current,
   if (kappa > 1e-6) {
     v_g = std::min(v_g, std::sqrt(params.a_lat_max_mps2 / kappa));
   }
+  v_g = std::min(v_g, std::max(v_cap_mps, 0.0));
   if (lp.s_goal_m >= corridor.length_m() - 1e-6) {
     v_g = 0.0;
   }

@@ -8,10 +8,10 @@ Setup::Setup(Corridor corridor, kinematics::CarParams car, Params params)
 {
 }
 
-Plan Setup::plan_free(const State & current, double s_hint_m) const
+Plan Setup::plan_free(const State & current, double s_hint_m, double v_cap_mps) const
 {
   Plan plan;
-  plan.local = make_free_problem(corridor_, current, car(), params(), s_hint_m);
+  plan.local = make_free_problem(corridor_, current, car(), params(), s_hint_m, v_cap_mps);
   plan.result = dl_.solve(plan.local.problem, corridor_, plan.local.s_start_m, plan.local.s_goal_m);
   return plan;
 }

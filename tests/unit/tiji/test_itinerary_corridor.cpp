@@ -61,6 +61,75 @@ TEST(ItineraryCorridor, CapsTheRadiusAndTurnsRight)
   EXPECT_NEAR(c.length_m(), 2 * 175.0 + 25.0 * kPi / 2, 0.05);
 }
 
+// A U-turn between two lanes 3 m apart becomes a forward-only loop of the requested radius:
+// continuous heading, curvature 1 / r_u on the loop, back on the outgoing lane after it.
+TEST(ItineraryCorridor, UTurnBecomesALoop)
+{
+  const auto it = map::Itinerary::from_polyline({{0, 0}, {50, 0}, {50, 3}, {0, 3}}, 3.0);
+  const tiji::Corridor cusp = tiji::corridor_from_itinerary(it);  // off: the W3 cusp
+  EXPECT_GT(cusp.max_abs_curvature_1pm(0.0, cusp.length_m()), 1.0);
+  tiji::CorridorOptions o;
+  o.u_turn_radius_m = 4.5;
+  const tiji::Corridor c = tiji::corridor_from_itinerary(it, 0.0, 1e18, o);
+  EXPECT_LE(max_heading_step(c), 0.5 / 4.5 + 1e-6);
+  EXPECT_NEAR(c.max_abs_curvature_1pm(0.0, c.length_m()), 1.0 / 4.5, 0.01);
+  // The 3 m connector is merged into one corner at its middle (50, 1.5), so the pieces run
+  // from the lanes' far ends to it: the loop turns by the corner's angle and ends where the
+  // itinerary does.
+  const double turn = kPi - 2.0 * std::atan2(1.5, 50.0);
+  EXPECT_NEAR(coopnav::core::angle_diff(c.heading_rad(c.length_m()), c.heading_rad(0.0)), turn,
+              1e-6);
+  EXPECT_NEAR((c.points().back() - coopnav::core::Vec2(0, 3)).norm(), 0.0, 1e-9);
+  // Centred on the corner: it reaches r_u beyond it, r_u to either side of the pieces, and the
+  // corridor is back on the outgoing piece sqrt(3) r_u after the corner.
+  double x_max = 0.0;
+  double y_min = 0.0;
+  for (const auto & q : c.points()) {
+    x_max = std::max(x_max, q.x());
+    y_min = std::min(y_min, q.y());
+  }
+  EXPECT_NEAR(x_max, 50.0 + 4.5, 0.05);
+  EXPECT_NEAR(y_min, 1.5 - 4.5, 0.1);
+  const auto back = c.project({30.0, 1.5 + 1.5 * 20.0 / 50.0});
+  EXPECT_NEAR(back.lateral_m, 0.0, 0.02);
+  // Pieces too short for the loop to start sqrt(3) r_u = 7.8 m before the corner (half of the
+  // 12 m pieces is 6 m): the same radius, the loop moved past the corner, heading continuous.
+  const auto stub = map::Itinerary::from_polyline({{0, 0}, {12, 0}, {12, 3}, {0, 3}}, 3.0);
+  const tiji::Corridor moved = tiji::corridor_from_itinerary(stub, 0.0, 1e18, o);
+  EXPECT_NEAR(moved.max_abs_curvature_1pm(0.0, moved.length_m()), 1.0 / 4.5, 0.01);
+  EXPECT_LE(max_heading_step(moved), 0.5 / 4.5 + 1e-6);
+  double x_far = 0.0;
+  for (const auto & q : moved.points()) {
+    x_far = std::max(x_far, q.x());
+  }
+  EXPECT_GT(x_far, 12.0 + 4.5 + 0.5);
+  EXPECT_NEAR((moved.points().back() - coopnav::core::Vec2(0, 3)).norm(), 0.0, 1e-9);
+}
+
+// The corner offset bound: the arc passes at most that far inside a sharp corner, while a
+// gentle bend keeps the largest radius.
+TEST(ItineraryCorridor, CornerOffsetBoundsTheRadiusOfSharpCornersOnly)
+{
+  tiji::CorridorOptions o;
+  o.max_corner_offset_m = 2.5;
+  const auto square = map::Itinerary::from_polyline({{0, 0}, {100, 0}, {100, 100}}, 3.5);
+  const tiji::Corridor c = tiji::corridor_from_itinerary(square, 0.0, 1e18, o);
+  const double r = 2.5 / (std::sqrt(2.0) - 1.0);  // 6.04 m
+  EXPECT_NEAR(c.max_abs_curvature_1pm(0.0, c.length_m()), 1.0 / r, 0.01);
+  double closest = 1e9;
+  for (const auto & q : c.points()) {
+    closest = std::min(closest, (q - coopnav::core::Vec2(100, 0)).norm());
+  }
+  EXPECT_NEAR(closest, 2.5, 0.03);  // the arc is sampled every 0.5 m
+  // A 20 degree bend: the offset bound allows 2.5 / (1 / cos(10 deg) - 1) = 162 m, so the
+  // 25 m cap applies as without the bound.
+  const double a = 20.0 * kPi / 180.0;
+  const auto bend =
+    map::Itinerary::from_polyline({{0, 0}, {100, 0}, {100 + 100 * std::cos(a), 100 * std::sin(a)}}, 3.5);
+  const tiji::Corridor b = tiji::corridor_from_itinerary(bend, 0.0, 1e18, o);
+  EXPECT_NEAR(b.max_abs_curvature_1pm(0.0, b.length_m()), 1.0 / 25.0, 0.003);
+}
+
 TEST(ItineraryCorridor, CutsAStretch)
 {
   const auto it = map::Itinerary::from_polyline({{0, 0}, {100, 0}}, 3.5);

@@ -32,6 +32,30 @@ TEST(Setup, ThreeLines)
   EXPECT_NEAR(slot.result.final_state.v_mps, 5.0, 0.1);
 }
 
+// A caller's speed law caps the goal speed; the plan then reaches the capped speed. Where
+// a_plan cannot brake down to the cap over the horizon, v_g is what it can brake to.
+TEST(Setup, GoalSpeedCap)
+{
+  tiji::Setup setup(tiji::build_corridor({}, {{200, 0}}, 3.5));
+  const tiji::Plan capped = setup.plan_free({0, 0, 0, 0, 4.0}, 0.0, 6.0);
+  ASSERT_TRUE(capped.success());
+  EXPECT_NEAR(capped.local.problem.goal.v_mps, 6.0, 1e-12);
+  EXPECT_NEAR(capped.result.final_state.v_mps, 6.0, 0.1);
+  for (const auto & sample : capped.trajectory()) {
+    EXPECT_LE(sample.state.v_mps, 6.0 + 0.1);
+  }
+  // No cap (infinite or NaN) is the plain MDL goal.
+  const tiji::Plan plain = setup.plan_free({0, 0, 0, 0, 4.0}, 0.0);
+  EXPECT_GT(plain.local.problem.goal.v_mps, 6.0);
+  EXPECT_DOUBLE_EQ(setup.plan_free({0, 0, 0, 0, 4.0}, 0.0, std::nan("")).local.problem.goal.v_mps,
+                   plain.local.problem.goal.v_mps);
+  // Cap 0 from 9 m/s: a_plan = 1.6 m/s^2 over 25 m brakes to sqrt(81 - 80) = 1 m/s at best.
+  const tiji::Plan stop = setup.plan_free({0, 0, 0, 0, 9.0}, 0.0, 0.0);
+  EXPECT_NEAR(stop.local.problem.goal.v_mps, 1.0, 1e-9);
+  // A negative cap is a cap of 0.
+  EXPECT_DOUBLE_EQ(setup.plan_free({0, 0, 0, 0, 9.0}, 0.0, -3.0).local.problem.goal.v_mps, 1.0);
+}
+
 TEST(Setup, StopsAtTheEndOfTheItinerary)
 {
   tiji::Setup setup(tiji::build_corridor({}, {{20, 0}}, 3.5));

@@ -16,9 +16,21 @@ struct CorridorOptions
   double simplify_tolerance_m{0.3};     ///< Douglas-Peucker tolerance on the raw polygon [m]
   double min_piece_m{8.0};              ///< shorter pieces are merged into their corner [m]
   double max_fillet_radius_m{25.0};     ///< largest arc put at a corner [m]
+  /// The arc at a corner passes at most this far inside the corner point [m]: a sharp corner
+  /// (a crossroad turn) gets a tight arc close to the lanes, a gentle bend a wide one.
+  /// Infinite = only max_fillet_radius_m and the piece lengths limit the radius.
+  double max_corner_offset_m{std::numeric_limits<double>::infinity()};
   double crossroad_extra_width_m{2.0};  ///< a junction is wider than a lane [m]
   double crossroad_apron_m{8.0};        ///< ... also this far before and after it (kerb radius),
                                         ///< then tapering to the lane width over as much again [m]
+  /// Turn-around loop for U-turns [m]: a corner that turns by more than 120 degrees and whose
+  /// largest fillet would be tighter than this becomes a forward-only loop of this radius
+  /// (away, around, away: a "light bulb" centred on the corner), which a car whose smallest
+  /// turning radius is below it can drive. It starts sqrt(3) times its radius before the
+  /// corner, or, where half a piece is shorter than that, it is moved past the corner (beyond
+  /// a dead end) so that it starts within half of each piece. 0 = off: such corners stay
+  /// cusps (no car can follow them without reversing).
+  double u_turn_radius_m{0.0};
 };
 
 /// \brief The corridor a car drives along a map itinerary (Pi_A of §5.2.3) between two arc

@@ -31,9 +31,14 @@ struct LocalProblem
 /// `s_hint_m` is where the car believes it is along the corridor (its progress): the current
 /// state is projected within 15 m of it, because an itinerary can pass the same place twice
 /// (out and back along one street). NaN: projection on the whole corridor.
+/// `v_cap_mps` caps v_g further (a caller's safety layer, e.g. the vehicle's speed laws: the
+/// plan never aims faster than they allow). The cap is applied before the braking floor, so
+/// v_g may still exceed it when a_plan_fraction * a_max cannot brake down to it over delta
+/// (the problem stays solvable; the caller brakes harder itself).
 LocalProblem make_free_problem(const Corridor & corridor, const State & current,
                                const kinematics::CarParams & car, const Params & params,
-                               double s_hint_m = std::numeric_limits<double>::quiet_NaN());
+                               double s_hint_m = std::numeric_limits<double>::quiet_NaN(),
+                               double v_cap_mps = std::numeric_limits<double>::infinity());
 
 /// \brief CDL goal (thesis §5.4.4): reach arc length `s_target_m` (the conflict region entry
 /// x1) at exactly `t_g_s` with the slot speed `v_g_mps`; heading and phi from the itinerary,

@@ -38,8 +38,10 @@ public:
 
   /// MDL free driving: goal horizon_m ahead, v_g = v_max (capped), t_g optimised.
   /// `s_hint_m`: the car's progress along the corridor (see make_free_problem); NaN = unknown.
+  /// `v_cap_mps`: a further cap on v_g (see make_free_problem), e.g. the speed laws' target.
   Plan plan_free(const State & current,
-                 double s_hint_m = std::numeric_limits<double>::quiet_NaN()) const;
+                 double s_hint_m = std::numeric_limits<double>::quiet_NaN(),
+                 double v_cap_mps = std::numeric_limits<double>::infinity()) const;
   /// CDL coordination slot: reach arc length s_target_m at t_g_s (fixed) with speed v_g_mps.
   Plan plan_fixed(const State & current, double s_target_m, double t_g_s, double v_g_mps,
                   double s_hint_m = std::numeric_limits<double>::quiet_NaN()) const;
