@@ -11,6 +11,9 @@ namespace
 constexpr std::size_t kMaxSlotsPerMessage = 32;  // bound of Slot sequences in the IDL
 // Crossing times are padded by this much: the car's own speed law may be a bit slower.
 constexpr double kCrossingPadS = 0.3;
+// The share of a_max with which the vehicles brake ahead of a turn (vehicle::OnboardParams::
+// plan_brake_fraction): their approach to a turning region is modelled the same way here.
+constexpr double kTurnBrakeFraction = 0.8;
 }  // namespace
 
 CrossroadOwner::CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t> crossroads,
@@ -182,7 +185,10 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
     if (uncontrolled && !traffic::first_in_lane(a, here)) {
       continue;  // queued behind another car: it cannot come before that one
     }
-    const auto arrive = priority::fastest_travel(a.front_to_entry_m, a.v_mps, v_max, a_max);
+    // Earliest arrival, no faster than the car's turn bound at the entry: the vehicles' speed
+    // laws brake to it before the region at kTurnBrakeFraction of a_max.
+    const auto arrive = priority::fastest_travel(a.front_to_entry_m, a.v_mps, v_max, a_max,
+                                                 v_cross, kTurnBrakeFraction * a_max);
     priority::Candidate cand;
     cand.id = a.vehicle_id;
     cand.dynamic_obstacle = uncontrolled;

@@ -112,5 +112,62 @@ TEST(PriorityTravelTime, RandomInputsMatchForwardKinematics)
   }
 }
 
+// With an end-speed bound (a turn at the end): accelerate, cruise, brake to the bound.
+TEST(PriorityTravelTime, EndSpeedBound)
+{
+  // 100 m from rest, v_max 10, a = b = 2, end at most 4 m/s: 25 m to reach 10 m/s, 21 m to
+  // brake to 4 m/s, 54 m of cruise: 5 + 3 + 5.4 s.
+  const Travel t = fastest_travel(100.0, 0.0, 10.0, 2.0, 4.0, 2.0);
+  EXPECT_NEAR(t.time_s, 5.0 + 3.0 + 5.4, kTol);
+  EXPECT_NEAR(t.end_speed_mps, 4.0, kTol);
+  // Too short to reach v_max: peak speed sqrt((2 d a b + b v0^2 + a ve^2) / (a + b)), here
+  // 20 m at a = b = 2 from 0 to at most 4 m/s: peak sqrt((160 + 32) / 4) = 6.93 m/s.
+  const Travel s = fastest_travel(20.0, 0.0, 10.0, 2.0, 4.0, 2.0);
+  const double peak = std::sqrt(48.0);
+  EXPECT_NEAR(s.time_s, peak / 2.0 + (peak - 4.0) / 2.0, kTol);
+  // A bound it never reaches is no bound; a bound at v_max is the plain fastest travel.
+  EXPECT_NEAR(fastest_travel(3.0, 0.0, 10.0, 2.0, 4.0, 2.0).time_s,
+              fastest_travel(3.0, 0.0, 10.0, 2.0).time_s, kTol);
+  EXPECT_NEAR(fastest_travel(80.0, 3.0, 10.0, 2.0, 10.0, 1.0).time_s,
+              fastest_travel(80.0, 3.0, 10.0, 2.0).time_s, kTol);
+  // Too fast to brake down to it: braking all the way, arriving above it.
+  const Travel late = fastest_travel(9.0, 10.0, 10.0, 2.0, 0.0, 2.0);
+  EXPECT_NEAR(late.end_speed_mps, 8.0, kTol);
+  EXPECT_NEAR(late.time_s, 1.0, kTol);
+}
+
+TEST(PriorityTravelTime, EndSpeedBoundRandomProfiles)
+{
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> dist(0.0, 150.0), speed(0.0, 12.0), rate(0.3, 4.0);
+  for (int i = 0; i < 200; ++i) {
+    const double d = dist(rng);
+    const double vmax = 1.0 + speed(rng);
+    const double v0 = std::min(vmax, speed(rng));
+    const double ve = speed(rng);
+    const double a = rate(rng);
+    const double b = rate(rng);
+    const Travel t = fastest_travel(d, v0, vmax, a, ve, b);
+    const Travel free = fastest_travel(d, v0, vmax, a);
+    EXPECT_GE(t.time_s, free.time_s - 1e-9);
+    EXPECT_LE(t.end_speed_mps, std::max(std::min(ve, vmax), std::sqrt(std::max(0.0, v0 * v0 - 2.0 * b * d))) + 1e-9);
+    // Simulate the fastest admissible driving: as fast as a, v_max and the braking still
+    // possible before the end allow, and compare the arrival.
+    double x = 0.0, v = v0, time = 0.0;
+    const double h = 2e-4;
+    const double v_cap = std::min(ve, vmax);
+    while (x < d && time < t.time_s + 1.0) {
+      const double v_allow = std::sqrt(v_cap * v_cap + 2.0 * b * std::max(0.0, d - x - v * h));
+      const double acc = std::clamp((std::min(vmax, v_allow) - v) / h, -b, a);
+      const double vn = std::max(0.0, v + acc * h);
+      x += 0.5 * (v + vn) * h;
+      v = vn;
+      time += h;
+    }
+    EXPECT_NEAR(time, t.time_s, 0.01 + 1e-3 * t.time_s)
+      << d << " " << v0 << " " << vmax << " " << ve << " " << a << " " << b;
+  }
+}
+
 }  // namespace
 }  // namespace coopnav::priority::test
