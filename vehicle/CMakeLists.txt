@@ -5,7 +5,7 @@ add_library(coopnav::vehicle ALIAS coopnav_vehicle)
 target_include_directories(coopnav_vehicle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_vehicle
   PUBLIC coopnav::map coopnav::scenario coopnav::traffic coopnav::priority coopnav::platoon
-         coopnav_wire)
+         coopnav::kinematics coopnav::tiji coopnav_wire)
 
 add_executable(coopnav-vehicle src/main.cpp)
 target_link_libraries(coopnav-vehicle PRIVATE coopnav::vehicle coopnav::runtime

@@ -36,7 +36,8 @@ int run_vehicle(const config::Config & cfg)
   params.headway_s = cfg.get_double("vehicle.headway_s");
   params.lateral_accel_mps2 = cfg.get_double("vehicle.lateral_accel_mps2");
   params.entry_slack_s = cfg.get_double("vehicle.entry_slack_s");
-  vehicle::Onboard onboard(*fleet.city, trip, params);
+  params.replan_period_s = cfg.get_double("vehicle.replan_period_s");
+  vehicle::Onboard onboard(*fleet.city, trip, params, car, runtime::tiji_params(cfg));
   std::vector<std::uint32_t> before_me;
   for (const auto & other : fleet.trips) {
     if (other.vehicle_id < id && other.start_edge == trip.start_edge) {
@@ -174,6 +175,7 @@ int run_vehicle(const config::Config & cfg)
                       {"platoon_merges", c.platoon_merges},
                       {"platoon_time_s", c.platoon_time_s},
                       {"stopped_time_s", c.stopped_time_s},
+                      {"planning", {{"plans", c.plans}, {"plans_fixed", c.plans_fixed}, {"plans_split", c.plans_split}, {"plan_failures", c.plan_failures}, {"plan_time_median_ms", c.plan_time_median_ms}, {"plan_time_p99_ms", c.plan_time_p99_ms}, {"plan_time_max_ms", c.plan_time_max_ms}, {"lateral_max_m", c.lateral_max_m}, {"itinerary_offset_max_m", c.itinerary_offset_max_m}}},
                       {"control_ticks_missed", ticker.missed()}};
   runtime::write_output(cfg, "vehicles/" + name + ".json", j);
   runtime::write_traffic_stats(cfg, name, participant->vendor(), participant->stats());

@@ -3,10 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <time.h>
 
 #include "coopnav/core/angles.hpp"
 #include "coopnav/platoon/l_psi.hpp"
 #include "coopnav/priority/travel_time.hpp"
+#include "coopnav/tiji/itinerary_corridor.hpp"
 
 namespace coopnav::vehicle
 {
@@ -24,23 +29,172 @@ constexpr double kBoxMemoryS = 5.0;
 constexpr double kForgetAfterS = 30.0;
 // Two slots at one crossroad closer than this in time mean the vehicles were coordinated.
 constexpr double kConflictWindowS = 10.0;
+// Resolution of the itinerary -> corridor tables [m].
+constexpr double kTableStepM = 0.5;
+// The corridor goes on straight this far beyond the itinerary's end, so that the MDL goal
+// never sits on the end of the corridor, where Tiji would stop the car: a trip ends when the
+// front crosses the end of its last lane, at speed (as the free-flow reference assumes).
+constexpr double kCorridorExtensionM = 60.0;
+// Windows of the progress searches per step, behind and ahead of the previous value [m]:
+// ahead covers a step at top speed plus the jump of a projection across a corner.
+constexpr double kProgressBackM = 2.0;
+constexpr double kProgressAheadM = 8.0;
+// Further from the corridor centreline than this, the car is off its lane: it searches its
+// progress this far ahead, and its MDL goal is at least kRejoinHorizonM ahead [m].
+constexpr double kOffLaneM = 1.5;
+constexpr double kRejoinAheadM = 25.0;
+constexpr double kRejoinHorizonM = 16.0;
+// CDL: fixed-t_g plans for a slot whose entry is at most this far ahead [m] and at least
+// this much later than the earliest arrival [s]; otherwise the free plan and the slot-timing
+// speed law do the job.
+constexpr double kCdlRangeM = 80.0;
+constexpr double kCdlEarlyS = 0.5;
+// The slot-timing law paces a car to reach the region this long after its slot opens [s].
+constexpr double kSlotPaceMarginS = 0.1;
+// A committed car drives at the laws' pace from this far before the region entry on [m].
+constexpr double kMaxEffortBeforeEntryM = 50.0;
+// Below kCreepMps, a failed plan's acceleration is raised to at least kCreepAccelMps2 (the
+// laws' permitting), so that the best trajectory of a failed plan never holds a car still.
+constexpr double kCreepMps = 1.0;
+constexpr double kCreepAccelMps2 = 0.5;
+// Below this the car counts as standing (and a standing car the laws hold needs no plan).
+constexpr double kStandstillMps = 0.05;
+
+// A bend whose curvature exceeds the car's largest (tan(phi_max) / L) by this factor cannot
+// be followed even approximately: the MDL goal is put beyond it. Measured on 40 Krems trips:
+// 1.5 gives the smallest tail of lateral deviation (p99.9 1.9 m, against 4.3 m with 0.9 and
+// 1.5 m without the rule, whose p99 is worse: 0.35 against 0.25 m).
+constexpr double kUnreachableCurvatureFactor = 1.5;
+// U-turns become loops this much wider than the car's smallest turning circle, so that a
+// plan from a slightly-off state can still follow them.
+constexpr double kUTurnRadiusFactor = 1.15;
+
+tiji::Corridor vehicle_corridor(const map::Itinerary & itinerary, double corner_offset_m,
+                                const kinematics::CarParams & car)
+{
+  tiji::CorridorOptions options;
+  options.max_corner_offset_m = corner_offset_m;
+  options.u_turn_radius_m = kUTurnRadiusFactor * car.wheelbase_m / std::tan(car.phi_max_rad);
+  const tiji::Corridor base = tiji::corridor_from_itinerary(
+    itinerary, 0.0, std::numeric_limits<double>::infinity(), options);
+  std::vector<core::Vec2> points = base.points();
+  std::vector<double> widths;
+  widths.reserve(points.size());
+  double s = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    s += i == 0 ? 0.0 : (points[i] - points[i - 1]).norm();
+    widths.push_back(base.lane_width_m(s));
+  }
+  const core::Vec2 end = points.back();
+  const core::Vec2 dir = (end - points[points.size() - 2]).normalized();
+  for (double d = 1.0; d <= kCorridorExtensionM; d += 1.0) {
+    points.push_back(end + d * dir);
+    widths.push_back(widths.back());
+  }
+  return tiji::Corridor(std::move(points), std::move(widths));
+}
+
+const kinematics::CarParams & checked(const kinematics::CarParams & car,
+                                      const OnboardParams & params)
+{
+  auto differs = [](double a, double b) { return std::abs(a - b) > 1e-9; };
+  if (differs(car.length_m, params.length_m) || differs(car.width_m, params.width_m) ||
+      differs(car.rear_axle_offset_m, params.rear_axle_offset_m) ||
+      differs(car.a_max_mps2, params.a_max_mps2)) {
+    throw std::invalid_argument(
+      "Onboard: OnboardParams length/width/rear_axle_offset/a_max differ from the car model's");
+  }
+  return car;
+}
+
+kinematics::CarParams with_speed_bound(kinematics::CarParams car, double v_max_mps)
+{
+  car.v_max_mps = v_max_mps;
+  return car;
+}
+
+// CPU time of the calling thread [ms]: the cost of a plan without the time the process was
+// preempted (a shared core's 4 ms time slice would otherwise dominate the tail).
+double thread_cpu_ms()
+{
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+tiji::Params without_splits(tiji::Params p)
+{
+  p.split_max = 1;
+  return p;
+}
+
+double percentile(std::vector<float> v, double q)
+{
+  if (v.empty()) {
+    return 0.0;
+  }
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
 }  // namespace
 
 Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
-                 const OnboardParams & params)
+                 const OnboardParams & params, const kinematics::CarParams & car,
+                 const tiji::Params & tiji)
 : city_(city),
   trip_(trip),
   params_(params),
+  car_params_(with_speed_bound(checked(car, params), trip.v_max_mps)),
   itinerary_(city, trip.route),
+  setup_(vehicle_corridor(itinerary_, params.corridor_corner_offset_m, car_params_), car_params_,
+         tiji),
+  plain_solver_(tiji::Solver(car_params_, without_splits(tiji))),
   platooning_(trip.vehicle_id, !trip.dynamic_obstacle, params.platoon)
 {
   picture_.set_self(trip.vehicle_id);
+  const tiji::Corridor & corridor = setup_.corridor();
+  // Corridor -> itinerary: the itinerary point nearest each corridor point, searched forward
+  // from the previous one (monotone). The corridor is built from the itinerary and stays
+  // within a few metres of it, except on U-turn loops, whose points map near the corner.
+  const auto m = static_cast<std::size_t>(corridor.length_m() / kTableStepM) + 2;
+  itinerary_s_table_.reserve(m);
+  double hint = 0.0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double cs = std::min(static_cast<double>(j) * kTableStepM, corridor.length_m());
+    hint = std::max(hint, itinerary_.project(corridor.position(cs), hint - 1.0, hint + 25.0));
+    itinerary_s_table_.push_back(hint);
+  }
+  // The speed bound of the lateral-acceleration limit along the itinerary, from the curvature
+  // of the corridor (the path the car drives) and of the itinerary (kept: the bound of the
+  // 1-D laws before the car model, never raised).
+  const auto n = static_cast<std::size_t>(itinerary_.length_m() / kTableStepM) + 2;
+  turn_speed_table_.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = std::min(static_cast<double>(i) * kTableStepM, itinerary_.length_m());
+    const double cs = corridor_s_of(s);
+    const double kappa = std::max(std::abs(itinerary_.curvature(s)),
+                                  corridor.max_abs_curvature_1pm(cs - 1.0, cs + 1.0));
+    turn_speed_table_.push_back(kappa > 1e-6 ? std::sqrt(params_.lateral_accel_mps2 / kappa)
+                                             : std::numeric_limits<double>::infinity());
+  }
   const auto & lanes = itinerary_.lanes();
   const double first_lane_start = lanes.empty() ? 0.0 : lanes.front().begin_s_m;
   const double last_lane_end = lanes.empty() ? itinerary_.length_m() : lanes.back().end_s_m;
   s_start_ = std::min(first_lane_start + 0.5 * params_.length_m + 0.5, itinerary_.length_m());
   s_goal_ = std::max(s_start_, last_lane_end - 0.5 * params_.length_m);
-  s_ = s_start_;
+  // The car stands on the corridor with its body centre at s_start_, steering as the lane.
+  const double centre_ahead = 0.5 * params_.length_m - params_.rear_axle_offset_m;
+  cs_ = std::max(0.0, corridor_s_of(s_start_) - centre_ahead);
+  const core::Vec2 p0 = corridor.position(cs_);
+  car_.x_m = p0.x();
+  car_.y_m = p0.y();
+  car_.theta_rad = corridor.heading_rad(cs_);
+  car_.phi_rad = std::clamp(std::atan(car_params_.wheelbase_m * corridor.curvature_1pm(cs_)),
+                            -car_params_.phi_max_rad, car_params_.phi_max_rad);
+  car_.v_mps = 0.0;
+  s_ = itinerary_.project(body_centre(), s_start_ - kProgressAheadM, s_start_ + kProgressAheadM);
   for (const auto & c : itinerary_.crossroads()) {
     if (city_.tg().node(c.node).is_crossroad()) {
       Pass pass{c, std::nullopt, 0, wire::kNone, false, false, false};
@@ -56,17 +210,101 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
 
 double Onboard::turn_speed_mps(double s_m) const
 {
-  const double kappa = std::abs(itinerary_.curvature(s_m));
-  return kappa > 1e-6 ? std::sqrt(params_.lateral_accel_mps2 / kappa)
-                      : std::numeric_limits<double>::infinity();
+  // The slower of the two table entries around s (the tables sample every kTableStepM).
+  const double x = std::clamp(s_m, 0.0, itinerary_.length_m()) / kTableStepM;
+  const auto i = std::min(static_cast<std::size_t>(x), turn_speed_table_.size() - 1);
+  const std::size_t j = std::min(i + 1, turn_speed_table_.size() - 1);
+  return std::min(turn_speed_table_[i], turn_speed_table_[j]);
+}
+
+double Onboard::corridor_s_of(double s_m) const
+{
+  // itinerary_s_table_ is non-decreasing: the first corridor point that has reached s.
+  const auto & t = itinerary_s_table_;
+  const auto it = std::lower_bound(t.begin(), t.end(), s_m);
+  if (it == t.begin()) {
+    return 0.0;
+  }
+  if (it == t.end()) {
+    return static_cast<double>(t.size() - 1) * kTableStepM;
+  }
+  const auto j = static_cast<std::size_t>(it - t.begin());
+  const double span = t[j] - t[j - 1];
+  const double f = span > 1e-9 ? (s_m - t[j - 1]) / span : 1.0;
+  return (static_cast<double>(j - 1) + f) * kTableStepM;
+}
+
+double Onboard::itinerary_s_of(double corridor_s_m) const
+{
+  const auto & t = itinerary_s_table_;
+  const double x = std::max(0.0, corridor_s_m) / kTableStepM;
+  const auto i = std::min(static_cast<std::size_t>(x), t.size() - 1);
+  const std::size_t j = std::min(i + 1, t.size() - 1);
+  const double f = std::clamp(x - static_cast<double>(i), 0.0, 1.0);
+  return (1.0 - f) * t[i] + f * t[j];
+}
+
+core::Vec2 Onboard::body_centre() const
+{
+  const double ahead = 0.5 * params_.length_m - params_.rear_axle_offset_m;
+  return {car_.x_m + ahead * std::cos(car_.theta_rad), car_.y_m + ahead * std::sin(car_.theta_rad)};
+}
+
+OnboardCounters Onboard::counters() const
+{
+  OnboardCounters c = counters_;
+  c.plan_time_median_ms = percentile(plan_times_ms_, 0.5);
+  c.plan_time_p99_ms = percentile(plan_times_ms_, 0.99);
+  c.plan_time_max_ms = plan_times_ms_.empty()
+                         ? 0.0
+                         : *std::max_element(plan_times_ms_.begin(), plan_times_ms_.end());
+  return c;
+}
+
+priority::Travel Onboard::fastest_to_entry(const Pass & pass) const
+{
+  // The speed laws hold the front to the envelope sqrt(v_limit^2 + 2 b d) at distance d
+  // before the region (see speed_law), so this is the earliest arrival they allow.
+  return priority::fastest_travel(std::max(0.0, pass.where.entry_s_m - front()), v_,
+                                  trip_.v_max_mps, params_.a_max_mps2, pass.v_limit_mps,
+                                  params_.plan_brake_fraction * params_.a_max_mps2);
+}
+
+double Onboard::slot_pace_mps(const Pass & pass, double t_left_s) const
+{
+  const double to_entry = std::max(0.0, pass.where.entry_s_m - front());
+  const double b = params_.plan_brake_fraction * params_.a_max_mps2;
+  auto arrival = [&](double v) {
+    return priority::fastest_travel(to_entry, v, trip_.v_max_mps, params_.a_max_mps2,
+                                    pass.v_limit_mps, b)
+      .time_s;
+  };
+  // Paced to arrive kSlotPaceMarginS after the slot opens, so that the check of may_enter
+  // (not even the fastest approach may be early) passes when the car is on time.
+  t_left_s += kSlotPaceMarginS;
+  if (arrival(0.0) < t_left_s) {
+    return 0.0;  // early even from a standstill
+  }
+  // The arrival time falls with the speed now: bisection for the one that arrives at t_left.
+  double lo = 0.0;
+  double hi = trip_.v_max_mps;
+  if (arrival(hi) >= t_left_s) {
+    return hi;
+  }
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (arrival(mid) >= t_left_s ? lo : hi) = mid;
+  }
+  return lo;
 }
 
 double Onboard::clear_time_s(const Pass & pass) const
 {
-  const double to_entry = std::max(0.0, pass.where.entry_s_m - front());
   const double through = std::min(pass.where.exit_s_m + params_.length_m - front(),
                                   pass.where.exit_s_m - pass.where.entry_s_m + params_.length_m);
-  const auto arrive = priority::fastest_travel(to_entry, v_, trip_.v_max_mps, params_.a_max_mps2);
+  // No faster than the pass's turn bound at the entry: a turning car is not credited with a
+  // full-speed approach its laws do not allow.
+  const auto arrive = fastest_to_entry(pass);
   return arrive.time_s + priority::fastest_travel(std::max(0.0, through),
                                                   std::min(arrive.end_speed_mps, pass.v_limit_mps),
                                                   pass.v_limit_mps, params_.a_max_mps2)
@@ -189,7 +427,8 @@ bool Onboard::spawn_clear() const
 std::optional<Onboard::Leader> Onboard::leader() const
 {
   std::optional<Leader> best;
-  const core::Vec2 me = itinerary_.position(s_);
+  const core::Vec2 me = body_centre();
+  const tiji::Corridor & corridor = setup_.corridor();
   for (const auto & [id, v] : picture_.vehicles()) {
     if (!v.on_road()) {
       continue;
@@ -201,14 +440,27 @@ std::optional<Onboard::Leader> Onboard::leader() const
     if ((p - me).norm() > params_.follow_range_m + st.length_m) {
       continue;
     }
-    const double s_other = itinerary_.project(p);
+    // Only ahead of us (a window also keeps a later pass of the same place out).
+    const double s_other =
+      itinerary_.project(p, s_ - 1.0, s_ + 2.0 * (params_.follow_range_m + st.length_m));
     if (s_other <= s_) {
       continue;
     }
+    // In our lane: near our itinerary's polygon, or near our corridor (which rounds the
+    // polygon's corners by up to a few metres, as does the car ahead when it follows the
+    // same path), heading along it.
     const double lateral = (itinerary_.position(s_other) - p).norm();
     const double dheading =
       std::abs(core::wrap_angle(itinerary_.heading_rad(s_other) - st.theta_rad));
-    if (lateral > kSameLaneLateralM || dheading > kSameLaneHeadingRad) {
+    bool in_lane = lateral <= kSameLaneLateralM && dheading <= kSameLaneHeadingRad;
+    if (!in_lane) {
+      const double cs = corridor_s_of(s_other);
+      const auto q = corridor.project(p, cs - 10.0, cs + 10.0);
+      in_lane = std::abs(q.lateral_m) <= kSameLaneLateralM &&
+                std::abs(core::wrap_angle(corridor.heading_rad(q.s_m) - st.theta_rad)) <=
+                  kSameLaneHeadingRad;
+    }
+    if (!in_lane) {
       continue;
     }
     // Ignore a projection that jumps ahead along a loop of our own itinerary.
@@ -307,7 +559,6 @@ bool Onboard::others_inside_or_coming(const Pass & pass, double now_s, double my
 
 bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const
 {
-  const double to_entry = std::max(0.0, pass.where.entry_s_m - front());
   const double clear_s = clear_time_s(pass);
   // Do not block the box: there must be room for the whole car beyond the exit.
   if (lead && lead->rear_s < pass.where.exit_s_m + params_.length_m + params_.min_gap_m &&
@@ -321,9 +572,9 @@ bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Lea
     return false;
   }
   const Slot & slot = *pass.slot;
-  const double arrive_s =
-    priority::fastest_travel(to_entry, v_, trip_.v_max_mps, params_.a_max_mps2).time_s;
-  // Even at full acceleration the front must not reach the region before the slot opens.
+  const double arrive_s = fastest_to_entry(pass).time_s;
+  // Even at full acceleration (within the laws' approach envelope) the front must not reach
+  // the region before the slot opens.
   if (now_s + arrive_s < slot.t_entry_s || now_s > slot.t_entry_s + params_.entry_slack_s) {
     return false;
   }
@@ -348,20 +599,8 @@ void Onboard::release(Pass & pass, double now_s)
   pass.slot.reset();
 }
 
-void Onboard::step(double now_s, double dt_s)
+double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader> & lead)
 {
-  if (ended_) {
-    return;
-  }
-  picture_.forget_stale(now_s, kForgetAfterS);
-  if (!departed_) {
-    if (now_s < trip_.depart_s || !spawn_clear()) {
-      return;
-    }
-    departed_ = true;
-    departure_s_ = now_s;
-  }
-
   double v_target = trip_.v_max_mps;
   // Turns: the curvature over the braking distance ahead bounds the speed.
   const double look = v_ * v_ / (2.0 * params_.a_max_mps2) + 10.0;
@@ -370,7 +609,17 @@ void Onboard::step(double now_s, double dt_s)
     v_target = std::min(v_target, std::sqrt(v_turn * v_turn + 2.0 * params_.plan_brake_fraction *
                                                                 params_.a_max_mps2 * ds));
   }
-  const auto lead = leader();
+  // ... and along the corridor the rear axle follows, from where it is (this covers the
+  // corridor's own arcs, e.g. a U-turn loop, where the itinerary polygon has only a corner).
+  const tiji::Corridor & corridor = setup_.corridor();
+  for (double ds = 0.0; ds <= look; ds += 1.0) {
+    const double kappa = std::abs(corridor.curvature_1pm(cs_ + ds));
+    if (kappa > 1e-6) {
+      v_target = std::min(v_target, std::sqrt(params_.lateral_accel_mps2 / kappa +
+                                               2.0 * params_.plan_brake_fraction *
+                                                 params_.a_max_mps2 * ds));
+    }
+  }
   if (lead) {
     const double stop_s = lead->rear_s - params_.min_gap_m - params_.headway_s * v_ +
                           lead->v_mps * lead->v_mps / (2.0 * params_.a_max_mps2);
@@ -381,6 +630,13 @@ void Onboard::step(double now_s, double dt_s)
     v_target = std::min(v_target, platoon_speed(*lead));
   }
   Pass * pass = next_pass();
+  if (pass && front() < pass->where.entry_s_m) {
+    // Approach envelope: reach the region no faster than its turn bound (the arrival models of
+    // may_enter, clear_time_s and the owners' slots assume it).
+    const double b = params_.plan_brake_fraction * params_.a_max_mps2;
+    v_target = std::min(v_target, std::sqrt(pass->v_limit_mps * pass->v_limit_mps +
+                                            2.0 * b * (pass->where.entry_s_m - front())));
+  }
   if (pass && !pass->committed) {
     const double stop_s = pass->where.entry_s_m - params_.stop_margin_m;
     const double brake_m = v_ * v_ / (2.0 * params_.plan_brake_fraction * params_.a_max_mps2);
@@ -396,18 +652,230 @@ void Onboard::step(double now_s, double dt_s)
         ++counters_.slots_given_up;
         release(*pass, now_s);
       } else if (pass->slot && now_s < pass->slot->t_entry_s) {
-        // Arrive at the entry no earlier than the slot opens.
-        v_target = std::min(v_target, std::max(0.0, pass->where.entry_s_m - front()) /
-                                        (pass->slot->t_entry_s - now_s) + 0.5);
+        // Arrive at the entry no earlier than the slot opens: at the average speed that gets
+        // there then (+ 0.5 m/s), or, if higher, at the speed from which the fastest approach
+        // the laws allow (full acceleration, then braking to the turn bound) gets there then.
+        // The average alone would make every turning car late: it brakes before the region.
+        const double to_entry = std::max(0.0, pass->where.entry_s_m - front());
+        const double t_left = pass->slot->t_entry_s - now_s;
+        v_target = std::min(v_target, std::max(to_entry / t_left + 0.5, slot_pace_mps(*pass, t_left)));
       }
     }
   }
+  return std::max(0.0, v_target);
+}
 
-  a_ = std::clamp((v_target - v_) / dt_s, -params_.a_max_mps2, params_.a_max_mps2);
-  const double v_next = std::clamp(v_ + a_ * dt_s, 0.0, trip_.v_max_mps);
-  s_ += 0.5 * (v_ + v_next) * dt_s;
-  v_ = v_next;
-  if (v_ < 0.05) {
+tiji::DlResult Onboard::solve(const tiji::LocalProblem & local)
+{
+  // DL-Tiji splits only where plain Tiji fails; once a split attempt has failed too (a corner
+  // the car cannot take inside its lane, say), plain Tiji alone until the car is past that
+  // goal: one expensive attempt per difficult stretch, not one per period.
+  const bool split = cs_ >= split_blocked_until_cs_;
+  tiji::DlResult r = (split ? setup_.dl_solver() : plain_solver_)
+                       .solve(local.problem, setup_.corridor(), local.s_start_m, local.s_goal_m);
+  ++counters_.plans;
+  if (r.n_used > 1) {
+    ++counters_.plans_split;
+  }
+  if (!r.success) {
+    ++counters_.plan_failures;
+    if (split) {
+      split_blocked_until_cs_ = local.s_goal_m;
+    }
+  }
+  return r;
+}
+
+double Onboard::free_horizon_m(double v_target) const
+{
+  const tiji::Params & tp = setup_.params();
+  const tiji::Corridor & corridor = setup_.corridor();
+  const double v_ref = std::max(v_, std::min(v_target, trip_.v_max_mps));
+  double horizon =
+    std::clamp(v_ref * params_.plan_horizon_s, params_.plan_horizon_min_m, tp.horizon_m);
+  if (std::abs(lateral_m_) > kOffLaneM) {
+    horizon = std::max(horizon, kRejoinHorizonM);
+  }
+  // A goal on or just past a bend much tighter than the car can turn is unreachable (Tiji
+  // would return a circle): the goal goes two turning radii beyond such a bend.
+  const double kappa_max =
+    kUnreachableCurvatureFactor * std::tan(car_params_.phi_max_rad) / car_params_.wheelbase_m;
+  const double margin = 2.0 / kappa_max;
+  const double limit = tp.horizon_m + 2.0 * margin;
+  for (double d = 0.0; d <= std::min(horizon + margin, limit); d += kTableStepM) {
+    if (std::abs(corridor.curvature_1pm(cs_ + d)) > kappa_max) {
+      horizon = std::max(horizon, std::min(d + margin, limit));
+    }
+  }
+  return horizon;
+}
+
+void Onboard::replan(double now_s, double v_target)
+{
+  const tiji::Params & tp = setup_.params();
+  const tiji::Corridor & corridor = setup_.corridor();
+  const double t0_ms = thread_cpu_ms();
+  tiji::DlResult result;
+  bool have = false;
+  bool fixed = false;
+  const Pass * pass = next_pass();
+  if (!trip_.dynamic_obstacle && pass && pass->slot && !pass->committed) {
+    // CDL (thesis §5.4.4), fixed t_g: the slot is tight (the owner sized it for a car that
+    // enters when it opens, at its turn speed), and the laws commit to it only once even the
+    // fastest approach could not be early. So the target is the point where the laws decide
+    // (the braking distance at the turn speed plus 2 m before the stop line, 1 m into it),
+    // at the turn speed, at the time from which the fastest approach enters exactly when the
+    // slot opens: there the car commits and drives on at the laws' pace.
+    const double v_g = pass->v_limit_mps;
+    const double b = params_.plan_brake_fraction * params_.a_max_mps2;
+    const double stop_s = pass->where.entry_s_m - params_.stop_margin_m;
+    const double decide_s = stop_s - (v_g * v_g / (2.0 * b) + 1.0);
+    const double to_target = decide_s - front();
+    const double t_last = priority::fastest_travel(pass->where.entry_s_m - decide_s, v_g,
+                                                   trip_.v_max_mps, params_.a_max_mps2, v_g, b)
+                            .time_s;
+    const double t_g = pass->slot->t_entry_s - t_last - now_s;
+    // Early: even the fastest approach the laws allow would be there kCdlEarlyS before that.
+    const double earliest = priority::fastest_travel(std::max(0.0, to_target), v_,
+                                                     trip_.v_max_mps, params_.a_max_mps2, v_g, b)
+                              .time_s;
+    if (to_target > 0.5 && to_target < kCdlRangeM && t_g > earliest + kCdlEarlyS &&
+        t_g > tp.t_g_min_s) {
+      const double target_cs = corridor_s_of(decide_s - 0.5 * params_.length_m) -
+                               (0.5 * params_.length_m - params_.rear_axle_offset_m);
+      const tiji::LocalProblem local =
+        tiji::make_fixed_problem(corridor, car_, target_cs, t_g, v_g, car_params_, cs_);
+      ++counters_.plans_fixed;
+      result = solve(local);
+      have = result.success;  // else the free plan and the slot-timing law take over
+      fixed = have;
+    }
+  }
+  if (!have) {
+    // MDL: goal horizon ahead (shorter at low speed, which keeps t_g and the cost of a plan
+    // bounded, and the plan close to the lane centre), goal speed capped by the laws' target.
+    tiji::Params p = tp;
+    p.horizon_m = free_horizon_m(v_target);
+    result = solve(tiji::make_free_problem(corridor, car_, car_params_, p, cs_, v_target));
+  }
+  plan_times_ms_.push_back(static_cast<float>(thread_cpu_ms() - t0_ms));
+  // A failed plan replaces a good previous one only once that one no longer covers the road
+  // ahead (until the next replanning, with margin).
+  const double previous_left =
+    plan_.distance_m.empty() ? 0.0 : plan_.distance_m.back() - plan_.travelled_m;
+  const double needed = std::max(3.0, 2.0 * v_ * params_.replan_period_s);
+  if (!result.success && plan_.success && previous_left > needed &&
+      now_s + params_.replan_period_s < plan_.t0_s + plan_.trajectory.back().t_s) {
+    return;
+  }
+  plan_.trajectory = std::move(result.trajectory);
+  plan_.distance_m.assign(plan_.trajectory.size(), 0.0);
+  for (std::size_t i = 1; i < plan_.trajectory.size(); ++i) {
+    const auto & a = plan_.trajectory[i - 1];
+    const auto & b = plan_.trajectory[i];
+    plan_.distance_m[i] =
+      plan_.distance_m[i - 1] + 0.5 * (a.state.v_mps + b.state.v_mps) * (b.t_s - a.t_s);
+  }
+  plan_.t0_s = now_s;
+  plan_.travelled_m = 0.0;
+  plan_.success = result.success;
+  plan_.fixed = fixed;
+}
+
+void Onboard::drive(double now_s, double dt_s, double v_target)
+{
+  const double a_law = std::clamp((v_target - v_) / dt_s, -params_.a_max_mps2, params_.a_max_mps2);
+  const auto & tr = plan_.trajectory;
+  double a = a_law;
+  const double tau = now_s - plan_.t0_s;
+  // Holding a slot (not early for it: then the fixed-t_g plan times the car) or committed to
+  // a crossroad, the car drives at the laws' pace: the slot was sized, and the commitment
+  // checked, for the fastest approach and crossing the laws allow.
+  const Pass * pass = next_pass();
+  const bool max_effort =
+    pass && ((pass->committed && front() > pass->where.entry_s_m - kMaxEffortBeforeEntryM) ||
+             (pass->slot && !pass->committed && !(plan_.fixed && plan_.success)));
+  if (!max_effort && !tr.empty() && tau < tr.back().t_s) {
+    // The plan's acceleration at this time, never above the laws'. A failed plan (the best
+    // trajectory Tiji found) may not leave a standing car stuck: it still creeps.
+    auto it = std::upper_bound(tr.begin(), tr.end(), tau + 1e-9,
+                               [](double t, const kinematics::TrajectorySample & x) { return t < x.t_s; });
+    const auto k = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - tr.begin()) - 1));
+    double a_plan = tr[k].control.a_mps2;
+    if (!plan_.success && v_ < kCreepMps) {
+      a_plan = std::max(a_plan, kCreepAccelMps2);
+    }
+    a = std::min(a, a_plan);
+  }
+  kinematics::Control u = kinematics::admissible_control(car_, {a, 0.0}, dt_s, car_params_);
+  const double travelled = plan_.travelled_m + (v_ + 0.5 * u.a_mps2 * dt_s) * dt_s;
+  double zeta = 0.0;
+  if (!tr.empty()) {
+    // Steering: the plan's phi where the car will be at the end of the step, along the plan.
+    const auto & d = plan_.distance_m;
+    const auto it = std::lower_bound(d.begin(), d.end(), travelled);
+    double phi = tr.back().state.phi_rad;
+    if (it == d.begin()) {
+      phi = tr.front().state.phi_rad;
+    } else if (it != d.end()) {
+      const auto k = static_cast<std::size_t>(it - d.begin());
+      const double span = d[k] - d[k - 1];
+      const double t = span > 1e-9 ? (travelled - d[k - 1]) / span : 1.0;
+      phi = (1.0 - t) * tr[k - 1].state.phi_rad + t * tr[k].state.phi_rad;
+    }
+    zeta = (phi - car_.phi_rad) / dt_s;
+  }
+  u = kinematics::admissible_control(car_, {u.a_mps2, zeta}, dt_s, car_params_);
+  car_ = kinematics::step_rk4(car_, u, dt_s, car_params_);
+  // A control re-derived to land v exactly on a bound can miss it by round-off (1e-18).
+  car_.v_mps = std::clamp(car_.v_mps, 0.0, car_params_.v_max_mps);
+  control_ = u;
+  plan_.travelled_m = travelled;
+  a_ = u.a_mps2;
+  v_ = car_.v_mps;
+  // Progress: the rear axle along the corridor, the body centre along the itinerary.
+  const tiji::Corridor & corridor = setup_.corridor();
+  // Off the lane (a bend tighter than the car can turn), the nearest part of the corridor
+  // may lie further on: search further, so that the goal moves on and the car rejoins.
+  const double ahead = std::abs(lateral_m_) > kOffLaneM ? kRejoinAheadM : kProgressAheadM;
+  const auto q = corridor.project(car_.position(), cs_ - kProgressBackM, cs_ + ahead);
+  cs_ = std::max(cs_, q.s_m);
+  lateral_m_ = q.lateral_m;
+  counters_.lateral_max_m = std::max(counters_.lateral_max_m, std::abs(q.lateral_m));
+  const core::Vec2 c = body_centre();
+  const double s_c = itinerary_.project(c, s_ - kProgressBackM, s_ + kProgressAheadM);
+  counters_.itinerary_offset_max_m =
+    std::max(counters_.itinerary_offset_max_m, (itinerary_.position(s_c) - c).norm());
+  // Where the corridor rounds or loops away from the polygon (U-turn loops, bends tighter
+  // than the car turns), the polygon projection stalls: the corridor progress carries on.
+  const double centre_ahead = 0.5 * params_.length_m - params_.rear_axle_offset_m;
+  s_ = std::max({s_, s_c, itinerary_s_of(cs_ + centre_ahead)});
+}
+
+void Onboard::step(double now_s, double dt_s)
+{
+  if (ended_) {
+    return;
+  }
+  picture_.forget_stale(now_s, kForgetAfterS);
+  if (!departed_) {
+    if (now_s < trip_.depart_s || !spawn_clear()) {
+      return;
+    }
+    departed_ = true;
+    departure_s_ = now_s;
+  }
+
+  const auto lead = leader();
+  const double v_target = speed_law(now_s, dt_s, lead);
+  // A car the laws hold at a standstill needs no plan; it plans as soon as it may move.
+  const bool held = v_ < kStandstillMps && v_target < kStandstillMps;
+  if (!held && now_s >= next_plan_s_ - 1e-9) {
+    replan(now_s, v_target);
+    next_plan_s_ = now_s + params_.replan_period_s;
+  }
+  drive(now_s, dt_s, v_target);
+  if (v_ < kStandstillMps) {
     counters_.stopped_time_s += dt_s;
   }
   for (auto & p : passes_) {
@@ -480,14 +948,12 @@ double Onboard::platoon_speed(const Leader & lead) const
     return 0.0;
   }
   const auto & st = *known->state;
-  const double s_lead = lead.rear_s + 0.5 * st.length_m;
+  // Turn rates from the steering angles (the leader's wheelbase taken as ours).
+  const double inv_l = 1.0 / car_params_.wheelbase_m;
   platoon::Motion leader{st.x_m, st.y_m, st.theta_rad, st.v_mps,
-                         st.v_mps * itinerary_.curvature(s_lead)};
-  const double heading = itinerary_.heading_rad(s_);
-  const core::Vec2 rear_axle = itinerary_.position(s_) -
-                               (0.5 * params_.length_m - params_.rear_axle_offset_m) *
-                                 core::Vec2{std::cos(heading), std::sin(heading)};
-  platoon::Motion me{rear_axle.x(), rear_axle.y(), heading, v_, v_ * itinerary_.curvature(s_)};
+                         st.v_mps * std::tan(st.phi_rad) * inv_l};
+  platoon::Motion me{car_.x_m, car_.y_m, car_.theta_rad, v_,
+                     v_ * std::tan(car_.phi_rad) * inv_l};
   // Desired bumper gap: the car-following law's own equilibrium spacing plus 1 m, so that the
   // platoon law tracks it smoothly and the car-following bound stays a backstop.
   const double a = params_.a_max_mps2;
@@ -528,11 +994,11 @@ wire::VehicleState Onboard::state_message(double now_s)
   if (ended_) {
     st.state = wire::LayerState::STATE_END;
   }
-  const core::Vec2 p = itinerary_.position(s_);
+  const core::Vec2 p = body_centre();
   st.x_m = p.x();
   st.y_m = p.y();
-  st.theta_rad = itinerary_.heading_rad(s_);
-  st.phi_rad = 0.0;
+  st.theta_rad = core::wrap_angle(car_.theta_rad);
+  st.phi_rad = car_.phi_rad;
   st.v_mps = v_;
   st.a_mps2 = a_;
   st.tg_edge = wire::kNone;

@@ -1,16 +1,24 @@
 // Onboard stack without middleware on grid:3x3: an agent never enters a crossroad without a
 // slot, uses a slot it is given, obeys its speed and acceleration bounds; a dynamic obstacle
-// alone drives to its goal; orders are acknowledged once.
+// alone drives to its goal; orders are acknowledged once. The simulated car (Tiji-driven car
+// model): whole trips on the built-in city and on Krems within every bound, close to the
+// lane centre, steering in turns; a future slot met with fixed-t_g Tiji; the real pose
+// published.
 #include <algorithm>
 #include <cmath>
 #include <optional>
 #include <set>
+#include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "coopnav/core/angles.hpp"
 #include "coopnav/map/city_map.hpp"
+#include "coopnav/priority/travel_time.hpp"
 #include "coopnav/scenario/scenario.hpp"
 #include "coopnav/vehicle/onboard.hpp"
+#include "shared_maps.hpp"
 
 namespace coopnav::vehicle::test
 {
@@ -299,6 +307,258 @@ TEST(Onboard, WaitsForSpawnPredecessorsAndAClearSpawnPoint)
   car.step(2.0, kDt);
   EXPECT_TRUE(car.departed());
   EXPECT_DOUBLE_EQ(car.departure_s(), 2.0);
+}
+
+// A stand-in for the crossroad owners: once the car is within 40 m of its next crossroad and
+// holds no slot there, a slot opening at its earliest arrival (as an owner computes it, at
+// full acceleration) for 30 s. A slot given back is granted again the same way.
+class SlotGranter
+{
+public:
+  void before_step(Onboard & car, double now_s)
+  {
+    const auto & passes = car.itinerary().crossroads();
+    const auto held = car.state_message(now_s).crossroad_id;
+    for (const auto & pass : passes) {
+      const double to_entry = pass.entry_s_m - (car.s_m() + 0.5 * car.car_params().length_m);
+      if (to_entry <= 0.0) {
+        continue;
+      }
+      if (to_entry < 40.0 && held != pass.node) {
+        wire::SlotAssignment a;
+        a.crossroad_id = pass.node;
+        a.owner_id = 0;
+        a.order_seq = ++seq_;
+        wire::Slot slot;
+        slot.vehicle_id = car.id();
+        slot.t_entry_s = now_s + priority::fastest_travel(to_entry, car.v_mps(),
+                                                          car.car_params().v_max_mps,
+                                                          car.car_params().a_max_mps2)
+                                   .time_s;
+        slot.t_exit_s = slot.t_entry_s + 30.0;
+        a.slots.push_back(slot);
+        car.on_slots(a, now_s);
+      }
+      return;  // only the next crossroad
+    }
+  }
+
+private:
+  std::uint64_t seq_{0};
+};
+
+struct TripRun
+{
+  bool arrived{false};
+  int bound_violations{0};    ///< steps where a state or control bound did not hold
+  double max_abs_phi{0.0};
+  std::vector<double> lateral_m;  ///< |rear axle - corridor centreline| after every step
+  double trip_s{0.0};
+  double free_flow_s{0.0};
+  OnboardCounters counters;
+};
+
+// Drives one trip alone (agents get their slots from a SlotGranter) until it ends, checking
+// every bound of the car model after every step.
+TripRun drive_alone(const map::CityMap & city, scenario::Trip trip, double max_s)
+{
+  trip.depart_s = 0.0;
+  Onboard car(city, trip, OnboardParams{});
+  SlotGranter owner;
+  TripRun run;
+  const kinematics::CarParams & bounds = car.car_params();
+  double last_v = 0.0;
+  double last_s = car.s_m();
+  for (int k = 0; k < static_cast<int>(max_s / kDt) && !car.ended(); ++k) {
+    const double now = k * kDt;
+    owner.before_step(car, now);
+    car.step(now, kDt);
+    const bool ok = kinematics::within_bounds(car.car_state(), car.last_control(), bounds, 1e-9) &&
+                    std::abs(car.v_mps() - last_v) <= bounds.a_max_mps2 * kDt + 1e-9 &&
+                    car.s_m() >= last_s - 1e-9;
+    run.bound_violations += ok ? 0 : 1;
+    last_v = car.v_mps();
+    last_s = car.s_m();
+    run.max_abs_phi = std::max(run.max_abs_phi, std::abs(car.car_state().phi_rad));
+    const double cs = car.corridor_s_m();
+    run.lateral_m.push_back(
+      std::abs(car.corridor().project(car.car_state().position(), cs - 2.0, cs + 2.0).lateral_m));
+  }
+  run.arrived = car.ended();
+  run.trip_s = car.arrival_s() - car.departure_s();
+  run.free_flow_s = car.free_flow_s();
+  run.counters = car.counters();
+  return run;
+}
+
+double quantile(std::vector<double> v, double q)
+{
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+bool turns(const Onboard & car)
+{
+  return std::any_of(car.itinerary().crossroads().begin(), car.itinerary().crossroads().end(),
+                     [&](const auto & pass) {
+                       const double a = car.itinerary().heading_rad(pass.entry_s_m - 1.0);
+                       const double b = car.itinerary().heading_rad(pass.exit_s_m + 1.0);
+                       return std::abs(core::wrap_angle(b - a)) > 0.5;
+                     });
+}
+
+// The default fleet's trips on the built-in city (grid:4x4, 15 vehicles, a quarter dynamic
+// obstacles): every car arrives, every bound of the model holds at every step, the rear
+// axle stays within 0.3 m of the corridor centreline (measured: 0.21 m at most, in the
+// 6 m-radius crossroad turns), the car steers in turns (|phi| up to 0.45-0.49 rad measured),
+// and no plan fails.
+TEST(OnboardCar, DrivesWholeTripsOnTheBuiltInCity)
+{
+  const map::CityMap city = map::load_city("grid:4x4");
+  scenario::ScenarioParams p;
+  p.vehicles = 15;
+  const auto fleet = scenario::make_trips(city, p);
+  int turning = 0;
+  for (const auto & trip : fleet) {
+    SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
+    const TripRun run = drive_alone(city, trip, 400.0);
+    ASSERT_TRUE(run.arrived);
+    EXPECT_GE(run.trip_s, run.free_flow_s - kDt) << "never faster than alone at top speed";
+    EXPECT_EQ(run.bound_violations, 0);
+    EXPECT_LT(run.counters.lateral_max_m, 0.3);
+    EXPECT_LT(*std::max_element(run.lateral_m.begin(), run.lateral_m.end()), 0.3);
+    EXPECT_GT(run.counters.plans, 0);
+    EXPECT_EQ(run.counters.plan_failures, 0);
+    if (turns(Onboard(city, trip, OnboardParams{}))) {
+      ++turning;
+      EXPECT_GT(run.max_abs_phi, 0.3) << "steers in its turns";
+    } else {
+      EXPECT_LT(run.max_abs_phi, 0.05) << "straight on";
+    }
+  }
+  EXPECT_GE(turning, 10);
+}
+
+// 40 trips on the real Krems map (routes up to 800 m, as the Krems fleet test): every car
+// arrives and every bound holds at every step. Measured lateral deviation of the rear axle
+// from the corridor centreline over all steps: median 0.01 m, p95 0.13 m, p99 0.24 m, max
+// 2.3 m; the tail is at bends the corridor rounds tighter than the car can turn (short
+// pieces between corners), where the car swings wide and rejoins.
+TEST(OnboardCar, DrivesWholeTripsOnKrems)
+{
+  const std::string path = coopnav::testing::shared_map("krems.osm");
+  if (path.empty()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const map::CityMap city = map::load_city(path);
+  scenario::ScenarioParams p;
+  p.vehicles = 40;
+  p.max_route_m = 800.0;
+  const auto fleet = scenario::make_trips(city, p);
+  std::vector<double> lateral;
+  int steering = 0;
+  for (const auto & trip : fleet) {
+    SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
+    const TripRun run = drive_alone(city, trip, 600.0);
+    ASSERT_TRUE(run.arrived);
+    EXPECT_GE(run.trip_s, run.free_flow_s - kDt) << "never faster than alone at top speed";
+    EXPECT_EQ(run.bound_violations, 0);
+    lateral.insert(lateral.end(), run.lateral_m.begin(), run.lateral_m.end());
+    steering += run.max_abs_phi > 0.3 ? 1 : 0;
+  }
+  // Two trips of the 30-vehicle Krems fleet that start through a cluster of three crossroads
+  // with a U-turn loop (where a corridor-to-itinerary table once lost track and ended the
+  // trips after a few metres): they drive to their goal.
+  scenario::ScenarioParams full;
+  full.vehicles = 30;
+  const auto fleet30 = scenario::make_trips(city, full);
+  for (const std::size_t i : {std::size_t{3}, std::size_t{10}}) {
+    SCOPED_TRACE("30-vehicle fleet, vehicle " + std::to_string(i));
+    const TripRun run = drive_alone(city, fleet30[i], 600.0);
+    ASSERT_TRUE(run.arrived);
+    EXPECT_GE(run.trip_s, run.free_flow_s - kDt);
+    EXPECT_EQ(run.bound_violations, 0);
+  }
+  EXPECT_LT(quantile(lateral, 0.5), 0.05);
+  EXPECT_LT(quantile(lateral, 0.95), 0.2);
+  EXPECT_LT(quantile(lateral, 0.99), 0.3);
+  EXPECT_LT(quantile(lateral, 1.0), 3.0);
+  EXPECT_GE(steering, 30);
+}
+
+// A slot that opens later than the car could arrive: fixed-t_g Tiji (CDL) brings it at its
+// turn speed to the point where the laws decide, at the time from which their fastest
+// approach enters when the slot opens. The front enters the region never before the slot
+// opens, and measured 0.05-0.2 s after (one control step of detection included), at the
+// turn speed (straight on: at full speed, after waiting far enough back).
+TEST(OnboardCar, MeetsAFutureSlotWithFixedTimeTiji)
+{
+  const OnboardParams params;
+  for (const double slot_entry : {20.0, 30.0}) {
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      for (const auto & trip : trips(seed, 0.0)) {
+        SCOPED_TRACE("slot " + std::to_string(slot_entry) + " seed " + std::to_string(seed) +
+                     " vehicle " + std::to_string(trip.vehicle_id));
+        Onboard car(grid3(), trip, params);
+        const auto & first = car.itinerary().crossroads().front();
+        car.on_slots(assignment(first.node, trip.vehicle_id, slot_entry, slot_entry + 15.0), 0.0);
+        std::optional<double> entered;
+        for (int k = 0; k < static_cast<int>((slot_entry + 10.0) / kDt) && !entered; ++k) {
+          car.step(k * kDt, kDt);
+          if (car.s_m() + 0.5 * params.length_m > first.entry_s_m) {
+            entered = (k + 1) * kDt;
+          }
+        }
+        ASSERT_TRUE(entered);
+        EXPECT_GE(*entered, slot_entry);
+        EXPECT_LE(*entered, slot_entry + 0.3);
+        const auto c = car.counters();
+        EXPECT_GT(c.plans_fixed, 20) << "fixed-t_g plans while early";
+        EXPECT_EQ(c.plan_failures, 0);
+        EXPECT_EQ(c.slots_given_up, 0);
+      }
+    }
+  }
+}
+
+// The published state is the simulated car: body centre, heading, steering, speed and the
+// applied acceleration, with s the body centre's arc length.
+TEST(OnboardCar, PublishesTheRealPose)
+{
+  const OnboardParams params;
+  const auto trip = trips(1, 1.0).front();  // a dynamic obstacle: crosses without slots
+  Onboard car(grid3(), trip, params);
+  double max_phi = 0.0;
+  for (int k = 0; k < static_cast<int>(60.0 / kDt) && !car.ended(); ++k) {
+    car.step(k * kDt, kDt);
+    const auto st = car.state_message(k * kDt);
+    const auto & x = car.car_state();
+    const double ahead = 0.5 * params.length_m - params.rear_axle_offset_m;
+    ASSERT_NEAR(st.x_m, x.x_m + ahead * std::cos(x.theta_rad), 1e-9);
+    ASSERT_NEAR(st.y_m, x.y_m + ahead * std::sin(x.theta_rad), 1e-9);
+    ASSERT_NEAR(core::wrap_angle(st.theta_rad - x.theta_rad), 0.0, 1e-9);
+    ASSERT_LE(std::abs(st.theta_rad), core::kPi + 1e-12);
+    ASSERT_DOUBLE_EQ(st.phi_rad, x.phi_rad);
+    ASSERT_DOUBLE_EQ(st.v_mps, x.v_mps);
+    ASSERT_DOUBLE_EQ(st.a_mps2, car.last_control().a_mps2);
+    ASSERT_DOUBLE_EQ(st.s_m, car.s_m());
+    // The reported centre is where the itinerary is at s, within the corridor's rounding.
+    ASSERT_LT((car.itinerary().position(st.s_m) - core::Vec2(st.x_m, st.y_m)).norm(), 2.6);
+    max_phi = std::max(max_phi, std::abs(st.phi_rad));
+  }
+  EXPECT_TRUE(car.ended());
+  EXPECT_GT(max_phi, 0.3);
+}
+
+TEST(OnboardCar, CarGeometryMustMatchTheLaws)
+{
+  OnboardParams params;
+  kinematics::CarParams car;
+  car.length_m = 4.5;
+  const auto trip = trips(1, 0.0).front();
+  EXPECT_THROW(Onboard(grid3(), trip, params, car), std::invalid_argument);
+  params.length_m = 4.5;
+  EXPECT_NO_THROW(Onboard(grid3(), trip, params, car));
 }
 
 }  // namespace

@@ -6,9 +6,14 @@
 #include <set>
 #include <vector>
 
+#include "coopnav/kinematics/car_model.hpp"
+#include "coopnav/kinematics/car_params.hpp"
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/map/itinerary.hpp"
+#include "coopnav/priority/travel_time.hpp"
 #include "coopnav/scenario/scenario.hpp"
+#include "coopnav/tiji/params.hpp"
+#include "coopnav/tiji/setup.hpp"
 #include "coopnav/traffic/traffic_picture.hpp"
 #include "coopnav/vehicle/platooning.hpp"
 #include "coopnav/wire/messages.hpp"
@@ -16,6 +21,8 @@
 namespace coopnav::vehicle
 {
 
+/// Parameters of the onboard laws. length_m, width_m, rear_axle_offset_m and a_max_mps2 must
+/// equal those of the car model given to Onboard (the constructor checks it).
 struct OnboardParams
 {
   double length_m{4.0};
@@ -34,6 +41,17 @@ struct OnboardParams
   PlatoonParams platoon;
   double platoon_k_l{0.5};         ///< l-psi gain on the separation [1/s]
   double platoon_d_m{1.5};         ///< l-psi control point ahead of the rear axle [m]
+  double replan_period_s{0.2};     ///< a new local Tiji plan (MDL or CDL) this often [s]
+  /// MDL horizon: what the car covers in this time at its speed (or the laws' target speed,
+  /// if higher), between plan_horizon_min_m and tiji.horizon_m. A slow car needs no 25 m
+  /// plan, and a short one keeps t_g, hence the cost of a plan, bounded.
+  double plan_horizon_s{2.0};
+  double plan_horizon_min_m{6.0};
+  /// The drivable corridor rounds each corner of the itinerary's polygon with an arc that
+  /// passes at most this far inside the corner point [m] (tiji::CorridorOptions::
+  /// max_corner_offset_m): a 90-degree crossroad turn gets a 6 m radius, close to the lanes
+  /// rather than across the block; a gentle bend keeps a wide arc (up to 25 m).
+  double corridor_corner_offset_m{2.5};
 };
 
 /// What the onboard stack did, for the vehicle's result file and the run summary.
@@ -55,22 +73,73 @@ struct OnboardCounters
   int platoon_coordinations{0};    ///< platoons joined as a follower (accepted joins)
   int platoon_merges{0};           ///< joins that brought our own followers along
   double platoon_time_s{0.0};      ///< total time as a platoon follower
+  // Local planning (Tiji, DL-Tiji) and the simulated car.
+  int plans{0};                    ///< local plans computed (free and fixed t_g)
+  int plans_fixed{0};              ///< of which CDL plans with a fixed t_g (slot timing)
+  int plans_split{0};              ///< of which DL-Tiji had to split the stretch (n > 1)
+  int plan_failures{0};            ///< plans that did not succeed (J > epsilon or off the lane)
+  double plan_time_median_ms{0.0}; ///< CPU time of one plan (thread CPU clock: no preemption) [ms]
+  double plan_time_p99_ms{0.0};
+  double plan_time_max_ms{0.0};
+  /// Largest distance of the rear axle (the model's reference point, the point Tiji plans)
+  /// from the corridor centreline, i.e. the lane centre line the car drives along [m].
+  double lateral_max_m{0.0};
+  /// Largest distance of the body centre from the raw itinerary polygon [m]: how far the
+  /// reported pose is from the line along which the 1-D laws and the other vehicles measure
+  /// arc lengths (the corridor rounds the polygon's corners).
+  double itinerary_offset_max_m{0.0};
 };
 
 /// The onboard platform of one vehicle, without the middleware: the process feeds it the
 /// messages it received and publishes what it returns. Its own car is simulated here.
 ///
-/// Skeleton behaviour (W1): the car moves along its itinerary under a bounded longitudinal
-/// law (speed limited by the curvature ahead, by the car ahead and by stop lines; behind a
-/// platoon leader also by the l-psi law, which never overrides the car-following bound); it may
-/// enter a crossroad only inside a slot from the crossroad's owner (agents) or when the
-/// crossroad is free of others and nobody with an earlier arrival is coming (dynamic
-/// obstacles). Without a slot an agent stops before the stop line: a lost or late message
-/// costs time, never a crossing.
+/// The car is the car-like model of thesis eq 5.14 (kinematics::State, rear-axle reference),
+/// integrated with RK4 every control step under controls that pass
+/// kinematics::admissible_control (every bound at every step). It drives along a corridor
+/// built once from its itinerary (tiji::corridor_from_itinerary, corners rounded with at most
+/// corridor_corner_offset_m from the corner, U-turns as forward-only loops).
+///
+/// Layers, per control step:
+/// - Speed laws (the safety layer, authority on speed): a target speed limited by the
+///   curvature of the corridor ahead (and of the itinerary), by the car ahead and by stop
+///   lines; behind a platoon leader also by the l-psi law, which never overrides the
+///   car-following bound; before a crossroad by an approach envelope (no faster than the
+///   pass's turn bound v_limit, braking at plan_brake_fraction * a_max) and, holding a slot,
+///   by the slot's timing. An agent enters a crossroad only inside a slot from the
+///   crossroad's owner, once even the fastest approach the laws allow could not be early and
+///   it can be through before the slot ends; a dynamic obstacle only when the crossroad is
+///   free of others and nobody with an earlier arrival is coming. Without a slot an agent
+///   stops before the stop line: a lost or late message costs time, never a crossing.
+/// - MDL (thesis §5.2.3): every replan_period_s a local Tiji plan from the actual state
+///   (DL-Tiji splits only where plain Tiji fails), goal plan_horizon_s of travel ahead
+///   (between plan_horizon_min_m and tiji.horizon_m), goal speed capped by the laws' target.
+/// - CDL (thesis §5.4.4): while an agent with a slot is early for it, the plan has a fixed
+///   t_g: it brings the car at the turn speed to the point where the laws decide (its braking
+///   distance + 1 m before the stop line) at the time from which the laws' fastest approach
+///   enters the region when the slot opens.
+/// The plan gives the steering: zeta tracks the plan's phi at the distance travelled along
+/// the plan (so a car the laws slow down still steers where the plan turns). The applied
+/// acceleration is min(planned a, the laws' a), then bounded: the plan may only make the car
+/// slower than the laws allow. Holding a slot it is not early for, or committed to a
+/// crossroad, the car drives at the laws' pace (their a): the slot was sized for that.
+/// A failed plan is counted; the car keeps the previous plan while it still covers the road
+/// ahead, else it drives the best trajectory Tiji found (a standing car still creeps).
+///
+/// Geometry: s_m() is the arc length along the raw itinerary of the body centre's projection
+/// (searched near the previous one, never decreasing: the itinerary may pass a place twice;
+/// where the corridor leaves the polygon, on a U-turn loop or a bend tighter than the car
+/// turns, the corridor progress carries it on); front and rear are s_m() +- length / 2. The published VehicleState has the wire
+/// convention of traffic::KnownVehicle: x, y = body centre (the rear axle plus
+/// (length / 2 - rear_axle_offset) along theta), theta, phi, v, a of the simulated car, s as
+/// above. The observer's collision check and the traffic picture read x, y that way.
+/// Not thread-safe.
 class Onboard
 {
 public:
-  Onboard(const map::CityMap & city, const scenario::Trip & trip, const OnboardParams & params);
+  /// \throws std::invalid_argument if the geometry or a_max of `params` differs from `car`'s.
+  /// The car's speed bound is the trip's (trip.v_max_mps).
+  Onboard(const map::CityMap & city, const scenario::Trip & trip, const OnboardParams & params,
+          const kinematics::CarParams & car = {}, const tiji::Params & tiji = {});
 
   /// Vehicles that start on our lane before us: we spawn only after we heard each on the road.
   void set_spawn_predecessors(std::vector<std::uint32_t> ids) { spawn_after_ = std::move(ids); }
@@ -97,7 +166,8 @@ public:
   /// Platoon handshake messages due since the last call.
   std::vector<wire::PlatoonMessage> take_platoon_messages() { return platooning_.take_outgoing(); }
 
-  const OnboardCounters & counters() const { return counters_; }
+  /// The counters, with the plan time statistics computed from the plans so far.
+  OnboardCounters counters() const;
   const Platooning & platooning() const { return platooning_; }
   const map::Itinerary & itinerary() const { return itinerary_; }
   double departure_s() const { return departure_s_; }
@@ -106,6 +176,16 @@ public:
   double free_flow_s() const;
   double s_m() const { return s_; }
   double v_mps() const { return v_; }
+  /// The simulated car (rear-axle reference) and the control applied over the last step.
+  const kinematics::State & car_state() const { return car_; }
+  const kinematics::Control & last_control() const { return control_; }
+  const kinematics::CarParams & car_params() const { return car_params_; }
+  /// The drivable corridor (extended straight beyond the itinerary's end) and the rear
+  /// axle's progress along it.
+  const tiji::Corridor & corridor() const { return setup_.corridor(); }
+  double corridor_s_m() const { return cs_; }
+  /// The plan being executed (empty before the first).
+  const kinematics::Trajectory & plan() const { return plan_.trajectory; }
 
 private:
   struct Slot
@@ -129,6 +209,17 @@ private:
     double v_limit_mps{0.0};  ///< our speed bound through the region (turn curvature)
   };
 
+  /// The plan being executed, with the distance along it at each sample.
+  struct ActivePlan
+  {
+    kinematics::Trajectory trajectory;
+    std::vector<double> distance_m;  ///< rear-axle path length from the first sample
+    double t0_s{0.0};                ///< sim time of the first sample
+    double travelled_m{0.0};         ///< distance the car has driven since t0
+    bool success{false};
+    bool fixed{false};               ///< a CDL plan with fixed t_g
+  };
+
   double front() const { return s_ + 0.5 * params_.length_m; }
   double rear() const { return s_ - 0.5 * params_.length_m; }
   Pass * next_pass();
@@ -145,14 +236,37 @@ private:
   /// Speed bound of the lateral-acceleration limit at arc length s (infinite on a straight).
   double turn_speed_mps(double s_m) const;
   /// Time until the rear is out of the pass's region at best (full acceleration, but no
-  /// faster than the turn allows inside it).
+  /// faster than the turn allows at its entry and inside it).
   double clear_time_s(const Pass & pass) const;
+  /// Earliest arrival of the front at the pass's region the laws allow (full acceleration,
+  /// but within the approach envelope of its turn bound).
+  priority::Travel fastest_to_entry(const Pass & pass) const;
+  /// The highest speed now from which that fastest approach reaches the region no earlier
+  /// than t_left_s from now (0 if even a standstill would be early).
+  double slot_pace_mps(const Pass & pass, double t_left_s) const;
   /// Pilot surveillance's view of the leader: kind, platoon and whether its route goes on
   /// where ours does.
   CarAhead car_ahead(const Leader & lead) const;
   /// Speed command of the l-psi law behind `lead` (thesis eq 5.40-5.42).
   double platoon_speed(const Leader & lead) const;
   double stop_law(double stop_s, double dt_s) const;
+  /// The laws' target speed for this step (commits to or gives back crossroad passes).
+  double speed_law(double now_s, double dt_s, const std::optional<Leader> & lead);
+  /// A new local plan from the current state (MDL free, or CDL fixed t_g while early).
+  void replan(double now_s, double v_target);
+  /// DL-Tiji (or plain Tiji while splitting is blocked) on a local problem; counts it.
+  tiji::DlResult solve(const tiji::LocalProblem & local);
+  /// MDL goal distance along the corridor for this plan.
+  double free_horizon_m(double v_target) const;
+  /// Integrates the car over one step under the plan's steering and min(plan, law) a.
+  void drive(double now_s, double dt_s, double v_target);
+  /// Body centre of the car in the map frame.
+  core::Vec2 body_centre() const;
+  /// Itinerary arc length of the itinerary point nearest the corridor point at arc length cs
+  /// (non-decreasing; nearly constant where the corridor leaves the polygon, on a U-turn loop).
+  double itinerary_s_of(double corridor_s_m) const;
+  /// Its inverse: the corridor arc length where the corridor reaches itinerary arc length s.
+  double corridor_s_of(double s_m) const;
   bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const;
   bool others_inside_or_coming(const Pass & pass, double now_s, double my_clear_s,
                                const std::optional<Leader> & lead) const;
@@ -161,7 +275,12 @@ private:
   const map::CityMap & city_;
   scenario::Trip trip_;
   OnboardParams params_;
+  kinematics::CarParams car_params_;
   map::Itinerary itinerary_;
+  tiji::Setup setup_;
+  tiji::DlSolver plain_solver_;  ///< the same Tiji without splits (split_max = 1)
+  std::vector<double> itinerary_s_table_;  ///< itinerary_s_of() every kTableStepM of corridor
+  std::vector<double> turn_speed_table_;  ///< turn_speed_mps() every kTableStepM of itinerary
   traffic::TrafficPicture picture_;
   std::vector<Pass> passes_;
   std::vector<std::uint32_t> spawn_after_;
@@ -174,6 +293,14 @@ private:
   double s_{0.0};
   double v_{0.0};
   double a_{0.0};
+  kinematics::State car_;
+  kinematics::Control control_;
+  double cs_{0.0};
+  double lateral_m_{0.0};  ///< rear axle from the corridor centreline, signed (left > 0)
+  ActivePlan plan_;
+  double next_plan_s_{-1e300};
+  double split_blocked_until_cs_{-1e300};
+  std::vector<float> plan_times_ms_;
   bool departed_{false};
   bool ended_{false};
   double departure_s_{0.0};
