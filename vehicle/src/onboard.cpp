@@ -128,6 +128,12 @@ tiji::Params without_splits(tiji::Params p)
   return p;
 }
 
+tiji::Params onboard_budget(tiji::Params p, const OnboardParams & params)
+{
+  p.i_max = std::min(p.i_max, params.plan_iterations_max);
+  return p;
+}
+
 double percentile(std::vector<float> v, double q)
 {
   if (v.empty()) {
@@ -149,8 +155,8 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
   car_params_(with_speed_bound(checked(car, params), trip.v_max_mps)),
   itinerary_(city, trip.route),
   setup_(vehicle_corridor(itinerary_, params.corridor_corner_offset_m, car_params_), car_params_,
-         tiji),
-  plain_solver_(tiji::Solver(car_params_, without_splits(tiji))),
+         onboard_budget(tiji, params)),
+  plain_solver_(tiji::Solver(car_params_, without_splits(onboard_budget(tiji, params)))),
   platooning_(trip.vehicle_id, !trip.dynamic_obstacle, params.platoon)
 {
   picture_.set_self(trip.vehicle_id);

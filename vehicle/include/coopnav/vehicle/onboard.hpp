@@ -47,6 +47,11 @@ struct OnboardParams
   /// plan, and a short one keeps t_g, hence the cost of a plan, bounded.
   double plan_horizon_s{2.0};
   double plan_horizon_min_m{6.0};
+  /// Tiji iterations per plan onboard (the smaller of this and tiji.i_max). A plan that
+  /// converges needs a few; one that cannot spends them all, in each restart. Measured on the
+  /// default fleet and 30 Krems vehicles: the same failures, trips and lateral deviation with
+  /// 10 as with 40, and the worst per-vehicle p99 of plan CPU time 4 ms instead of 41 ms.
+  int plan_iterations_max{10};
   /// The drivable corridor rounds each corner of the itinerary's polygon with an arc that
   /// passes at most this far inside the corner point [m] (tiji::CorridorOptions::
   /// max_corner_offset_m): a 90-degree crossroad turn gets a 6 m radius, close to the lanes
