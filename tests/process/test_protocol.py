@@ -24,9 +24,11 @@ SILENT = 1  # the agent that never hears an order
 p = run([str(REPO / "deploy" / "fleet"), "run", "--no-build", "--quiet", "--out", str(out),
          "--set", f"dds.vendor={args.vendor}", "--set", f"dds.domain_id={test_domain()}",
          "--set", "fleet.vehicles=6", "--set", "fleet.dynamic_ratio=0",
-         "--set", "vehicle.max_trip_s=60", "--set", "fleet.timeout_s=150",
+         "--set", "vehicle.max_trip_s=130", "--set", "fleet.timeout_s=170",
+         # Only the silent agent gives up early; the others have time to finish their trips.
+         "--vehicle-set", f"{SILENT}:vehicle.max_trip_s=60",
          "--vehicle-set", f"{SILENT}:faults.drop=1.0", "--vehicle-set", f"{SILENT}:faults.topics=[order]"],
-        timeout=220)
+        timeout=240)
 print(p.stdout)
 print(p.stderr[-3000:])
 f = Failures()
