@@ -53,6 +53,7 @@ vehicle:
   zeta_max_radps: 0.6
   control_rate_hz: 20.0
   replan_period_s: 0.2
+  route_period_s: 2.0
   min_gap_m: 2.5
   headway_s: 0.8
   lateral_accel_mps2: 2.0

@@ -59,6 +59,7 @@ vehicle.phi_max_rad: {type: double, min: 0.05, max: 1.2, unit: rad, description:
 vehicle.zeta_max_radps: {type: double, min: 0.01, max: 5.0, unit: rad/s, description: "Largest steering rate |zeta| (eq 5.15)."}
 vehicle.control_rate_hz: {type: double, min: 1.0, max: 200.0, unit: "Hz (sim)", description: "Rate of the onboard control loop that integrates the car."}
 vehicle.replan_period_s: {type: double, min: 0.02, max: 5.0, unit: "s (sim)", description: "Period of the onboard local planning: every period a new Tiji / DL-Tiji plan from the car's actual state (MDL free driving, or CDL fixed t_g while early for a crossing slot). Between plans the car follows the last one's steering, its acceleration capped by the speed laws."}
+vehicle.route_period_s: {type: double, min: 0.1, max: 600.0, unit: "s (sim)", description: "The vehicle announces its route again this often: a route announcement lost on the way (a reader's fault injection, a late joiner) is repaired, so that an owner always learns of a car that approaches one of its crossroads."}
 vehicle.min_gap_m: {type: double, min: 0.5, max: 50.0, unit: m, description: "Bumper-to-bumper distance kept to the vehicle ahead when stopped."}
 vehicle.headway_s: {type: double, min: 0.0, max: 10.0, unit: s, description: "Extra gap per unit of own speed kept to the vehicle ahead (time headway)."}
 vehicle.lateral_accel_mps2: {type: double, min: 0.5, max: 10.0, unit: m/s^2, description: "Speed in turns is limited so that v^2 * curvature stays below this."}

@@ -325,6 +325,11 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
             round(sum(v["platoon_time_s"] for v in agents) /
                   max(1, sum(v["platoon_coordinations"] for v in agents)), 3) if agents else None,
         "slots_given_up": sum(v["slots_given_up"] for v in agents),
+        # Refused by the protocol invariants (docs/ARCHITECTURE.md): not from the crossroad's
+        # owner, stale, impossible; and, at the owners, ACKs and releases of no current round.
+        "orders_rejected": sum(v.get("orders_rejected", 0) for v in agents),
+        "slot_tables_rejected": sum(v.get("slot_tables_rejected", 0) for v in agents),
+        "owner_rejected": sum(o.get("rejected", 0) for o in owners),
         "orders": sum(o["orders"] for o in owners),
         "acks": sum(o["acks"] for o in owners),
         "ack_timeouts": sum(o["ack_timeouts"] for o in owners),
@@ -364,6 +369,8 @@ def print_table(s, out):
          f"{s['agents_no_coordination']} / {s['agents_crossroad_only']} / {s['agents_platoon_only']} / {s['agents_both']}"),
         ("orders / ACKs / ACK timeouts", f"{s['orders']} / {s['acks']} / {s['ack_timeouts']}"),
         ("slots given back", s["slots_given_up"]),
+        ("rejected: orders / slot tables / at owners",
+         f"{s['orders_rejected']} / {s['slot_tables_rejected']} / {s['owner_rejected']}"),
     ]
     sent = sum(m.get("sent", 0) for m in s["messages"].values())
     delivered = sum(m.get("delivered", 0) for m in s["messages"].values())

@@ -101,6 +101,31 @@ TEST(FaultInjector, DuplicatesAndReorderingAreCountedAndNothingIsLost)
   EXPECT_GT(inversions, 50u);
 }
 
+// Reordering applies to late samples as well: with every sample delayed (the soak's 0-300 ms)
+// some are still held back behind the next one once due, and none is lost.
+TEST(FaultInjector, LateSamplesAreReorderedToo)
+{
+  FaultConfig cfg;
+  cfg.delay_min_ms = 0.0;
+  cfg.delay_max_ms = 300.0;
+  cfg.reorder = 0.05;
+  FaultInjector inj(cfg, 4);
+  TopicCounters c;
+  std::size_t delivered = 0;
+  for (int i = 0; i < 400; ++i) {
+    auto b = batch_of(i, 1);
+    inj.process(b, i * 0.05, c);
+    delivered += b.size();
+  }
+  std::vector<std::any> flush;
+  inj.process(flush, 100.0, c);
+  delivered += flush.size();
+  EXPECT_EQ(inj.held(), 0u);
+  EXPECT_EQ(delivered, 400u);
+  EXPECT_EQ(c.delayed, 400u);
+  EXPECT_GT(c.reordered, 5u);
+}
+
 TEST(FaultInjector, SameSeedSameDecisions)
 {
   FaultConfig cfg;

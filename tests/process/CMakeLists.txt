@@ -43,3 +43,14 @@ foreach(case bad_input help signals config_doc)
   set_tests_properties(Executables.${case} PROPERTIES
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 240 LABELS process)
 endforeach()
+
+# The CI soak (W7): about two simulated minutes of traffic under 20 % drop, 0-300 ms lateness,
+# 5 % duplicates and reordering on every topic, per vendor and mixed: no collision, every
+# agent arrives. deploy/soak runs the long version with baselines.
+foreach(vendor fastdds cyclonedds mixed)
+  add_test(NAME Soak.FaultsOnEveryTopic.${vendor}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_soak.py --vendor ${vendor}
+                   --out ${CMAKE_BINARY_DIR}/test-output/soak-${vendor})
+  set_tests_properties(Soak.FaultsOnEveryTopic.${vendor} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE LABELS "process;fleet;soak")
+endforeach()

@@ -80,6 +80,7 @@ int run_vehicle(const config::Config & cfg)
   mw::MovingSubscription<wire::RouteAnnouncement> routes(*participant, heard());
   mw::Subscription<wire::CoordinationOrder> orders(*participant);
   mw::Subscription<wire::SlotAssignment> slots(*participant);
+  mw::Subscription<wire::CrossroadOwnership> ownership(*participant);
   // The state writer of the tile the car is in, made `lookahead_m` before it gets there.
   const auto state_partition = [&](double s_m) -> std::string {
     if (!loc) {
@@ -108,7 +109,9 @@ int run_vehicle(const config::Config & cfg)
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
   const double state_period = 1.0 / cfg.get_double("fleet.state_rate_hz");
   const double max_trip_s = cfg.get_double("vehicle.max_trip_s");
+  const double route_period = cfg.get_double("vehicle.route_period_s");
   route_pub.publish(onboard.route_message(clock.now_s()));
+  double next_route_s = clock.now_s() + route_period;
 
   double next_state_s = -1e300;
   std::uint32_t platoon_leader = wire::kNone;
@@ -123,6 +126,10 @@ int run_vehicle(const config::Config & cfg)
     }
     for (const auto & s : states.take()) {
       onboard.on_state(s, now);
+    }
+    // Heartbeats first: orders and slots are taken only from a crossroad's current owner.
+    for (const auto & h : ownership.take()) {
+      onboard.on_ownership(h);
     }
     for (const auto & o : orders.take()) {
       if (auto ack = onboard.on_order(o, now)) {
@@ -168,6 +175,12 @@ int run_vehicle(const config::Config & cfg)
     if (onboard.departed() && !announced_departure) {
       announced_departure = true;
       spdlog::info("departed at t={:.2f} s", onboard.departure_s());
+    }
+    // Routes are latched, but a reader can still lose one (fault injection, a reader made
+    // after the writer's last sample was replaced): announced again every route_period_s.
+    if (now >= next_route_s) {
+      route_pub.publish(onboard.route_message(now));
+      next_route_s = now + route_period;
     }
     if (onboard.departed() && now >= next_state_s) {
       state_pub.publish(onboard.state_message(stepped), state_partition(onboard.s_m()));
@@ -215,6 +228,8 @@ int run_vehicle(const config::Config & cfg)
                       {"acks", c.acks},
                       {"slots", c.slots},
                       {"slots_given_up", c.slots_given_up},
+                      {"orders_rejected", c.orders_rejected},
+                      {"slot_tables_rejected", c.slot_tables_rejected},
                       {"crossings", c.crossings},
                       {"crossroad_coordinations", c.crossroad_coordinations},
                       {"crossroads_ordered", c.crossroads_ordered},

@@ -29,6 +29,10 @@ constexpr double kBoxMemoryS = 5.0;
 constexpr double kForgetAfterS = 30.0;
 // Two slots at one crossroad closer than this in time mean the vehicles were coordinated.
 constexpr double kConflictWindowS = 10.0;
+// A slot table giving us a slot that opened more than this long ago, or opens more than
+// kFarthestSlotS ahead, is not from a sane owner (an owner plans seconds ahead) [s].
+constexpr double kOldestSlotS = 60.0;
+constexpr double kFarthestSlotS = 3600.0;
 // Resolution of the itinerary -> corridor tables [m].
 constexpr double kTableStepM = 0.5;
 // The corridor goes on straight this far beyond the itinerary's end, so that the MDL goal
@@ -203,7 +207,8 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
   s_ = itinerary_.project(body_centre(), s_start_ - kProgressAheadM, s_start_ + kProgressAheadM);
   for (const auto & c : itinerary_.crossroads()) {
     if (city_.tg().node(c.node).is_crossroad()) {
-      Pass pass{c, std::nullopt, 0, wire::kNone, false, false, false};
+      Pass pass;
+      pass.where = c;
       // The same curvature bound as the speed law in step(), over the whole body's passage.
       pass.v_limit_mps = trip_.v_max_mps;
       for (double s = c.entry_s_m; s <= c.exit_s_m + params_.length_m; s += 0.5) {
@@ -343,6 +348,10 @@ std::optional<wire::CoordinationAck> Onboard::on_order(const wire::CoordinationO
     if (pass.where.node != order.crossroad_id || pass.done) {
       continue;
     }
+    if (!ownership_.owns(order.owner_id, order.crossroad_id, now_s)) {
+      ++counters_.orders_rejected;  // not (or no longer, or not yet known as) its owner
+      return std::nullopt;
+    }
     // Orders are per owner and strictly increasing: an older or repeated one is stale.
     if (pass.order_owner == order.owner_id && order.order_seq <= pass.last_order_seq) {
       return std::nullopt;
@@ -371,7 +380,7 @@ std::optional<wire::CoordinationAck> Onboard::on_order(const wire::CoordinationO
   return std::nullopt;
 }
 
-void Onboard::on_slots(const wire::SlotAssignment & slots, double /*now_s*/)
+void Onboard::on_slots(const wire::SlotAssignment & slots, double now_s)
 {
   if (trip_.dynamic_obstacle) {
     return;
@@ -380,12 +389,26 @@ void Onboard::on_slots(const wire::SlotAssignment & slots, double /*now_s*/)
     if (pass.where.node != slots.crossroad_id || pass.done || pass.committed) {
       continue;
     }
+    // Owners stamp their tables in increasing sim time: a table not newer than the one we
+    // took from the same owner is a late, reordered or repeated copy.
+    const bool stale = pass.slots_owner == slots.owner_id && slots.stamp_s <= pass.slots_stamp_s;
+    if (stale || !ownership_.owns(slots.owner_id, slots.crossroad_id, now_s)) {
+      counters_.slot_tables_rejected += stale && slots.stamp_s == pass.slots_stamp_s ? 0 : 1;
+      return;
+    }
     std::optional<Slot> mine;
     for (const auto & slot : slots.slots) {
       if (slot.vehicle_id == trip_.vehicle_id && !slot.dynamic_obstacle) {
         mine = Slot{slots.owner_id, slots.order_seq, slot.t_entry_s, slot.t_exit_s};
       }
     }
+    if (mine && (!(mine->t_exit_s > mine->t_entry_s) || mine->t_entry_s < now_s - kOldestSlotS ||
+                 mine->t_entry_s > now_s + kFarthestSlotS)) {
+      ++counters_.slot_tables_rejected;  // impossible: the table is not to be trusted
+      return;
+    }
+    pass.slots_owner = slots.owner_id;
+    pass.slots_stamp_s = slots.stamp_s;
     for (const auto & slot : slots.slots) {
       if (mine && slot.vehicle_id != trip_.vehicle_id &&
           std::abs(slot.t_entry_s - mine->t_entry_s) < kConflictWindowS) {
@@ -588,6 +611,11 @@ bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Lea
     return false;
   }
   const Slot & slot = *pass.slot;
+  // A slot is only as good as its owner's hold on the crossroad: an owner whose lease lapsed
+  // (crashed, or cut off) or that another has taken over from cannot vouch for it any more.
+  if (!ownership_.owns(slot.owner, pass.where.node, now_s)) {
+    return false;
+  }
   const double arrive_s = fastest_to_entry(pass).time_s;
   // Even at full acceleration (within the laws' approach envelope) the front must not reach
   // the region before the slot opens.

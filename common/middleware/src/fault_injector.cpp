@@ -29,6 +29,17 @@ void FaultInjector::process(std::vector<std::any>& batch, double now_s, TopicCou
       reorder_hold_.reset();
     }
   };
+  // Reordering applies to late samples too (once due): lateness alone reorders only samples
+  // whose delays differ by more than their spacing.
+  auto pass_on = [&](std::any&& sample, bool reorder) {
+    if (reorder && !reorder_hold_) {
+      ++counters.reordered;
+      reorder_hold_ = std::move(sample);
+      hold_call_ = call_;
+    } else {
+      emit(std::move(sample));
+    }
+  };
   for (auto& sample : batch) {
     if (unit_(rng_) < config_.drop) {
       ++counters.dropped;
@@ -44,23 +55,22 @@ void FaultInjector::process(std::vector<std::any>& batch, double now_s, TopicCou
       if (config_.delay_max_ms > 0.0) {
         delay_ms = config_.delay_min_ms + unit_(rng_) * (config_.delay_max_ms - config_.delay_min_ms);
       }
+      const bool reorder = config_.reorder > 0.0 && unit_(rng_) < config_.reorder;
       if (delay_ms > 0.0) {
         ++counters.delayed;
-        delayed_.push(Held{now_s + delay_ms / 1000.0, order_++, std::move(s)});
-      } else if (!reorder_hold_ && unit_(rng_) < config_.reorder) {
-        ++counters.reordered;
-        reorder_hold_ = std::move(s);
-        hold_call_ = call_;
+        delayed_.push(Held{now_s + delay_ms / 1000.0, order_++, std::move(s), reorder});
       } else {
-        emit(std::move(s));
+        pass_on(std::move(s), reorder);
       }
     }
   }
   while (!delayed_.empty() && delayed_.top().due_s <= now_s) {
     // priority_queue::top is const; the element is popped right after, so moving is safe.
-    std::any s = std::move(const_cast<Held&>(delayed_.top()).sample);
+    auto& top = const_cast<Held&>(delayed_.top());
+    std::any s = std::move(top.sample);
+    const bool reorder = top.reorder;
     delayed_.pop();
-    emit(std::move(s));
+    pass_on(std::move(s), reorder);
   }
   // Nothing overtook the held sample since the last poll: let it go rather than hold it
   // for as long as the stream stays quiet.

@@ -1,1 +1,1 @@
-coopnav_add_gtest(test_traffic SOURCES test_traffic_picture.cpp LIBS coopnav::traffic)
+coopnav_add_gtest(test_traffic SOURCES test_traffic_picture.cpp test_ownership_table.cpp LIBS coopnav::traffic)

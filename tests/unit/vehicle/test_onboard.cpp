@@ -66,6 +66,21 @@ private:
   double last_s_{-1e300};
 };
 
+// Owner 0 owns every crossroad of the car's itinerary for the whole test: cars take orders and slots only from the
+// crossroad's current owner.
+void own_all(Onboard & car, std::uint32_t owner = 0)
+{
+  wire::CrossroadOwnership h;
+  h.owner_id = owner;
+  h.seq = 1;
+  h.stamp_s = 0.0;
+  h.lease_s = 1e9;
+  for (const auto & pass : car.itinerary().crossroads()) {
+    h.crossroads.push_back(pass.node);
+  }
+  car.on_ownership(h);
+}
+
 wire::SlotAssignment assignment(std::uint32_t crossroad, std::uint32_t vehicle, double t_entry,
                                 double t_exit, std::uint64_t order_seq = 1)
 {
@@ -103,6 +118,7 @@ TEST(Onboard, AgentAloneStopsBeforeTheFirstCrossroad)
       SCOPED_TRACE("seed " + std::to_string(seed) + " vehicle " + std::to_string(trip.vehicle_id));
       ASSERT_FALSE(trip.dynamic_obstacle);
       Onboard car(grid3(), trip, params);
+      own_all(car);
       ASSERT_FALSE(car.itinerary().crossroads().empty());
       const double entry = car.itinerary().crossroads().front().entry_s_m;
       BoundsChecker bounds(trip.v_max_mps, params.a_max_mps2);
@@ -134,6 +150,7 @@ TEST(Onboard, AgentUsesItsSlotAndStopsAtTheNextCrossroad)
     for (const auto & trip : trips(seed, 0.0)) {
       SCOPED_TRACE("seed " + std::to_string(seed) + " vehicle " + std::to_string(trip.vehicle_id));
       Onboard car(grid3(), trip, params);
+      own_all(car);
       const auto & passes = car.itinerary().crossroads();
       ASSERT_FALSE(passes.empty());
       const auto & first = passes.front();
@@ -190,6 +207,7 @@ TEST(Onboard, SlotForSomebodyElseOrAnotherCrossroadIsNoSlot)
   const OnboardParams params;
   const auto trip = trips(1, 0.0).front();
   Onboard car(grid3(), trip, params);
+  own_all(car);
   const auto & first = car.itinerary().crossroads().front();
   car.on_slots(assignment(first.node, trip.vehicle_id + 1, 10.0, 30.0), 0.0);
   std::uint32_t elsewhere = 0;
@@ -214,6 +232,7 @@ TEST(Onboard, DynamicObstacleAloneDrivesToItsGoal)
       SCOPED_TRACE("seed " + std::to_string(seed) + " vehicle " + std::to_string(trip.vehicle_id));
       ASSERT_TRUE(trip.dynamic_obstacle);
       Onboard car(grid3(), trip, params);
+      own_all(car);
       EXPECT_TRUE(car.dynamic_obstacle());
       BoundsChecker bounds(trip.v_max_mps, params.a_max_mps2);
       int k = 0;
@@ -228,6 +247,7 @@ TEST(Onboard, DynamicObstacleAloneDrivesToItsGoal)
       EXPECT_EQ(car.state_message(k * kDt).state, wire::LayerState::STATE_END);
       // Dynamic obstacles do not coordinate: no ACK, no slot taken.
       Onboard other(grid3(), trip, params);
+      own_all(other);
       const auto node = other.itinerary().crossroads().front().node;
       EXPECT_FALSE(other.on_order(order(node, 1, {trip.vehicle_id}), 0.0));
       other.on_slots(assignment(node, trip.vehicle_id, 100.0, 110.0), 0.0);
@@ -240,6 +260,7 @@ TEST(Onboard, OrdersAreAcknowledgedOncePerSeq)
 {
   const auto trip = trips(1, 0.0).front();
   Onboard car(grid3(), trip, OnboardParams{});
+  own_all(car);
   const std::uint32_t node = car.itinerary().crossroads().front().node;
   const std::uint32_t me = trip.vehicle_id;
 
@@ -271,11 +292,118 @@ TEST(Onboard, OrdersAreAcknowledgedOncePerSeq)
   EXPECT_EQ(car.counters().crossroads_ordered, 1);  // two orders, one crossroad
 }
 
+wire::CrossroadOwnership heartbeat(std::uint32_t owner, std::uint64_t seq, double stamp_s,
+                                   double lease_s, std::vector<std::uint32_t> crossroads)
+{
+  wire::CrossroadOwnership h;
+  h.owner_id = owner;
+  h.seq = seq;
+  h.stamp_s = stamp_s;
+  h.lease_s = lease_s;
+  h.crossroads = std::move(crossroads);
+  return h;
+}
+
+// Protocol invariant: orders and slot tables count only from the crossroad's current owner,
+// as its heartbeats tell; before any heartbeat, nobody owns it.
+TEST(Onboard, OrdersAndSlotsOnlyFromTheCrossroadsOwner)
+{
+  const auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, OnboardParams{});
+  const std::uint32_t node = car.itinerary().crossroads().front().node;
+  const std::uint32_t me = trip.vehicle_id;
+  EXPECT_FALSE(car.on_order(order(node, 1, {me}, 1), 0.5)) << "no heartbeat heard yet";
+  car.on_slots(assignment(node, me, 10.0, 30.0), 0.5);
+  EXPECT_EQ(car.counters().slots, 0);
+  car.on_ownership(heartbeat(1, 1, 1.0, 2.0, {node}));
+  EXPECT_FALSE(car.on_order(order(node, 2, {me}, 0), 1.1)) << "owner 0 does not own it";
+  auto from_other = assignment(node, me, 10.0, 30.0);
+  from_other.owner_id = 0;
+  car.on_slots(from_other, 1.1);
+  EXPECT_EQ(car.counters().slots, 0);
+  EXPECT_EQ(car.counters().orders_rejected, 2);
+  EXPECT_EQ(car.counters().slot_tables_rejected, 2);
+  const auto ack = car.on_order(order(node, 3, {me}, 1), 1.2);
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(ack->owner_id, 1u);
+  auto from_owner = assignment(node, me, 10.0, 30.0);
+  from_owner.owner_id = 1;
+  car.on_slots(from_owner, 1.2);
+  EXPECT_EQ(car.counters().slots, 1);
+  EXPECT_FALSE(car.on_order(order(node, 4, {me}, 1), 3.5)) << "the lease lapsed at 3 s";
+}
+
+// A slot table older than the one taken (late or reordered), or one with an impossible slot,
+// changes nothing: the car enters in the slot of the newest sane table, never before.
+TEST(Onboard, StaleOrImpossibleSlotTablesAreIgnored)
+{
+  const OnboardParams params;
+  const auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, params);
+  own_all(car);
+  const auto & first = car.itinerary().crossroads().front();
+  const std::uint32_t me = trip.vehicle_id;
+  auto newer = assignment(first.node, me, 25.0, 40.0, 8);
+  newer.stamp_s = 0.2;
+  car.on_slots(newer, 0.2);
+  auto older = assignment(first.node, me, 5.0, 40.0, 7);
+  older.stamp_s = 0.1;
+  car.on_slots(older, 0.3);  // delivered late
+  auto impossible = assignment(first.node, me, 6.0, 5.0, 9);
+  impossible.stamp_s = 0.4;
+  car.on_slots(impossible, 0.4);
+  auto far = assignment(first.node, me, 1e7, 2e7, 9);
+  far.stamp_s = 0.5;
+  car.on_slots(far, 0.5);
+  EXPECT_EQ(car.counters().slots, 1);
+  EXPECT_EQ(car.counters().slot_tables_rejected, 3);
+  std::optional<double> entered;
+  for (int k = 0; k < static_cast<int>(45.0 / kDt) && !entered; ++k) {
+    car.step(k * kDt, kDt);
+    if (car.s_m() + 0.5 * params.length_m > first.entry_s_m) {
+      entered = (k + 1) * kDt;
+    }
+  }
+  ASSERT_TRUE(entered);
+  EXPECT_GE(*entered, 25.0 - 0.1 - kDt);
+}
+
+// A car does not enter with a slot while its owner's lease has lapsed (crashed or cut-off
+// owner: it cannot vouch for the slot); once the owner is heard again, its next slot is used.
+TEST(Onboard, NoEntryWhileTheOwnersLeaseHasLapsed)
+{
+  const OnboardParams params;
+  const auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, params);
+  const auto & first = car.itinerary().crossroads().front();
+  car.on_ownership(heartbeat(0, 1, 0.0, 5.0, {first.node}));
+  car.on_slots(assignment(first.node, trip.vehicle_id, 8.0, 23.0), 0.0);
+  ASSERT_EQ(car.counters().slots, 1);
+  std::optional<double> entered;
+  for (int k = 0; k < static_cast<int>(60.0 / kDt) && !entered; ++k) {
+    const double now = k * kDt;
+    if (k == static_cast<int>(20.0 / kDt)) {
+      car.on_ownership(heartbeat(0, 2, now, 100.0, {first.node}));
+      auto again = assignment(first.node, trip.vehicle_id, 25.0, 40.0, 2);
+      again.stamp_s = now;
+      car.on_slots(again, now);
+    }
+    car.step(now, kDt);
+    if (car.s_m() + 0.5 * params.length_m > first.entry_s_m) {
+      entered = now + kDt;
+    }
+  }
+  ASSERT_TRUE(entered);
+  EXPECT_GE(*entered, 25.0 - 0.1 - kDt) << "not in the first slot, whose owner had lapsed";
+  EXPECT_EQ(car.counters().slots, 2);
+}
+
 TEST(Onboard, WaitsForSpawnPredecessorsAndAClearSpawnPoint)
 {
   const OnboardParams params;
   const auto trip = trips(1, 0.0).front();
   Onboard car(grid3(), trip, params);
+  own_all(car);
   car.set_spawn_predecessors({42});
   for (int k = 0; k < 20; ++k) {
     car.step(k * kDt, kDt);
@@ -329,6 +457,7 @@ public:
         a.crossroad_id = pass.node;
         a.owner_id = 0;
         a.order_seq = ++seq_;
+        a.stamp_s = now_s;
         wire::Slot slot;
         slot.vehicle_id = car.id();
         slot.t_entry_s = now_s + priority::fastest_travel(to_entry, car.v_mps(),
@@ -364,6 +493,7 @@ TripRun drive_alone(const map::CityMap & city, scenario::Trip trip, double max_s
 {
   trip.depart_s = 0.0;
   Onboard car(city, trip, OnboardParams{});
+  own_all(car);
   SlotGranter owner;
   TripRun run;
   const kinematics::CarParams & bounds = car.car_params();
@@ -500,6 +630,7 @@ TEST(OnboardCar, MeetsAFutureSlotWithFixedTimeTiji)
         SCOPED_TRACE("slot " + std::to_string(slot_entry) + " seed " + std::to_string(seed) +
                      " vehicle " + std::to_string(trip.vehicle_id));
         Onboard car(grid3(), trip, params);
+        own_all(car);
         const auto & first = car.itinerary().crossroads().front();
         car.on_slots(assignment(first.node, trip.vehicle_id, slot_entry, slot_entry + 15.0), 0.0);
         std::optional<double> entered;
@@ -528,6 +659,7 @@ TEST(OnboardCar, PublishesTheRealPose)
   const OnboardParams params;
   const auto trip = trips(1, 1.0).front();  // a dynamic obstacle: crosses without slots
   Onboard car(grid3(), trip, params);
+  own_all(car);
   double max_phi = 0.0;
   for (int k = 0; k < static_cast<int>(60.0 / kDt) && !car.ended(); ++k) {
     car.step(k * kDt, kDt);

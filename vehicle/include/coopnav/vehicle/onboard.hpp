@@ -14,6 +14,7 @@
 #include "coopnav/scenario/scenario.hpp"
 #include "coopnav/tiji/params.hpp"
 #include "coopnav/tiji/setup.hpp"
+#include "coopnav/traffic/ownership_table.hpp"
 #include "coopnav/traffic/traffic_picture.hpp"
 #include "coopnav/vehicle/platooning.hpp"
 #include "coopnav/wire/messages.hpp"
@@ -65,6 +66,13 @@ struct OnboardCounters
   int orders{0};            ///< coordination orders addressed to this vehicle
   int acks{0};
   int slots{0};             ///< crossing slots received
+  /// Orders refused because their sender was not the crossroad's current owner (by the
+  /// ownership heartbeats heard; docs/ARCHITECTURE.md "Protocol invariants").
+  int orders_rejected{0};
+  /// Slot tables refused: not from the current owner, older than one already taken (late,
+  /// reordered or replayed), or giving us an impossible slot (exit not after entry, or
+  /// outside [now - 60 s, now + 1 h]).
+  int slot_tables_rejected{0};
   int slots_given_up{0};    ///< slots not met and handed back
   int crossings{0};         ///< crossroads crossed with a slot
   /// Crossroads where it was coordinated with others (the thesis's "crossroad coordination":
@@ -111,7 +119,7 @@ struct OnboardCounters
 ///   car-following bound; before a crossroad by an approach envelope (no faster than the
 ///   pass's turn bound v_limit, braking at plan_brake_fraction * a_max) and, holding a slot,
 ///   by the slot's timing. An agent enters a crossroad only inside a slot from the
-///   crossroad's owner, once even the fastest approach the laws allow could not be early and
+///   crossroad's owner (while that owner's lease holds), once even the fastest approach the laws allow could not be early and
 ///   it can be through before the slot ends; a dynamic obstacle only when the crossroad is
 ///   free of others and nobody with an earlier arrival is coming. Without a slot an agent
 ///   stops before the stop line: a lost or late message costs time, never a crossing.
@@ -155,6 +163,9 @@ public:
   std::optional<wire::CoordinationAck> on_order(const wire::CoordinationOrder & order,
                                                 double now_s);
   void on_slots(const wire::SlotAssignment & slots, double now_s);
+  /// A crossroad owner's heartbeat: orders and slots are taken only from the current owner,
+  /// and a slot is used only while its owner still holds the crossroad.
+  void on_ownership(const wire::CrossroadOwnership & heartbeat) { ownership_.update(heartbeat); }
   void on_platoon(const wire::PlatoonMessage & msg, double now_s);
 
   /// Advances the car from now_s by dt_s.
@@ -206,6 +217,8 @@ private:
     std::optional<Slot> slot;
     std::uint64_t last_order_seq{0};
     std::uint32_t order_owner{wire::kNone};
+    std::uint32_t slots_owner{wire::kNone};  ///< sender of the last slot table taken
+    double slots_stamp_s{0.0};               ///< and its stamp (tables older are stale)
     bool coordinated{false};  ///< an order reached us for this pass
     bool conflict{false};     ///< others were coordinated with us here
     double order_s{0.0};      ///< when the first order for this pass arrived
@@ -289,6 +302,7 @@ private:
   std::vector<double> itinerary_s_table_;  ///< itinerary_s_of() every kTableStepM of corridor
   std::vector<double> turn_speed_table_;  ///< turn_speed_mps() every kTableStepM of itinerary
   traffic::TrafficPicture picture_;
+  traffic::OwnershipTable ownership_;
   std::vector<Pass> passes_;
   std::vector<std::uint32_t> spawn_after_;
   std::set<std::uint32_t> heard_;

@@ -52,6 +52,7 @@ private:
     double due_s;
     std::uint64_t order;  // FIFO among equal due times
     std::any sample;
+    bool reorder;  // once due, held back behind the next sample
     bool operator>(const Held& o) const { return due_s != o.due_s ? due_s > o.due_s : order > o.order; }
   };
 

@@ -1,0 +1,52 @@
+#ifndef COOPNAV__TRAFFIC__OWNERSHIP_TABLE_HPP_
+#define COOPNAV__TRAFFIC__OWNERSHIP_TABLE_HPP_
+
+#include <cstdint>
+#include <map>
+#include <optional>
+
+#include "coopnav/wire/messages.hpp"
+
+namespace coopnav::traffic
+{
+
+/// Who owns which crossroad, as the owners' heartbeats (CrossroadOwnership) tell it. A vehicle
+/// takes orders and slots for a crossroad only from its current owner (docs/ARCHITECTURE.md,
+/// "Protocol invariants"): an order from anybody else is rejected, and a crossroad whose
+/// owner's lease has lapsed has no owner, so a car holds its stop line there.
+///
+/// A claim on a crossroad is the latest heartbeat naming it (by stamp); it lasts until
+/// stamp + lease_s. A later heartbeat of the same owner that no longer names the crossroad
+/// withdraws the claim; a later claim of another owner (a standby taking over) replaces it.
+class OwnershipTable
+{
+public:
+  /// Takes one heartbeat. False (and nothing changes) when it is stale: not newer, by seq,
+  /// than the last one heard from its owner (late, duplicated or replayed).
+  bool update(const wire::CrossroadOwnership & heartbeat);
+
+  /// The owner of `crossroad` at `now_s`, if a claim on it holds then.
+  std::optional<std::uint32_t> owner_of(std::uint32_t crossroad, double now_s) const;
+
+  /// True when `owner` holds the claim on `crossroad` at `now_s`.
+  bool owns(std::uint32_t owner, std::uint32_t crossroad, double now_s) const
+  {
+    return owner_of(crossroad, now_s) == owner;
+  }
+
+  std::size_t crossroads_known() const { return claims_.size(); }
+
+private:
+  struct Claim
+  {
+    std::uint32_t owner{0};
+    double stamp_s{0.0};
+    double expires_s{0.0};
+  };
+  std::map<std::uint32_t, Claim> claims_;            // by crossroad
+  std::map<std::uint32_t, std::uint64_t> last_seq_;  // by owner
+};
+
+}  // namespace coopnav::traffic
+
+#endif  // COOPNAV__TRAFFIC__OWNERSHIP_TABLE_HPP_

@@ -1,0 +1,39 @@
+#include "coopnav/traffic/ownership_table.hpp"
+
+#include <algorithm>
+
+namespace coopnav::traffic
+{
+
+bool OwnershipTable::update(const wire::CrossroadOwnership & heartbeat)
+{
+  const auto last = last_seq_.find(heartbeat.owner_id);
+  if (last != last_seq_.end() && heartbeat.seq <= last->second) {
+    return false;
+  }
+  last_seq_[heartbeat.owner_id] = heartbeat.seq;
+  const double expires_s = heartbeat.stamp_s + std::max(0.0, heartbeat.lease_s);
+  for (auto it = claims_.begin(); it != claims_.end();) {
+    const bool named = std::find(heartbeat.crossroads.begin(), heartbeat.crossroads.end(),
+                                 it->first) != heartbeat.crossroads.end();
+    it = (it->second.owner == heartbeat.owner_id && !named) ? claims_.erase(it) : std::next(it);
+  }
+  for (const auto crossroad : heartbeat.crossroads) {
+    auto [it, fresh] = claims_.try_emplace(crossroad, Claim{heartbeat.owner_id, heartbeat.stamp_s, expires_s});
+    if (!fresh && (it->second.owner == heartbeat.owner_id || heartbeat.stamp_s > it->second.stamp_s)) {
+      it->second = Claim{heartbeat.owner_id, heartbeat.stamp_s, expires_s};
+    }
+  }
+  return true;
+}
+
+std::optional<std::uint32_t> OwnershipTable::owner_of(std::uint32_t crossroad, double now_s) const
+{
+  const auto it = claims_.find(crossroad);
+  if (it == claims_.end() || now_s > it->second.expires_s) {
+    return std::nullopt;
+  }
+  return it->second.owner;
+}
+
+}  // namespace coopnav::traffic
