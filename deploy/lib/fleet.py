@@ -2,6 +2,7 @@
 """deploy/fleet: run a coopnav fleet, every vehicle and infrastructure owner its own process.
 
   deploy/fleet run [--config FILE]... [--set KEY=VALUE]... [--out DIR] [--no-build]
+  deploy/fleet view DIR [--port P] [--no-open]
 
 Installs missing Debian packages and builds what is stale (unless --no-build), then starts
 the observer, fleet.infrastructure crossroad owners and fleet.vehicles vehicles as separate
@@ -22,6 +23,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent.parent
 sys.path.insert(0, str(REPO / "deploy" / "lib"))
 import fleetlib  # noqa: E402
+import viewer  # noqa: E402
 
 
 def main():
@@ -41,7 +43,21 @@ def main():
     run.add_argument("--no-build", action="store_true",
                      help="do not install packages or build first (deploy/fleet does both by default)")
     run.add_argument("--quiet", action="store_true", help="no progress lines while it runs")
+    view = sub.add_parser(
+        "view", help="replay a run in the browser (serves it on 127.0.0.1)",
+        description="Serve the replay viewer for the run folder DIR on 127.0.0.1 and print its "
+                    "address: the map, the owners' crossroads, every vehicle's footprint coloured by "
+                    "state, a time slider, play/pause/speed; a click on a car shows its state and "
+                    "current order and slot. Writes DIR/map.geojson first if it is missing (with "
+                    "coopnav-map from the build folder). Runs until Ctrl-C or SIGTERM.")
+    view.add_argument("dir", metavar="DIR", help="a run folder written by deploy/fleet run --out DIR")
+    view.add_argument("--port", type=int, default=0, help="TCP port (default 0: any free port)")
+    view.add_argument("--no-open", action="store_true",
+                      help="do not open a browser (it is only tried where there is a display)")
     args = parser.parse_args()
+    if args.command == "view":
+        sys.exit(viewer.serve(REPO, fleetlib.build_dir(REPO), args.dir, port=args.port,
+                              open_browser=not args.no_open))
     if args.command == "run":
         out = Path(args.out) if args.out else REPO / "runs" / time.strftime("fleet-%Y%m%d-%H%M%S")
         summary = fleetlib.run_fleet(REPO, args.config, args.sets, out, quiet=args.quiet,
@@ -53,6 +69,6 @@ def main():
 if __name__ == "__main__":
     try:
         main()
-    except fleetlib.ConfigError as e:
+    except (fleetlib.ConfigError, viewer.ViewerError) as e:
         print(f"deploy/fleet: {e}", file=sys.stderr)
         sys.exit(2)
