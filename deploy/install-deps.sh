@@ -14,6 +14,7 @@ PACKAGES=(
   libboost-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libboost-program-options-dev
   python3 procps iproute2 openssl
+  chromium fonts-dejavu-core
 )
 
 missing=()

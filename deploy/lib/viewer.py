@@ -2,7 +2,8 @@
 
 The page asks for /api/replay.json, which this module builds once from the run folder:
 config.json, summary.json, trace.jsonl decimated to at most MAX_HZ states a second per
-vehicle (state changes and each vehicle's last state are always kept) in columns, and
+vehicle (lower, down to 1 Hz, beyond MAX_STATES states in all; state changes and each
+vehicle's last state are always kept) in columns, and
 protocol.jsonl reduced to what the viewer shows per vehicle (orders, ACKs, slots, releases,
 route edges; speed profiles dropped). The map is DIR/map.geojson, written by coopnav-map
 when it is missing. The run folder's own files are served read-only under /run/.
@@ -18,6 +19,9 @@ from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 MAX_HZ = 10.0
+# Beyond this many states in all, the rate is lowered further (never below 1 Hz) so that the
+# page stays responsive on big runs: ~25 MB of JSON.
+MAX_STATES = 600_000
 GEOJSON = "map.geojson"
 # Static obstacles do not exist in the scenario yet; a run folder may carry a list of boxes
 # (x, y, theta, length_m, width_m, in the map's local metres) in this file and they are drawn.
@@ -113,8 +117,25 @@ def decimate_trace(path, max_hz=MAX_HZ):
             for k in ("t", "x", "y", "th", "v", "st", "s", "cr"):
                 v[k] = [v[k][i] for i in order]
     kept = sum(len(v["t"]) for v in per.values())
+    hz = max_hz
+    while kept > MAX_STATES and hz > 1.0:
+        hz = max(1.0, hz * MAX_STATES / kept * 0.9)
+        for v in per.values():
+            _thin(v, 0.95 / hz)
+        kept = sum(len(v["t"]) for v in per.values())
     return {"states": states, "vehicles": {str(k): per[k] for k in sorted(per)},
-            "lines": lines, "kept": kept, "max_hz": max_hz}
+            "lines": lines, "kept": kept, "max_hz": round(hz, 2)}
+
+
+def _thin(v, min_dt):
+    """Keep the samples at least min_dt apart, every state change and the last one."""
+    keep = []
+    for i in range(len(v["t"])):
+        if (not keep or i == len(v["t"]) - 1 or v["st"][i] != v["st"][keep[-1]]
+                or v["t"][i] - v["t"][keep[-1]] >= min_dt):
+            keep.append(i)
+    for k in ("t", "x", "y", "th", "v", "st", "s", "cr"):
+        v[k] = [v[k][i] for i in keep]
 
 
 def _append(v, r, si):

@@ -37,6 +37,15 @@ foreach(vendor fastdds cyclonedds mixed)
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 200 RUN_SERIAL TRUE LABELS "process;fleet")
 endforeach()
 
+# The replay viewer in headless chromium on a short recorded run (deploy/fleet view); the
+# screenshot stays in test-output/viewer/viewer.png. Without chromium: FAIL where CI is set,
+# SKIPPED elsewhere.
+add_test(NAME Viewer.ReplaysARecordedRun
+         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_viewer.py
+                 --out ${CMAKE_BINARY_DIR}/test-output/viewer)
+set_tests_properties(Viewer.ReplaysARecordedRun PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 360 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet;viewer")
+
 foreach(case bad_input help signals config_doc)
   add_test(NAME Executables.${case}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_executables.py ${case})

@@ -25,6 +25,8 @@ def case_help(f):
     f.check(p.returncode == 0 and "usage: deploy/fleet" in p.stdout, "deploy/fleet --help")
     p = run([str(REPO / "deploy" / "fleet"), "run", "--help"], timeout=10)
     f.check(p.returncode == 0 and "--set" in p.stdout and "--out" in p.stdout, "deploy/fleet run --help")
+    p = run([str(REPO / "deploy" / "fleet"), "view", "--help"], timeout=10)
+    f.check(p.returncode == 0 and "--port" in p.stdout and "DIR" in p.stdout, "deploy/fleet view --help")
 
 
 def case_bad_input(f):
