@@ -303,7 +303,7 @@
     ctx.textBaseline = "middle";
     for (const c of S.crossroads) {
       const [px, py] = toPx(c.x, c.y);
-      const r = Math.max(c.r * k, 4);
+      const r = Math.max(c.r * k, k < 0.5 ? 2.5 : 4);
       ctx.beginPath();
       ctx.arc(px, py, r, 0, 2 * Math.PI);
       ctx.fillStyle = ownerColor(c.owner);

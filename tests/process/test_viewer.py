@@ -111,6 +111,7 @@ try:
                            "--set", f"dds.domain_id={test_domain()}", "--set", "fleet.timeout_s=150"],
                   timeout=args.timeout)
     print(p.stdout[-2000:])
+    print(p.stderr[-2000:])
     f.check(p.returncode in (0, 1), f"deploy/fleet run finished (exit {p.returncode}) in {time.time() - t0:.0f} s")
     trace = {}
     if (rundir / "trace.jsonl").exists():
