@@ -291,7 +291,7 @@
     const sel = S.selected !== null ? latestEvent(S.selected, S.t, (e) => e.k === "route") : null;
     if (sel) {
       ctx.lineWidth = Math.max(3, 1.2 * k);
-      ctx.strokeStyle = "rgba(29, 111, 216, 0.55)";
+      ctx.strokeStyle = "rgba(255, 184, 0, 0.75)"; // the halo's gold
       for (const e of sel.edges) {
         const l = S.laneByEdge.get(e);
         if (l) { pathOf(l.pts); ctx.stroke(); }

@@ -108,7 +108,9 @@ try:
     # 1. A short recorded run.
     t0 = time.time()
     p = run_fleet(rundir, ["--set", "map=grid:3x3", "--set", f"fleet.vehicles={args.vehicles}",
-                           "--set", f"dds.domain_id={test_domain()}", "--set", "fleet.timeout_s=150"],
+                           "--set", f"dds.domain_id={test_domain()}", "--set", "fleet.timeout_s=150",
+                           "--set", "fleet.min_route_m=200", "--set", "fleet.max_route_m=350",
+                           "--set", "fleet.infrastructure=2"],
                   timeout=args.timeout)
     print(p.stdout[-2000:])
     print(p.stderr[-2000:])
@@ -175,6 +177,7 @@ try:
     f.check(a.get("data-roads") == str(lanes), f"{a.get('data-roads')} roads drawn, {lanes} in the GeoJSON")
     f.check(a.get("data-crossroads") == str(crossroads),
             f"{a.get('data-crossroads')} crossroads drawn, {crossroads} in the GeoJSON")
+    f.check(a.get("data-owners") == "2", f"crossroads of {a.get('data-owners')} owners drawn (2 in the run)")
     f.check(a.get("data-vehicles") == str(n1), f"at t={t1}: {a.get('data-vehicles')} vehicles drawn, expected {n1}")
     f.check(a.get("data-t") == f"{t1:.2f}" and b.get("data-t") == f"{t2:.2f}",
             f"slider times {a.get('data-t')} and {b.get('data-t')} (asked {t1}, {t2})")
