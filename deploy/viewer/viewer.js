@@ -18,7 +18,8 @@
   const CATEGORIES = ["free", "crossing", "platooning", "dodge", "dynamic", "static"];
   const OWNER_COLORS = ["#27ae60", "#00a8b5", "#c0392b", "#8e6c00", "#d35400", "#2c3e91",
                         "#b83280", "#3d9970", "#7f8c00", "#6c5ce7", "#e17055", "#0984e3"];
-  const MIN_CAR_PX = 14; // footprints are enlarged when the map is zoomed out this far
+  const MIN_CAR_PX = 14;
+  const FRAME_MS = 33; // ~30 frames a second while playing // footprints are enlarged when the map is zoomed out this far
 
   const $ = (id) => document.getElementById(id);
   const canvas = $("map");
@@ -30,7 +31,7 @@
     bbox: null, owners: 1, approach: 45, carL: 4, carW: 1.8,
     tMin: 0, tMax: 1, t: 0, playing: false, speed: 1, selected: null,
     view: { cx: 0, cy: 0, scale: 1 }, // scale: px per metre; cx, cy: map point at canvas centre
-    drawn: [], dpr: 1, w: 0, h: 0, lastFrame: 0, staticObstacles: [],
+    drawn: [], dpr: 1, w: 0, h: 0, lastFrame: 0, timer: 0, staticObstacles: [],
   };
 
   function ownerColor(i) {
@@ -495,17 +496,21 @@
     if (S.t >= S.tMax) S.t = S.tMin;
     S.playing = true;
     S.lastFrame = performance.now();
-    requestAnimationFrame(frame);
+    clearTimeout(S.timer);
+    S.timer = setTimeout(frame, FRAME_MS);
   }
 
-  function frame(now) {
+  // A timer rather than requestAnimationFrame: it also runs under headless chromium's virtual
+  // time (the browser test plays the replay).
+  function frame() {
     if (!S.playing) return;
+    const now = performance.now();
     const dt = Math.min(0.25, (now - S.lastFrame) / 1000);
     S.lastFrame = now;
     S.t = Math.min(S.tMax, S.t + dt * S.speed);
     if (S.t >= S.tMax) S.playing = false;
     render();
-    if (S.playing) requestAnimationFrame(frame);
+    if (S.playing) S.timer = setTimeout(frame, FRAME_MS);
   }
 
   function setTime(t) { S.t = clamp(t, S.tMin, S.tMax); render(); }

@@ -73,11 +73,11 @@ class Status(html.parser.HTMLParser):
             self.attrs = d
 
 
-def chromium_run(extra, url, timeout=90):
+def chromium_run(extra, url, timeout=90, budget_ms=15000):
     """One headless chromium, in a session of its own so that its helpers die with it."""
     profile = out / "chromium-profile"
     argv = [chromium, "--headless", "--disable-gpu", "--no-sandbox", "--no-first-run",
-            "--disable-dev-shm-usage", f"--user-data-dir={profile}", "--virtual-time-budget=15000",
+            "--disable-dev-shm-usage", f"--user-data-dir={profile}", f"--virtual-time-budget={budget_ms}",
             "--hide-scrollbars"] + extra + [url]
     p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          start_new_session=True)
@@ -94,13 +94,14 @@ def chromium_run(extra, url, timeout=90):
     return p.returncode, so, se
 
 
-def dom_status(url):
-    rc, so, se = chromium_run(["--dump-dom"], url)
+def dom_status(url, budget_ms=15000):
+    """#status's attributes and the whole DOM after the page's scripts ran."""
+    rc, so, se = chromium_run(["--dump-dom"], url, budget_ms=budget_ms)
     s = Status()
     s.feed(so)
     if s.attrs is None:
         print(f"chromium rc {rc}; stderr tail:\n{se[-1500:]}")
-    return s.attrs or {}
+    return s.attrs or {}, so
 
 
 viewer = None
@@ -170,8 +171,10 @@ try:
 
     # 4. The page in chromium, at two slider times.
     t_chrome = time.time()
-    a = dom_status(f"{url}?t={t1}")
-    b = dom_status(f"{url}?t={t2}")
+    a, _ = dom_status(f"{url}?t={t1}")
+    # The second time with a car selected, as a click would: its panel names its latest order.
+    sel = min(trace)
+    b, dom_b = dom_status(f"{url}?t={t2}&select={sel}")
     f.check(a.get("data-ready") == "1", f"page loaded its data (ready={a.get('data-ready')}, "
                                         f"error={a.get('data-error')})")
     f.check(a.get("data-roads") == str(lanes), f"{a.get('data-roads')} roads drawn, {lanes} in the GeoJSON")
@@ -187,6 +190,16 @@ try:
              ((pa[k][0] - pb[k][0]) ** 2 + (pa[k][1] - pb[k][1]) ** 2) ** 0.5 > 1.0]
     f.check(len(moved) >= len(pa) // 2 and moved,
             f"moving the slider {t1} -> {t2} s moves {len(moved)} of {len(pa)} cars by more than 1 m")
+    orders = [json.loads(l) for l in (rundir / "protocol.jsonl").read_text().splitlines()
+              if '"topic":"order"' in l]
+    mine = [o for o in orders if sel in o["vehicles"] and o["t"] <= t2]
+    want = f"#{mine[-1]['order_seq']} at crossroad {mine[-1]['crossroad']}" if mine else "none yet"
+    f.check(b.get("data-selected") == str(sel) and f">vehicle {sel} <" in dom_b and want in dom_b,
+            f"car {sel} selected at t={t2}: its panel shows its latest order ({want})")
+    # Play at x4 for 4 s of the browser's virtual time: the clock moves on.
+    c, _ = dom_status(f"{url}?t={t1}&play=1&speed=4", budget_ms=4000)
+    tc = float(c.get("data-t", "nan"))
+    f.check(tc > t1 + 2.0, f"playing x4 from t={t1} reached t={c.get('data-t')}")
     # Drawn positions are the trace's (same frame as the map): compare one car with its state.
     if pa:
         k = sorted(pa)[0]
@@ -205,7 +218,7 @@ try:
             size = struct.unpack(">II", head[16:24])
     f.check(ok and size == (1400, 900), f"screenshot {shot} ({shot.stat().st_size if shot.exists() else 0} bytes, "
                                         f"{size[0]}x{size[1]})")
-    print(f"  chromium: 3 page loads in {time.time() - t_chrome:.0f} s")
+    print(f"  chromium: 4 page loads in {time.time() - t_chrome:.0f} s")
 
     # 6. SIGTERM stops the server cleanly.
     viewer.send_signal(signal.SIGTERM)
