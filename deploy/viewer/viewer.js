@@ -2,7 +2,7 @@
 // Data: /api/replay.json (config, summary, decimated trace, per-vehicle protocol events) and
 // the map GeoJSON (lon/lat, converted back to the run's local metres with the map's origin, the
 // inverse of common/map/src/projection.cpp). URL parameters: t=SECONDS (start paused there),
-// play=1, speed=X, select=ID. #status carries what was drawn, for tests.
+// play=1, speed=X, select=ID, zoom=PX_PER_M (centred on the selected car). #status carries what was drawn, for tests.
 "use strict";
 
 (function () {
@@ -18,7 +18,7 @@
   const CATEGORIES = ["free", "crossing", "platooning", "dodge", "dynamic", "static"];
   const OWNER_COLORS = ["#27ae60", "#00a8b5", "#c0392b", "#8e6c00", "#d35400", "#2c3e91",
                         "#b83280", "#3d9970", "#7f8c00", "#6c5ce7", "#e17055", "#0984e3"];
-  const MIN_CAR_PX = 14;
+  const MIN_CAR_PX = 11;
   const FRAME_MS = 33; // ~30 frames a second while playing // footprints are enlarged when the map is zoomed out this far
 
   const $ = (id) => document.getElementById(id);
@@ -41,6 +41,7 @@
 
   // ---------- loading ----------
   async function load() {
+    $("message").textContent = "Loading the run…";
     try {
       const r = await fetch("/api/replay.json");
       if (!r.ok) throw new Error(`replay data: HTTP ${r.status}`);
@@ -49,6 +50,7 @@
       if (!m.ok) throw new Error(`map: HTTP ${m.status}`);
       const geo = await m.json();
       setup(replay, geo);
+      $("message").textContent = "";
     } catch (e) {
       const msg = $("message");
       msg.textContent = "Could not load the run: " + e.message;
@@ -129,6 +131,13 @@
     if (params.get("select") !== null) S.selected = Number(params.get("select"));
     resize();
     fit();
+    const qz = Number(params.get("zoom")); // px per metre; centred on the selected car if any
+    if (qz > 0) {
+      S.view.scale = clamp(qz, 0.02, 80);
+      const v = S.vehicles.find((x) => x.id === S.selected);
+      const s = v && vehicleAt(v, S.t);
+      if (s) { S.view.cx = s.x; S.view.cy = s.y; }
+    }
     render();
     $("status").dataset.ready = "1";
     if (S.playing) startPlay();
@@ -288,16 +297,6 @@
         ctx.stroke();
       }
     }
-    // Selected vehicle's route.
-    const sel = S.selected !== null ? latestEvent(S.selected, S.t, (e) => e.k === "route") : null;
-    if (sel) {
-      ctx.lineWidth = Math.max(3, 1.2 * k);
-      ctx.strokeStyle = "rgba(255, 184, 0, 0.75)"; // the halo's gold
-      for (const e of sel.edges) {
-        const l = S.laneByEdge.get(e);
-        if (l) { pathOf(l.pts); ctx.stroke(); }
-      }
-    }
     // Crossroads, in their owner's colour.
     ctx.font = "11px DejaVu Sans, sans-serif";
     ctx.textAlign = "center";
@@ -318,6 +317,16 @@
       if (r > 9) {
         ctx.fillStyle = "#33404d";
         ctx.fillText(String(c.id), px, py - r - 7);
+      }
+    }
+    // Selected vehicle's route.
+    const sel = S.selected !== null ? latestEvent(S.selected, S.t, (e) => e.k === "route") : null;
+    if (sel) {
+      ctx.lineWidth = Math.max(4, 1.2 * k);
+      ctx.strokeStyle = "rgba(255, 184, 0, 0.75)"; // the halo's gold
+      for (const e of sel.edges) {
+        const l = S.laneByEdge.get(e);
+        if (l) { pathOf(l.pts); ctx.stroke(); }
       }
     }
     for (const d of S.deadEnds) {
@@ -401,7 +410,8 @@
                      `${STYLE[c].label}${extra}<span class="n">${counts[c] || 0}</span>`;
       ul.appendChild(li);
     }
-    $("count-total").textContent = `${S.drawn.length} on the road`;
+    const arrived = S.vehicles.filter((v) => { const i = upperIndex(v.t, S.t); return i >= 0 && v.stName[i] === "end"; }).length;
+    $("count-total").textContent = `${S.drawn.length} on the road · ${arrived} ended`;
     const f = carScale();
     $("enlarged").textContent = f > 1 ? `Footprints drawn ×${f.toFixed(1)} at this zoom (zoom in for true size, ` +
                                         `${S.carL} × ${S.carW} m).` : "";
