@@ -8,6 +8,7 @@ fleet:
   vehicles: 20
   dynamic_ratio: 0.25
   infrastructure: 1
+  standby_owners: 0
   seed: 1
   time_scale: 1.0
   epoch_unix_s: 0.0
@@ -88,6 +89,7 @@ tiji:
 infrastructure:
   id: 0
   heartbeat_hz: 2.0
+  takeover_s: 1.0
   approach_distance_m: 45.0
   order_horizon_s: 6.0
   ack_timeout_s: 0.5

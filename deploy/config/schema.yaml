@@ -12,6 +12,7 @@ map:
 fleet.vehicles: {type: int, min: 1, max: 1000, description: "Vehicles started (agents plus dynamic obstacles), one OS process each."}
 fleet.dynamic_ratio: {type: double, min: 0.0, max: 1.0, description: "Share of the vehicles that are uncontrolled dynamic obstacles (rounded to the nearest count, halves up)."}
 fleet.infrastructure: {type: int, min: 1, max: 64, description: "Infrastructure processes; the crossroads are partitioned among them."}
+fleet.standby_owners: {type: int, min: 0, max: 8, description: "Standby infrastructure processes (ids fleet.infrastructure and up). A standby owns nothing at first; it hears the tiles of every crossroad and takes over each crossroad whose owner's lease has lapsed for infrastructure.takeover_s (a crashed or cut-off owner)."}
 fleet.seed: {type: int, min: 0, max: 4294967295, description: "Seed of every random choice of a run (start/goal pairs, fault injection streams)."}
 fleet.time_scale: {type: double, min: 0.01, max: 100.0, unit: "sim s / wall s", description: "Simulation speed: sim_time = (wall - epoch) * time_scale. Below 1 runs a large fleet slower than real time."}
 fleet.epoch_unix_s: {type: double, min: 0.0, unit: s, description: "Wall instant (Unix time) at which sim time is 0; 0 = now. Set by deploy/fleet so that all processes share one clock."}
@@ -89,7 +90,8 @@ tiji.a_lat_max_mps2: {type: double, min: 0.1, max: 10.0, unit: m/s^2, descriptio
 tiji.a_plan_fraction: {type: double, min: 0.05, max: 1.0, description: "The MDL goal speed is capped by what this fraction of a_max reaches over the horizon."}
 tiji.curvature_window_m: {type: double, min: 0.0, max: 100.0, unit: m, description: "Arc length around the goal over which its curvature is taken (largest)."}
 
-infrastructure.id: {type: int, min: 0, max: 63, description: "This infrastructure process's index in [0, fleet.infrastructure). Set per process by deploy/fleet."}
+infrastructure.id: {type: int, min: 0, max: 71, description: "This infrastructure process's index in [0, fleet.infrastructure + fleet.standby_owners): below fleet.infrastructure an owner of the crossroads with id % fleet.infrastructure == index, from there a standby. Set per process by deploy/fleet."}
+infrastructure.takeover_s: {type: double, min: 0.0, max: 60.0, unit: "s (sim)", description: "A standby takes over a crossroad that has had no owner (no heartbeat naming it within its lease) for this long; standby j waits (1 + j) times this, so that two standbys do not both take it. A standby takes nothing in its first two leases (it has not heard every owner yet)."}
 infrastructure.heartbeat_hz: {type: double, min: 0.5, max: 50.0, unit: "Hz (wall)", description: "Rate of the CrossroadOwnership heartbeat."}
 infrastructure.approach_distance_m: {type: double, min: 5.0, max: 1000.0, unit: m, description: "The owner watches vehicles this far before each owned crossroad's entry; an agent there is sent a coordination order once it is within infrastructure.order_horizon_s of the entry (must exceed the braking distance at top speed)."}
 infrastructure.order_horizon_s: {type: double, min: 0.5, max: 120.0, unit: "s (sim)", description: "An agent is ordered once it could reach the entry within this time at full acceleration: at top speed well before its non-return point (x1 - v^2 / 2 a_max), so the ACK round and the decision are done before it must brake for want of a slot."}

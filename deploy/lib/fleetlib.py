@@ -162,7 +162,8 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
     out.mkdir(parents=True, exist_ok=True)
     bindir = build_dir(repo) / "bin"
     n = cfg["fleet.vehicles"]
-    k = cfg["fleet.infrastructure"]
+    # Owners 0..K-1, then the standbys (they take over the crossroads of an owner gone silent).
+    k = cfg["fleet.infrastructure"] + cfg["fleet.standby_owners"]
     spacing = cfg["fleet.start_spacing_s"]
     # Sim time 0 once every process had time to start and discover the others.
     allowance = 2.0 + (n + k + 1) * spacing + 0.02 * n
@@ -294,6 +295,8 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "agents": n - n_dynamic,
         "dynamic_obstacles": n_dynamic,
         "infrastructure_processes": cfg["fleet.infrastructure"],
+        "standby_owners": cfg["fleet.standby_owners"],
+        "crossroads_taken_over": sum(o.get("taken_over", 0) for o in owners),
         "processes_started": len(codes),
         "arrived": len(arrived),
         "arrived_dynamic": sum(1 for v in dynamic if v["arrived"]),
@@ -352,7 +355,9 @@ def print_table(s, out):
         ("vendor", f"{s['vendor']} ({', '.join(s['vendors_used'])})"),
         ("map", s["map"]),
         ("vehicles (agents + dynamic)", f"{s['vehicles']} ({s['agents']} + {s['dynamic_obstacles']})"),
-        ("infrastructure processes", s["infrastructure_processes"]),
+        ("infrastructure processes", f"{s['infrastructure_processes']}" +
+         (f" + {s['standby_owners']} standby ({s['crossroads_taken_over']} crossroads taken over)"
+          if s["standby_owners"] else "")),
         ("processes started", s["processes_started"]),
         ("agents arrived", f"{s['arrived']}/{s['agents']}"),
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),

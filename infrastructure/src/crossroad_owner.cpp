@@ -35,7 +35,10 @@ void CrossroadOwner::on_route(const wire::RouteAnnouncement & route) { picture_.
 
 void CrossroadOwner::on_ack(const wire::CoordinationAck & ack, double now_s)
 {
-  if (ack.owner_id != owner_id_ || !owns(ack.crossroad_id)) {
+  if (ack.owner_id != owner_id_) {
+    return;  // addressed to another owner (every owner hears every ack)
+  }
+  if (!owns(ack.crossroad_id)) {
     ++counters_.rejected;
     return;
   }
@@ -61,7 +64,10 @@ void CrossroadOwner::on_ack(const wire::CoordinationAck & ack, double now_s)
 
 void CrossroadOwner::on_release(const wire::Release & release)
 {
-  if (release.owner_id != owner_id_ || !owns(release.crossroad_id)) {
+  if (release.owner_id != owner_id_) {
+    return;  // addressed to another owner (every owner hears every release)
+  }
+  if (!owns(release.crossroad_id)) {
     ++counters_.rejected;
     return;
   }

@@ -1,4 +1,5 @@
-// coopnav-infrastructure: owner of a share of the crossroads (crossroad id % K == index).
+// coopnav-infrastructure: owner of a share of the crossroads (crossroad id % K == index), or a
+// standby (index >= K) that takes over the crossroads of an owner that fell silent.
 // Wires coopnav::infrastructure::CrossroadOwner to the middleware; all logic is there.
 #include <spdlog/spdlog.h>
 
@@ -11,6 +12,7 @@
 #include "coopnav/runtime/fleet.hpp"
 #include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/process.hpp"
+#include "coopnav/traffic/ownership_table.hpp"
 
 namespace
 {
@@ -29,14 +31,26 @@ int run_infrastructure(const config::Config & cfg)
 {
   const auto index = static_cast<std::uint32_t>(cfg.get_int("infrastructure.id"));
   const int owners = static_cast<int>(cfg.get_int("fleet.infrastructure"));
-  if (static_cast<int>(index) >= owners) {
+  const int standbys = static_cast<int>(cfg.get_int("fleet.standby_owners"));
+  if (static_cast<int>(index) >= owners + standbys) {
     throw config::ConfigError("infrastructure.id: " + std::to_string(index) +
-                              " is not below fleet.infrastructure (" + std::to_string(owners) + ")");
+                              " is not below fleet.infrastructure + fleet.standby_owners (" +
+                              std::to_string(owners + standbys) + ")");
   }
+  const bool standby = static_cast<int>(index) >= owners;
   const std::string name = "infrastructure-" + std::to_string(index);
   runtime::Fleet fleet = runtime::load_fleet(cfg);
   const std::optional<runtime::Locality> loc = runtime::load_locality(cfg, *fleet.city);
-  const auto crossroads = scenario::owned_crossroads(*fleet.city, index, owners);
+  const auto crossroads =
+    standby ? std::vector<std::uint32_t>{} : scenario::owned_crossroads(*fleet.city, index, owners);
+  // A standby hears (and may come to own) every crossroad.
+  std::vector<std::uint32_t> watched = crossroads;
+  if (standby) {
+    for (int k = 0; k < owners; ++k) {
+      const auto theirs = scenario::owned_crossroads(*fleet.city, static_cast<std::uint32_t>(k), owners);
+      watched.insert(watched.end(), theirs.begin(), theirs.end());
+    }
+  }
 
   infrastructure::OwnerParams params;
   params.approach_distance_m = cfg.get_double("infrastructure.approach_distance_m");
@@ -51,15 +65,20 @@ int run_infrastructure(const config::Config & cfg)
 
   auto participant = mw::make_participant(
     runtime::participant_config(cfg, name, runtime::Role::Infrastructure, static_cast<int>(index)));
-  spdlog::info("owner {} of {}: {} of {} crossroads, vendor {}", index, cfg.get_string("map"),
-               crossroads.size(), fleet.city->tg().num_crossroads(), mw::to_string(participant->vendor()));
+  if (standby) {
+    spdlog::info("standby owner {} of {}: watches all {} crossroads, vendor {}", index,
+                 cfg.get_string("map"), watched.size(), mw::to_string(participant->vendor()));
+  } else {
+    spdlog::info("owner {} of {}: {} of {} crossroads, vendor {}", index, cfg.get_string("map"),
+                 crossroads.size(), fleet.city->tg().num_crossroads(), mw::to_string(participant->vendor()));
+  }
 
   mw::Publisher<wire::CoordinationOrder> order_pub(*participant);
   mw::Publisher<wire::SlotAssignment> slot_pub(*participant);
   mw::Publisher<wire::CrossroadOwnership> ownership_pub(*participant);
   // It hears the tiles within locality.hearing_m of its crossroads (docs/ARCHITECTURE.md).
   std::set<locality::Tile> near_mine;
-  for (const auto id : crossroads) {
+  for (const auto id : watched) {
     if (loc) {
       for (const auto & t : loc->tiling.tiles_near(fleet.city->tg().node(id).position, loc->hearing_m)) {
         near_mine.insert(t);
@@ -75,13 +94,45 @@ int run_infrastructure(const config::Config & cfg)
   }
   mw::Subscription<wire::CoordinationAck> acks(*participant);
   mw::Subscription<wire::Release> releases(*participant);
+  std::optional<mw::Subscription<wire::CrossroadOwnership>> ownership;
+  if (standby) {
+    ownership.emplace(*participant);
+  }
 
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
   const double heartbeat_period = 1.0 / cfg.get_double("infrastructure.heartbeat_hz");
   double next_heartbeat = -1e300;
+  const double lease_s = 4.0 * heartbeat_period * clock.time_scale();
+  traffic::OwnershipTable table;
+  std::map<std::uint32_t, double> ownerless_since;
+  const double takeover_after_s =
+    (1.0 + static_cast<double>(static_cast<int>(index) - owners)) * cfg.get_double("infrastructure.takeover_s");
+  const double started_s = clock.now_s();
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
+    if (ownership) {
+      for (const auto & h : ownership->take()) {
+        if (h.owner_id != index) {
+          table.update(h);
+        }
+      }
+      // Takes over what has had no owner for takeover_after_s, once every owner had two
+      // leases to be heard.
+      for (const auto id : watched) {
+        if (owner.owns(id) || table.owner_of(id, now)) {
+          ownerless_since.erase(id);
+          continue;
+        }
+        const double since = ownerless_since.try_emplace(id, now).first->second;
+        if (now - since >= takeover_after_s && now - started_s >= 2.0 * lease_s) {
+          owner.adopt(id);
+          ownerless_since.erase(id);
+          spdlog::warn("t={:.2f} s: crossroad {} had no owner for {:.2f} s: taken over", now, id, now - since);
+          next_heartbeat = now;  // announce it at once
+        }
+      }
+    }
     for (const auto & r : routes.take()) {
       owner.on_route(r);
     }
@@ -103,7 +154,7 @@ int run_infrastructure(const config::Config & cfg)
       slot_pub.publish(a);
     }
     if (now >= next_heartbeat) {
-      ownership_pub.publish(owner.heartbeat(now, 4.0 * heartbeat_period * clock.time_scale()));
+      ownership_pub.publish(owner.heartbeat(now, lease_s));
       next_heartbeat = now + heartbeat_period * clock.time_scale();
     }
   }
@@ -114,7 +165,9 @@ int run_infrastructure(const config::Config & cfg)
                c.decisions, c.orders_evaluated);
   nlohmann::json j = {{"owner_id", index},
                       {"vendor", mw::to_string(participant->vendor())},
-                      {"crossroads", crossroads.size()},
+                      {"standby", standby},
+                      {"crossroads", owner.crossroads().size()},
+                      {"taken_over", standby ? owner.crossroads().size() : 0},
                       {"orders", c.orders},
                       {"acks", c.acks},
                       {"ack_timeouts", c.ack_timeouts},
@@ -141,7 +194,9 @@ int main(int argc, char ** argv)
 {
   CLI::App app{"coopnav-infrastructure: owns the crossroads whose id % fleet.infrastructure equals "
                "infrastructure.id; sends coordination orders to approaching agents, collects ACKs, "
-               "chooses the crossing order and publishes the slots. Runs until SIGINT/SIGTERM.\n"
+               "chooses the crossing order and publishes the slots. With infrastructure.id at or "
+               "above fleet.infrastructure it is a standby that takes over crossroads whose owner "
+               "fell silent. Runs until SIGINT/SIGTERM.\n"
                "Exit codes: 0 stopped cleanly, 2 bad configuration, 3 runtime error."};
   return coopnav::runtime::run_process("coopnav-infrastructure", app, argc, argv, run_infrastructure);
 }

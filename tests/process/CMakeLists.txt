@@ -63,3 +63,14 @@ foreach(vendor fastdds cyclonedds mixed)
   set_tests_properties(Soak.FaultsOnEveryTopic.${vendor} PROPERTIES
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE LABELS "process;fleet;soak")
 endforeach()
+
+# Crashes (W7): SIGKILL an owner mid-run (a standby takes its crossroads over within the
+# stated bound) and an agent mid-trip (it stays an obstacle where it would have come to rest;
+# the others arrive). Mixed vendors.
+foreach(case owner vehicle)
+  add_test(NAME Crash.Kill.${case}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_crash.py ${case} --vendor mixed
+                   --out ${CMAKE_BINARY_DIR}/test-output/crash-${case})
+  set_tests_properties(Crash.Kill.${case} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 450 RUN_SERIAL TRUE LABELS "process;fleet;crash")
+endforeach()

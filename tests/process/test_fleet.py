@@ -51,6 +51,7 @@ if summary:
     k = cfg["fleet.infrastructure"]
     f.check(summary["vehicles"] == n and summary["agents"] == n - n_dyn and summary["dynamic_obstacles"] == n_dyn,
             f"{n} vehicles = {n - n_dyn} agents + {n_dyn} dynamic obstacles")
+    k += cfg["fleet.standby_owners"]
     f.check(summary["processes_started"] == n + k + 1, f"{n + k + 1} processes started ({summary['processes_started']})")
     f.check(summary["arrived"] == n - n_dyn, f"every agent arrived ({summary['arrived']}/{n - n_dyn})")
     f.check(summary["collisions"] == 0, f"no collision ({summary['collisions']})")

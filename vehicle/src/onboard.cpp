@@ -27,6 +27,9 @@ constexpr double kBoxMemoryS = 5.0;
 // Vehicles are forgotten only after their END, or after this long without a state (a car
 // that fell silent stays an obstacle where it was last seen until then).
 constexpr double kForgetAfterS = 30.0;
+// A car ahead not heard from for this long has fallen silent (states come at 10 Hz; at 20 %
+// loss ten in a row are lost once in 10^7): where it is, is no longer known [s].
+constexpr double kSilentLeaderS = 1.0;
 // Two slots at one crossroad closer than this in time mean the vehicles were coordinated.
 constexpr double kConflictWindowS = 10.0;
 // A slot table giving us a slot that opened more than this long ago, or opens more than
@@ -463,9 +466,10 @@ bool Onboard::spawn_clear() const
   return true;
 }
 
-std::optional<Onboard::Leader> Onboard::leader() const
+std::optional<Onboard::Leader> Onboard::leader(double now_s) const
 {
   std::optional<Leader> best;
+  double best_key = 0.0;
   const core::Vec2 me = body_centre();
   const tiji::Corridor & corridor = setup_.corridor();
   for (const auto & [id, v] : picture_.vehicles()) {
@@ -479,10 +483,15 @@ std::optional<Onboard::Leader> Onboard::leader() const
     if ((p - me).norm() > params_.follow_range_m + st.length_m) {
       continue;
     }
+    // A car that fell silent (its process died, its link broke) has braked to a stop
+    // somewhere up to its braking distance beyond where it was last heard: it stays ahead of
+    // us until we are past that point, not only past its last pose.
+    const bool silent = now_s - st.stamp_s > kSilentLeaderS;
+    const double reach = silent ? st.v_mps * st.v_mps / (2.0 * params_.a_max_mps2) : 0.0;
     // Only ahead of us (a window also keeps a later pass of the same place out).
-    const double s_other =
-      itinerary_.project(p, s_ - 1.0, s_ + 2.0 * (params_.follow_range_m + st.length_m));
-    if (s_other <= s_) {
+    const double s_other = itinerary_.project(p, s_ - 1.0 - reach,
+                                              s_ + 2.0 * (params_.follow_range_m + st.length_m));
+    if (s_other + reach <= s_) {
       continue;
     }
     // In our lane: near our itinerary's polygon, or near our corridor (which rounds the
@@ -506,9 +515,12 @@ std::optional<Onboard::Leader> Onboard::leader() const
     if (s_other - s_ > params_.follow_range_m + st.length_m) {
       continue;
     }
+    // The car directly ahead: the nearest rear, a silent car's taken where it may have come
+    // to rest (a live car between us and that point is the one we follow).
     const double rear_s = s_other - 0.5 * st.length_m;
-    if (!best || rear_s < best->rear_s) {
+    if (!best || rear_s + reach < best_key) {
       best = Leader{rear_s, st.v_mps, id};
+      best_key = rear_s + reach;
     }
   }
   return best;
@@ -916,7 +928,7 @@ void Onboard::step(double now_s, double dt_s)
     departure_s_ = now_s;
   }
 
-  const auto lead = leader();
+  const auto lead = leader(now_s);
   const double v_target = speed_law(now_s, dt_s, lead);
   // A car the laws hold at a standstill needs no plan; it plans as soon as it may move.
   const bool held = v_ < kStandstillMps && v_target < kStandstillMps;

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -73,6 +74,11 @@ int run_observer(const config::Config & cfg)
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, 2.0 * cfg.get_double("fleet.state_rate_hz"));
   std::set<std::uint32_t> seen, ended, owners;
+  // Vehicles on the road that fell silent (crashed process, lost link): states come at
+  // fleet.state_rate_hz, so a second without one is a lost liveliness, not a dropped sample.
+  constexpr double kSilentAfterS = 1.0;
+  std::map<std::uint32_t, double> last_heard;
+  std::set<std::uint32_t> silent, went_silent;
   std::uint64_t n_states = 0, n_orders = 0, n_acks = 0, n_slots = 0, n_releases = 0, n_routes = 0;
   double first_t = 0.0, last_t = 0.0;
   while (!runtime::stop_requested()) {
@@ -86,6 +92,10 @@ int run_observer(const config::Config & cfg)
         first_t = s.stamp_s;
       }
       last_t = std::max(last_t, s.stamp_s);
+      last_heard[s.vehicle_id] = std::max(last_heard[s.vehicle_id], s.stamp_s);
+      if (silent.erase(s.vehicle_id) != 0) {
+        spdlog::info("t={:.2f} s: vehicle {} heard again", now, s.vehicle_id);
+      }
       if (s.state == wire::LayerState::STATE_END && ended.insert(s.vehicle_id).second) {
         spdlog::debug("vehicle {} ended at t={:.2f}", s.vehicle_id, s.stamp_s);
       }
@@ -151,6 +161,15 @@ int run_observer(const config::Config & cfg)
       if (owners.insert(h.owner_id).second) {
         spdlog::info("owner {} announces {} crossroads", h.owner_id, h.crossroads.size());
       }
+      record(now, "ownership", {{"owner", h.owner_id}, {"seq", h.seq}, {"stamp_s", h.stamp_s},
+                                {"lease_s", h.lease_s}, {"crossroads", h.crossroads}});
+    }
+    for (const auto & [id, t] : last_heard) {
+      if (!ended.count(id) && !silent.count(id) && now - t > kSilentAfterS) {
+        silent.insert(id);
+        went_silent.insert(id);
+        spdlog::warn("t={:.2f} s: vehicle {} silent since t={:.2f} s (liveliness lost)", now, id, t);
+      }
     }
     for (const auto & c : monitor.check(now)) {
       spdlog::error("COLLISION at t={:.2f} s: vehicle {} at ({:.1f}, {:.1f}) and vehicle {} at ({:.1f}, {:.1f})",
@@ -175,6 +194,8 @@ int run_observer(const config::Config & cfg)
                       {"releases", n_releases},
                       {"first_state_t_s", first_t},
                       {"last_state_t_s", last_t},
+                      {"vehicles_went_silent", went_silent},
+                      {"vehicles_silent_at_end", silent},
                       {"collisions", monitor.collisions().size()},
                       {"collision_list", collisions}};
   runtime::write_output(cfg, "observer.json", j);
@@ -190,7 +211,8 @@ int main(int argc, char ** argv)
 {
   CLI::App app{"coopnav-observer: records a run from outside the cars. Checks footprint collisions "
                "on every broadcast state and writes observer.json, trace.jsonl (states) and "
-               "protocol.jsonl (routes, orders, ACKs, slots, releases) to run.out_dir. "
+               "protocol.jsonl (routes, orders, ACKs, slots, releases, ownership heartbeats) to "
+               "run.out_dir; logs vehicles that fall silent before their end. "
                "Runs until SIGINT/SIGTERM.\nExit codes: 0 stopped cleanly, 2 bad configuration, "
                "3 runtime error."};
   return coopnav::runtime::run_process("coopnav-observer", app, argc, argv, run_observer);

@@ -164,7 +164,7 @@ TEST_F(OwnerTwoAgents, OneOrderListsBothNearestFirst)
   EXPECT_EQ(owner.counters().orders, 1u);
 }
 
-TEST_F(OwnerTwoAgents, ForeignOrStaleAcksAreRejected)
+TEST_F(OwnerTwoAgents, ForeignOrStaleAcksAreRejectedOrIgnored)
 {
   const auto order = first_order();
   owner.on_ack(ack(1, order.order_seq, 0.1, /*owner=*/9), 0.1);
@@ -172,7 +172,8 @@ TEST_F(OwnerTwoAgents, ForeignOrStaleAcksAreRejected)
   owner.on_ack(ack(1, order.order_seq + 1, 0.1), 0.1);
   owner.on_ack(ack(1, order.order_seq - 1, 0.1), 0.1);
   owner.on_ack(ack(3, order.order_seq, 0.1), 0.1);  // not addressed
-  EXPECT_EQ(owner.counters().rejected, 5u);
+  // The one to another owner is not ours to judge: ignored, not counted as rejected.
+  EXPECT_EQ(owner.counters().rejected, 4u);
   EXPECT_EQ(owner.counters().acks, 0u);
   owner.on_ack(ack(1, order.order_seq, 0.1), 0.1);
   EXPECT_EQ(owner.counters().acks, 1u);
@@ -349,8 +350,8 @@ TEST_F(OwnerTwoAgents, ReleaseWithTheOrderSeqRemovesTheSlot)
   decided(&order_seq);
   owner.on_release(release(1, order_seq - 1));  // from a slot table older than the grant
   EXPECT_EQ(owner.counters().releases, 0u);
-  owner.on_release(release(1, order_seq, /*owner=*/4));
-  EXPECT_EQ(owner.counters().rejected, 1u);
+  owner.on_release(release(1, order_seq, /*owner=*/4));  // to another owner: ignored
+  EXPECT_EQ(owner.counters().rejected, 0u);
   EXPECT_EQ(owner.counters().releases, 0u);
   owner.on_release(release(1, order_seq));
   EXPECT_EQ(owner.counters().releases, 1u);

@@ -398,6 +398,57 @@ TEST(Onboard, NoEntryWhileTheOwnersLeaseHasLapsed)
   EXPECT_EQ(car.counters().slots, 2);
 }
 
+// A car ahead that falls silent while driving (its process died) brakes to a stop within its
+// braking distance: we treat it as standing somewhere up to there, so we never pass the
+// point where it would have come to rest (before, its last pose was forgotten once passed).
+TEST(Onboard, ASilentCarAheadStaysAnObstacleWhereItWouldHaveStopped)
+{
+  const OnboardParams params;
+  int checked = 0;
+  for (const auto & trip : trips(1, 0.0)) {
+    Onboard car(grid3(), trip, params);
+    own_all(car);
+    const auto & it = car.itinerary();
+    if (it.crossroads().front().entry_s_m < 90.0) {
+      continue;  // room for both cars before the first stop line
+    }
+    SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
+    constexpr double kV = 8.0;
+    constexpr double kSilentAtS = 2.0;
+    const double s0 = car.s_m() + 25.0;
+    wire::VehicleState st;
+    st.vehicle_id = 99;
+    st.kind = wire::VehicleKind::KIND_AGENT;
+    st.state = wire::LayerState::STATE_FREE;
+    st.length_m = params.length_m;
+    st.width_m = params.width_m;
+    st.v_mps = kV;
+    const double last_s = s0 + kV * kSilentAtS;
+    const double rest_s = last_s + kV * kV / (2.0 * params.a_max_mps2);
+    ASSERT_LT(rest_s, it.crossroads().front().entry_s_m - 5.0);
+    double closest = 1e9;
+    for (int k = 0; k < static_cast<int>(25.0 / kDt); ++k) {
+      const double now = k * kDt;
+      if (now <= kSilentAtS && k % 2 == 0) {
+        const double s_other = s0 + kV * now;
+        st.seq = static_cast<std::uint64_t>(k + 1);
+        st.stamp_s = now;
+        st.x_m = it.position(s_other).x();
+        st.y_m = it.position(s_other).y();
+        st.theta_rad = it.heading_rad(s_other);
+        st.s_m = s_other;
+        car.on_state(st, now);
+      }
+      car.step(now, kDt);
+      closest = std::min(closest, (rest_s - 0.5 * params.length_m) - (car.s_m() + 0.5 * params.length_m));
+    }
+    EXPECT_GT(car.s_m(), last_s - 0.5 * params.length_m) << "it drove up past the last pose";
+    EXPECT_GT(closest, 0.0) << "front never beyond the resting car's rear";
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
 TEST(Onboard, WaitsForSpawnPredecessorsAndAClearSpawnPoint)
 {
   const OnboardParams params;

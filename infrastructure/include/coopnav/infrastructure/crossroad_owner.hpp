@@ -35,7 +35,7 @@ struct OwnerCounters
   std::uint64_t orders{0};            ///< coordination orders sent
   std::uint64_t acks{0};              ///< valid ACKs received
   std::uint64_t ack_timeouts{0};      ///< vehicles that did not ACK in time
-  std::uint64_t rejected{0};          ///< ACKs/releases for crossroads or orders not ours
+  std::uint64_t rejected{0};          ///< ACKs/releases addressed to us for crossroads or rounds not ours
   std::uint64_t late_acks{0};         ///< ACKs of an earlier round of the same approach, accepted
   std::uint64_t decisions{0};         ///< priority evaluations
   /// Alarms: decisions where the arrival windows of two vehicles in play (or one and a granted
@@ -75,6 +75,16 @@ public:
 
   const OwnerCounters & counters() const { return counters_; }
   bool owns(std::uint32_t crossroad) const { return crossroads_.count(crossroad) != 0; }
+  /// Takes a crossroad over at run time (a standby, when its owner fell silent). Its table is
+  /// rebuilt from what this owner has heard: the approaching vehicles' states and routes;
+  /// slots the previous owner granted are unknown here, and the vehicles stop using them
+  /// (their owner's lease lapsed), so every car not yet inside is ordered afresh.
+  void adopt(std::uint32_t crossroad)
+  {
+    crossroads_.insert(crossroad);
+    state_[crossroad];
+  }
+  const std::set<std::uint32_t> & crossroads() const { return crossroads_; }
 
 private:
   struct Granted

@@ -245,14 +245,15 @@ private:
   Pass * next_open_pass();
   bool spawn_clear() const;
   /// The nearest vehicle ahead in our lane: arc length of its rear on our itinerary and its
-  /// speed; nullopt if nobody is ahead within follow_range_m.
+  /// speed; nullopt if nobody is ahead within follow_range_m. One that fell silent counts
+  /// as ahead until we are past its braking distance beyond its last pose.
   struct Leader
   {
     double rear_s{0.0};
     double v_mps{0.0};
     std::uint32_t id{0};
   };
-  std::optional<Leader> leader() const;
+  std::optional<Leader> leader(double now_s) const;
   /// Speed bound of the lateral-acceleration limit at arc length s (infinite on a straight).
   double turn_speed_mps(double s_m) const;
   /// Time until the rear is out of the pass's region at best (full acceleration, but no

@@ -1,0 +1,149 @@
+#!/usr/bin/env python3
+"""Crashes (W7): a process of a running fleet is SIGKILLed.
+
+  owner:   infrastructure-0 of two owners dies mid-run; the standby (fleet.standby_owners=1)
+           takes its crossroads over within the stated bound (lease + takeover_s + one
+           heartbeat), every agent still arrives, nothing collides.
+  vehicle: an agent's process dies mid-trip; the observer reports it silent (liveliness lost),
+           nobody drives into where it came to rest (braking from its last state) while the
+           others still treat it as an obstacle,
+           every other agent arrives, nothing collides.
+
+The fleet's processes are stopped by their recorded PIDs whatever happens."""
+import argparse
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+from proc_util import REPO, Failures, alive, fleet_pids, stop_pids, test_domain
+
+parser = argparse.ArgumentParser()
+parser.add_argument("case", choices=["owner", "vehicle"])
+parser.add_argument("--vendor", default="mixed")
+parser.add_argument("--out", required=True)
+parser.add_argument("--kill-after", type=float, default=30.0, help="wall s after the victim started")
+parser.add_argument("--timeout", type=float, default=400.0)
+args = parser.parse_args()
+out = Path(args.out)
+shutil.rmtree(out, ignore_errors=True)
+
+LEASE_S = 2.0       # 4 heartbeat periods at infrastructure.heartbeat_hz 2
+TAKEOVER_S = 1.0    # infrastructure.takeover_s
+A_MAX = 2.0         # vehicle.a_max_mps2
+FORGET_S = 30.0     # vehicle/src/onboard.cpp kForgetAfterS: a silent car is an obstacle this long
+victim = "infrastructure-0" if args.case == "owner" else "vehicle-1"
+sets = ["map=grid:3x3", "fleet.vehicles=16", "fleet.departure_spacing_s=4.0",
+        "fleet.min_route_m=250", "fleet.timeout_s=300", f"dds.vendor={args.vendor}",
+        f"dds.domain_id={test_domain()}", "fleet.infrastructure=2"]
+if args.case == "owner":
+    sets.append("fleet.standby_owners=1")
+argv = [str(REPO / "deploy" / "fleet"), "run", "--no-build", "--quiet", "--out", str(out)]
+argv += [a for kv in sets for a in ("--set", kv)]
+
+f = Failures()
+t0 = time.time()
+proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                        start_new_session=True)
+killed_pid = None
+try:
+    seen_at = None
+    while proc.poll() is None and time.time() - t0 < args.timeout:
+        if seen_at is None and (out / "pids").exists():
+            for line in (out / "pids").read_text().splitlines():
+                pid, name = line.split()
+                if name == victim:
+                    seen_at, killed_pid = time.time(), int(pid)
+        if seen_at is not None and time.time() - seen_at >= args.kill_after and alive(killed_pid):
+            os.kill(killed_pid, signal.SIGKILL)
+            print(f"SIGKILL {victim} (pid {killed_pid}) {time.time() - t0:.1f} s after the start")
+            break
+        time.sleep(0.2)
+    output, _ = proc.communicate(timeout=max(1.0, args.timeout - (time.time() - t0)))
+except subprocess.TimeoutExpired:
+    os.killpg(proc.pid, signal.SIGKILL)
+    output = "deploy/fleet did not finish in time"
+finally:
+    left = stop_pids(fleet_pids(out))
+print(output[-4000:])
+f.check(killed_pid is not None and not alive(killed_pid), f"{victim} was killed")
+f.check(not left, f"no process left behind ({left})")
+summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
+f.check(bool(summary), "summary.json written")
+if not summary:
+    f.finish()
+f.check(summary["collisions"] == 0, f"no collision ({summary['collisions']})")
+f.check(not summary["timed_out"], "the fleet finished before fleet.timeout_s")
+vehicles = {int(p.stem.split("-")[1]): json.loads(p.read_text()) for p in (out / "vehicles").glob("vehicle-*.json")}
+agents = [v for v in vehicles.values() if v["kind"] == "agent"]
+f.check(all(v["arrived"] for v in agents), f"every surviving agent arrived "
+        f"({sum(v['arrived'] for v in agents)}/{len(agents)})")
+protocol = [json.loads(l) for l in (out / "protocol.jsonl").read_text().splitlines()]
+trace = [json.loads(l) for l in (out / "trace.jsonl").read_text().splitlines()]
+
+if args.case == "owner":
+    beats = [m for m in protocol if m["topic"] == "ownership"]
+    mine = {c for m in beats if m["owner"] == 0 for c in m["crossroads"]}
+    taken = {c for m in beats if m["owner"] == 2 for c in m["crossroads"]}
+    f.check(bool(mine) and mine == taken, f"the standby took over every crossroad of owner 0 "
+            f"({sorted(taken)} of {sorted(mine)})")
+    f.check(summary.get("crossroads_taken_over") == len(mine),
+            f"summary counts {summary.get('crossroads_taken_over')} crossroads taken over")
+    bound = LEASE_S + TAKEOVER_S + 0.5 + 0.5  # + one heartbeat period + a control step's margin
+    worst = 0.0
+    for c in mine:
+        last_old = max(m["stamp_s"] for m in beats if m["owner"] == 0 and c in m["crossroads"])
+        first_new = min((m["stamp_s"] for m in beats if m["owner"] == 2 and c in m["crossroads"]),
+                        default=math.inf)
+        worst = max(worst, first_new - last_old)
+    f.check(worst <= bound, f"no crossroad without an owner's heartbeat for longer than {bound} s "
+            f"(worst gap {worst:.2f} s between owner 0's last heartbeat and the standby's first)")
+    after = [m for m in protocol if m["topic"] == "slots" and m["owner"] == 2 and m["slots"]]
+    f.check(bool(after), f"the standby granted slots ({len(after)} slot tables)")
+else:
+    obs = json.loads((out / "observer.json").read_text())
+    f.check(1 in obs.get("vehicles_went_silent", []), f"the observer saw vehicle 1 fall silent "
+            f"({obs.get('vehicles_went_silent')})")
+    f.check(1 not in vehicles, "the killed vehicle wrote no result")
+    f.check(summary["missing_results"] == 1 and not summary["success"],
+            "the summary reports the lost vehicle (missing result, run not a success)")
+    last = max((s for s in trace if s["id"] == 1), key=lambda s: s["t"], default=None)
+    f.check(last is not None and last["state"] != "End", "vehicle 1 was on the road when killed")
+
+    def corners(s, length=4.0, width=1.8):
+        c, d = math.cos(s["theta"]), math.sin(s["theta"])
+        return [(s["x"] + c * a - d * b, s["y"] + d * a + c * b)
+                for a, b in ((length / 2, width / 2), (-length / 2, width / 2),
+                             (-length / 2, -width / 2), (length / 2, -width / 2))]
+
+    def overlap(p, q):  # separating axis test of two convex quadrilaterals
+        for poly in (p, q):
+            for i in range(4):
+                (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % 4]
+                nx, ny = y2 - y1, x1 - x2
+                a = [nx * x + ny * y for x, y in p]
+                b = [nx * x + ny * y for x, y in q]
+                if max(a) < min(b) or max(b) < min(a):
+                    return False
+        return True
+
+    if last is not None:
+        # A car whose process dies brakes to a stop from its last state (its emergency stop,
+        # at vehicle.a_max_mps2): the others credit exactly that braking distance to the car
+        # ahead, so its resting pose is the obstacle they must keep clear of.
+        rest = dict(last)
+        ahead = last["v"] ** 2 / (2.0 * A_MAX)
+        rest["x"] += ahead * math.cos(last["theta"])
+        rest["y"] += ahead * math.sin(last["theta"])
+        wreck = corners(rest)
+        window = FORGET_S - 5.0
+        hits = {s["id"] for s in trace if s["id"] != 1 and last["t"] < s["t"] <= last["t"] + window
+                and overlap(corners(s), wreck)}
+        f.check(not hits, f"nobody drove into vehicle 1's resting pose ({ahead:.1f} m on from its last "
+                f"state) in the {window:.0f} s after it fell silent ({sorted(hits)})")
+print(f"{time.time() - t0:.0f} s")
+f.finish()
