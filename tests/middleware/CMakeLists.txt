@@ -9,3 +9,8 @@ coopnav_add_gtest(test_middleware SOURCES test_middleware.cpp LIBS coopnav::midd
 coopnav_add_gtest(test_wire_processes SOURCES test_wire_processes.cpp LIBS coopnav_test_support)
 target_compile_definitions(test_wire_processes PRIVATE WIRE_PEER="$<TARGET_FILE:coopnav-wire-peer>")
 add_dependencies(test_wire_processes coopnav-wire-peer)
+
+# A participant that sends what the protocol must refuse into a running fleet (Hostile.* in
+# tests/process).
+add_executable(coopnav-hostile-peer hostile_peer.cpp)
+target_link_libraries(coopnav-hostile-peer PRIVATE coopnav::runtime)

@@ -74,3 +74,11 @@ foreach(case owner vehicle)
   set_tests_properties(Crash.Kill.${case} PROPERTIES
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 450 RUN_SERIAL TRUE LABELS "process;fleet;crash")
 endforeach()
+
+# Hostile wire input (W7): a peer sends foreign orders, slots and heartbeats, impossible slots
+# and replays into a running fleet; every agent still arrives and the refusals are counted.
+add_test(NAME Hostile.PeerIsIgnoredByTheFleet
+         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_hostile.py --vendor fastdds
+                 --out ${CMAKE_BINARY_DIR}/test-output/hostile)
+set_tests_properties(Hostile.PeerIsIgnoredByTheFleet PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 320 RUN_SERIAL TRUE LABELS "process;fleet")
