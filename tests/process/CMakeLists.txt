@@ -43,3 +43,11 @@ foreach(case bad_input help signals config_doc)
   set_tests_properties(Executables.${case} PROPERTIES
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 240 LABELS process)
 endforeach()
+
+# deploy/experiment in CI-short form: N = 6, 12 x 2 runs on the built-in city, trips <= 300 m;
+# results.csv, results.md and the plots (needs python3-matplotlib, from deploy/install-deps.sh).
+add_test(NAME Experiment.ShortSweepOnBuiltInCity
+         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_experiment.py
+                 --out ${CMAKE_BINARY_DIR}/test-output/experiment-short)
+set_tests_properties(Experiment.ShortSweepOnBuiltInCity PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 480 RUN_SERIAL TRUE LABELS "process;fleet")
