@@ -325,8 +325,9 @@ def write_plots(rows, meta, out):
     arrived = [statistics.mean(100.0 * s["arrived"] / s["agents"] for s in groups[n] if s["agents"]) for n in ns]
     rtf = [statistics.mean(s["real_time_factor"] for s in groups[n]) for n in ns]
     collisions = [sum(s["collisions"] or 0 for s in groups[n]) for n in ns]
-    ax.plot(ns, arrived, marker="o", label="agents arrived %")
-    ax.plot(ns, [100.0 * r for r in rtf], marker="s", label="real-time factor x 100")
+    ax.plot(ns, arrived, marker="o", markersize=11, markerfacecolor="none", linewidth=2.5,
+            label="agents arrived %")
+    ax.plot(ns, [100.0 * r for r in rtf], marker="s", linestyle="--", label="real-time factor x 100")
     ax.set_ylim(0, 110)
     ax.set_title("run health (collisions: " + ", ".join(f"N={n}: {c}" for n, c in zip(ns, collisions)) + ")",
                  fontsize=9)
@@ -334,9 +335,10 @@ def write_plots(rows, meta, out):
     ax.set_ylabel("%")
     ax.grid(True, alpha=0.3)
     ax.legend()
+    pad = max(1.0, 0.07 * (max(ns) - min(ns)))
     for a in axes.flat:
         a.set_xticks(ns)
-        a.set_xlim(0, max(ns) * 1.08 + 1)
+        a.set_xlim(min(ns) - pad, max(ns) + pad)
     fig.suptitle(f"coopnav: the study's features against the fleet size ({title})")
     fig.tight_layout()
     files = []
@@ -358,7 +360,7 @@ def write_plots(rows, meta, out):
                         va="center", fontsize=8)
         bottom = [b + v for b, v in zip(bottom, share)]
     ax.set_xticks(x)
-    ax.set_xticklabels([str(n) for n in ns])
+    ax.set_xticklabels([f"{n}\n({groups[n][0]['agents']} agents)" for n in ns])
     ax.set_xlabel(f"vehicles N ({100 * (1 - meta['dynamic_ratio']):.0f} % agents, the rest dynamic obstacles)")
     ax.set_ylabel("% of the agents (mean over runs)")
     ax.set_ylim(0, 100)
