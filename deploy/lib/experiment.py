@@ -26,7 +26,8 @@ the tables for the runs finished so far.
 
 Time: fleet.time_scale is min(1, 50/N) per N unless --time-scale X or --set fleet.time_scale=X
 is given (2 cores cannot drive 100+ vehicle processes in real time); fleet.timeout_s is sized
-from N, the trip bound and the time scale unless --set fleet.timeout_s is given. Both are
+from N, vehicle.max_trip_s (or the trip bound fleet.max_route_m) and the time scale unless
+--set fleet.timeout_s is given. Both are
 recorded per run (columns time_scale and timeout_s).
 
 Exit status: 0 every run ok, 1 some run failed, 2 bad arguments/configuration, 130 interrupted.
@@ -95,11 +96,14 @@ def auto_time_scale(n):
 
 
 def auto_timeout_s(cfg, n, time_scale):
-    """Wall seconds: start-up, the departures of all N vehicles, then three times the longest
-    trip at top speed (route bound, 1.5 km when unbounded), capped by vehicle.max_trip_s."""
+    """Wall seconds: start-up, the departures of all N vehicles, then the longest a trip may
+    take: vehicle.max_trip_s (after which a vehicle gives up by itself), or three times the
+    trip bound fleet.max_route_m at top speed when that is shorter. The vehicles' own give-up,
+    not this timeout, ends a run with a stuck car."""
     startup = 2.0 + (n + cfg["fleet.infrastructure"] + 1) * cfg["fleet.start_spacing_s"] + 0.02 * n
-    bound = cfg["fleet.max_route_m"] or 1500.0
-    trip = min(cfg["vehicle.max_trip_s"], 3.0 * bound / cfg["vehicle.v_max_mps"])
+    trip = cfg["vehicle.max_trip_s"]
+    if cfg["fleet.max_route_m"] > 0:
+        trip = min(trip, 3.0 * cfg["fleet.max_route_m"] / cfg["vehicle.v_max_mps"])
     sim = n * cfg["fleet.departure_spacing_s"] + trip
     return math.ceil(30.0 + startup + sim / time_scale)
 
