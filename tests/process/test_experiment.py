@@ -2,7 +2,8 @@
 """deploy/experiment in CI-short form: --runs 2 over a small N list on the built-in city with
 short trips. Checks that results.csv has one row per run with every column filled where the
 run finished, results.md a row per N and every feature, and that the PNG and SVG plots exist
-and are valid (PNG signature, SVG parses as XML); no fleet process is left behind."""
+and are valid (PNG signature, SVG parses as XML); no fleet process is left behind; and that
+deploy/compare-sumo skips a built-in-city run (no OSM file) with exit 0."""
 import argparse
 import csv
 import shutil
@@ -83,6 +84,12 @@ for name in ("features", "coordination"):
         f.check(root.tag.endswith("svg"), f"{svg.name} parses as SVG")
     except (OSError, ET.ParseError) as e:
         f.check(False, f"{svg.name} parses as SVG ({e})")
+
+# deploy/compare-sumo on a built-in-city run: no OSM file, so it skips with a clear message.
+if (out / "N6" / "run0" / "config.json").exists():
+    c = run([str(REPO / "deploy" / "compare-sumo"), str(out / "N6" / "run0")], timeout=60)
+    f.check(c.returncode == 0 and "SKIPPED" in c.stdout and "needs an OSM map" in c.stdout,
+            f"deploy/compare-sumo skips a grid:RxC run (exit {c.returncode}: {c.stdout.strip()[:200]})")
 
 left = [pid for pids in out.glob("N*/run*/pids") for pid in fleet_pids(pids.parent) if alive(pid)]
 f.check(not left, f"no fleet process left behind ({left})")
