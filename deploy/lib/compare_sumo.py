@@ -1,17 +1,18 @@
 #!/usr/bin/env python3
 """deploy/compare-sumo: the demand of one coopnav run driven by SUMO, side by side.
 
-  deploy/compare-sumo RUN_DIR [--out DIR] [--step-length S] [--keep-going]
+  deploy/compare-sumo RUN_DIR [--out DIR] [--same-routes] [--step-length S]
 
 RUN_DIR is a deploy/fleet (or deploy/experiment N<n>/run<r>) folder on an OpenStreetMap map.
-This converts the same OSM file with netconvert (passenger roads, otherwise netconvert's
-defaults, so SUMO's default junction control: priority / right-before-left / traffic lights
+This converts the same OSM file with netconvert (passenger roads, highway=service opened to
+cars as coopnav drives it, otherwise netconvert's defaults, so SUMO's default junction control: priority / right-before-left / traffic lights
 where OSM tags them), gives SUMO the same vehicles: for each one the origin and destination
 crossroads of its coopnav route (TG nodes carry their OSM node ids, which netconvert keeps as
 junction ids; trips fromJunction/toJunction with --junction-taz), its coopnav departure time,
 top speed (dynamic obstacles are slower) and acceleration, then runs SUMO and prints a Markdown
 table: coopnav's and SUMO's arrivals and mean % delay, SUMO's delay being timeLoss /
-(duration - timeLoss) from tripinfo, coopnav's (trip - free flow) / free flow.
+(duration - timeLoss) from tripinfo, coopnav's (trip - free flow) / free flow. SUMO picks
+its own fastest route between the same origin and destination unless --same-routes.
 
 Needs Debian's sumo and sumo-tools (SUMO_HOME=/usr/share/sumo). Without them it prints
 "SKIPPED" and exits 0. Works on a run that is still going (only the vehicles that have
@@ -73,7 +74,8 @@ def coopnav_demand(run_dir):
         depart = res["departure_s"] if res else (r["speed_profile"][0][0] if r["speed_profile"] else r["t"])
         demand.append({"id": vid, "kind": r["kind"], "depart_s": max(0.0, depart),
                        "v_max": r["v_max_mps"], "a_max": r["a_max_mps2"], "length": r["vehicle_length_m"],
-                       "from_node": r["nodes"][0], "to_node": r["nodes"][-1], "route_m": r["length_m"],
+                       "from_node": r["nodes"][0], "to_node": r["nodes"][-1], "nodes": r["nodes"],
+                       "route_m": r["length_m"],
                        "result": res})
     return demand
 
@@ -111,6 +113,9 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir", metavar="RUN_DIR", help="a deploy/fleet output folder")
     parser.add_argument("--out", metavar="DIR", help="SUMO's files (default RUN_DIR/sumo)")
+    parser.add_argument("--same-routes", action="store_true",
+                        help="make SUMO drive each coopnav route (its crossroads as viaJunctions), "
+                             "not its own fastest route between the same origin and destination")
     parser.add_argument("--step-length", type=float, default=0.1,
                         help="SUMO's step [s] (default 0.1, the coopnav control period order)")
     args = parser.parse_args()
@@ -162,7 +167,7 @@ def main():
     trips = []
     for d in demand:
         a, b = str(osm_of.get(d["from_node"], "")), str(osm_of.get(d["to_node"], ""))
-        if not (net.hasNode(a) and net.hasNode(b)):
+        if not all(net.hasNode(str(osm_of.get(n, ""))) for n in (d["nodes"] if args.same_routes else [d["from_node"], d["to_node"]])):
             unmapped.append(d["id"])
             continue
         key = (round(d["v_max"], 3), d["a_max"], d["length"])
@@ -173,8 +178,11 @@ def main():
                           speedFactor="1", speedDev="0")
         trips.append((d["depart_s"], d, a, b, types[key]))
     for depart, d, a, b, t in sorted(trips, key=lambda x: (x[0], x[1]["id"])):
+        attrs = {}
+        if args.same_routes and len(d["nodes"]) > 2:
+            attrs["viaJunctions"] = " ".join(str(osm_of[n]) for n in d["nodes"][1:-1])
         ET.SubElement(root, "trip", id=f"{d['kind']}-{d['id']}", type=t, depart=f"{depart:.2f}",
-                      fromJunction=a, toJunction=b, departLane="best", departSpeed="0")
+                      fromJunction=a, toJunction=b, departLane="best", departSpeed="0", **attrs)
     ET.indent(root)
     trips_file = out / "trips.rou.xml"
     ET.ElementTree(root).write(trips_file, encoding="unicode")
@@ -221,7 +229,7 @@ def main():
     summary = json.loads(summary_file.read_text()) if summary_file.exists() else {}
     result = {"run_dir": str(run_dir), "map": map_path, "seed": cfg["fleet.seed"],
               "vehicles_in_run": cfg["fleet.vehicles"], "vehicles_compared": len(trips),
-              "unmapped": unmapped, "step_length_s": args.step_length, "teleports": teleports,
+              "unmapped": unmapped, "step_length_s": args.step_length, "same_routes": args.same_routes, "teleports": teleports,
               "coopnav": {k: coopnav_side(k) for k in ("agent", "dynamic")},
               "sumo": {k: sumo_side(k) for k in ("agent", "dynamic")},
               "coopnav_collisions": summary.get("collisions")}
@@ -243,7 +251,8 @@ def main():
     ]
     lines = [f"Same demand: {len(trips)} of the run's {cfg['fleet.vehicles']} vehicles "
              f"(seed {cfg['fleet.seed']}, {Path(map_path).name}); SUMO step {args.step_length} s, "
-             f"default junction control.", "",
+             f"default junction control, "
+             f"{'the coopnav routes' if args.same_routes else 'its own routes between the same origins and destinations'}.", "",
              "| | coopnav | SUMO |", "|---|---|---|"]
     na = lambda v: "n/a" if v is None else v
     lines += [f"| {name} | {na(a)} | {na(b)} |" for name, a, b in rows]
@@ -251,7 +260,7 @@ def main():
     if still:
         lines += ["", f"coopnav still running or without a result file: vehicles {still} (counted as not arrived)"]
     if unmapped:
-        lines += ["", f"Left out (origin or destination not a SUMO junction): vehicles {unmapped}"]
+        lines += ["", f"Left out (a crossroad of the trip is not a SUMO junction): vehicles {unmapped}"]
     (out / "comparison.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"\n(SUMO files in {out})", file=sys.stderr)
