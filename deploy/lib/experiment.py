@@ -446,10 +446,12 @@ def main():
         sets.append(f"dds.vendor={args.vendor}")
     out = Path(args.out) if args.out else REPO / "runs" / time.strftime("experiment-%Y%m%d-%H%M%S")
     out = out.resolve()
-    out.mkdir(parents=True, exist_ok=True)
 
     # Validate once before anything starts (bad map, bad key): exit 2 as deploy/fleet.
     base_cfg = fleetlib.effective_config(REPO, args.config, sets + [f"fleet.vehicles={max(args.n)}"])
+    if not base_cfg["map"].startswith("grid:") and not Path(base_cfg["map"]).exists():
+        raise fleetlib.ConfigError(f"map {base_cfg['map']}: file not found")
+    out.mkdir(parents=True, exist_ok=True)
     meta = {"map": base_cfg["map"], "vendor": base_cfg["dds.vendor"], "runs": args.runs,
             "seed": args.seed, "n": args.n, "sets": args.sets, "configs": args.config,
             "dynamic_ratio": base_cfg["fleet.dynamic_ratio"], "time_scale": args.time_scale,
@@ -469,8 +471,9 @@ def main():
     done_vehicles = 0
     print(f"deploy/experiment: {len(plan)} runs ({', '.join(map(str, args.n))} vehicles x {args.runs}) "
           f"on {meta['map']}, {meta['vendor']}, into {out}", file=sys.stderr, flush=True)
+    config_error = []
     for k, (n, r) in enumerate(plan):
-        if stop:
+        if stop or config_error:
             break
         seed = args.seed + r
         run_sets = sets + [f"fleet.vehicles={n}", f"fleet.seed={seed}"]
@@ -497,7 +500,9 @@ def main():
             if summary.get("interrupted"):
                 stop.append(signal.SIGINT)
         except fleetlib.ConfigError as e:
+            # The same configuration would fail every further run: record it and stop (exit 2).
             row["status"] = f"error:config: {e}"
+            config_error.append(str(e))
         except Exception as e:  # a broken result file must not lose the sweep
             row["status"] = f"error:{type(e).__name__}: {e}"
         row["run_wall_s"] = round(time.time() - t_run, 1)
@@ -520,6 +525,10 @@ def main():
     print((out / "results.md").read_text())
     print(f"wrote {out / 'results.csv'}, {out / 'results.md'}" +
           "".join(f", {f.name}" for f in files), file=sys.stderr)
+    if config_error:
+        print(f"deploy/experiment: {config_error[0]} (stopped after {len(rows)} of {len(plan)} runs)",
+              file=sys.stderr)
+        return 2
     if stop:
         print(f"deploy/experiment: interrupted after {len(rows)} of {len(plan)} runs", file=sys.stderr)
         return 130
