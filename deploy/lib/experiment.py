@@ -36,7 +36,6 @@ import argparse
 import csv
 import json
 import math
-import os
 import signal
 import statistics
 import sys
@@ -385,6 +384,26 @@ def write_all(rows, meta, out):
     write_markdown(rows, meta, out / "results.md")
 
 
+def estimate_left(rows, todo, scale_for):
+    """Wall seconds for the runs still to do: the mean of the finished runs of the same N, else
+    of all finished runs rescaled by their time scale (a run lasts about as long as its longest
+    trip, which depends on the map more than on N)."""
+    walls = {}
+    for r in rows:
+        if r.get("run_wall_s"):
+            walls.setdefault(r["n"], []).append((r["run_wall_s"], r["time_scale"]))
+    if not walls:
+        return 0.0
+    every = [w * ts for ws in walls.values() for w, ts in ws]
+    total = 0.0
+    for n, _ in todo:
+        if n in walls:
+            total += statistics.mean(w for w, _ in walls[n])
+        else:
+            total += statistics.mean(every) / scale_for(n)
+    return total
+
+
 def hms(s):
     s = int(max(0, s))
     return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
@@ -457,7 +476,6 @@ def main():
             "dynamic_ratio": base_cfg["fleet.dynamic_ratio"], "time_scale": args.time_scale,
             "started": time.strftime("%Y-%m-%d %H:%M:%S")}
     plan = [(n, r) for n in args.n for r in range(args.runs)]
-    total_vehicles = sum(n for n, _ in plan)
     rows = []
     stop = []
 
@@ -468,7 +486,12 @@ def main():
     for s in (signal.SIGINT, signal.SIGTERM):
         signal.signal(s, on_signal)
     t0 = time.time()
-    done_vehicles = 0
+
+    def planned_scale(m):
+        if "fleet.time_scale" in keys:
+            return base_cfg["fleet.time_scale"]
+        return user_scale if user_scale is not None else auto_time_scale(m)
+
     print(f"deploy/experiment: {len(plan)} runs ({', '.join(map(str, args.n))} vehicles x {args.runs}) "
           f"on {meta['map']}, {meta['vendor']}, into {out}", file=sys.stderr, flush=True)
     config_error = []
@@ -508,9 +531,8 @@ def main():
         row["run_wall_s"] = round(time.time() - t_run, 1)
         rows.append(row)
         write_all(rows, meta, out)
-        done_vehicles += n
         elapsed = time.time() - t0
-        left = elapsed / done_vehicles * (total_vehicles - done_vehicles) if done_vehicles else 0.0
+        left = estimate_left(rows, plan[k + 1:], planned_scale)
         s = row.get("summary", {})
         detail = (f"arrived {s.get('arrived')}/{s.get('agents')}, collisions {s.get('collisions')}, "
                   f"delay {s.get('mean_delay_pct')} %") if s else ""
