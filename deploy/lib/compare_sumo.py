@@ -5,14 +5,16 @@
 
 RUN_DIR is a deploy/fleet (or deploy/experiment N<n>/run<r>) folder on an OpenStreetMap map.
 This converts the same OSM file with netconvert (passenger roads, highway=service opened to
-cars as coopnav drives it, otherwise netconvert's defaults, so SUMO's default junction control: priority / right-before-left / traffic lights
-where OSM tags them), gives SUMO the same vehicles: for each one the origin and destination
-crossroads of its coopnav route (TG nodes carry their OSM node ids, which netconvert keeps as
-junction ids; trips fromJunction/toJunction with --junction-taz), its coopnav departure time,
-top speed (dynamic obstacles are slower) and acceleration, then runs SUMO and prints a Markdown
-table: coopnav's and SUMO's arrivals and mean % delay, SUMO's delay being timeLoss /
-(duration - timeLoss) from tripinfo, coopnav's (trip - free flow) / free flow. SUMO picks
-its own fastest route between the same origin and destination unless --same-routes.
+cars as coopnav drives it, otherwise netconvert's defaults, so SUMO's default junction
+control: priority / right-before-left / traffic lights where OSM tags them) and gives SUMO the
+same vehicles: for each one the origin and destination crossroads of its coopnav route and
+the crossroads at the far ends of its first and last lanes (TG nodes carry their OSM node
+ids, which netconvert keeps as junction ids: trips fromJunction / viaJunctions / toJunction
+with --junction-taz), its coopnav departure time, top speed (dynamic obstacles are slower)
+and acceleration. Then it runs SUMO and prints a Markdown table: coopnav's and SUMO's
+arrivals and mean % delay, SUMO's delay being timeLoss / (duration - timeLoss) from
+tripinfo, coopnav's (trip - free flow) / free flow. Between the first and the last lane SUMO
+picks its own fastest route unless --same-routes.
 
 Needs Debian's sumo and sumo-tools (SUMO_HOME=/usr/share/sumo). Without them it prints
 "SKIPPED" and exits 0. Works on a run that is still going (only the vehicles that have
@@ -94,6 +96,18 @@ def tg_nodes(map_path, out):
             if f["properties"].get("kind") in ("crossroad", "dead_end")}
 
 
+def via_nodes(nodes, same_routes):
+    """TG nodes SUMO must pass between the origin and the destination. A coopnav trip goes from
+    the start of one lane to the end of another, not from node to node: its second and
+    next-to-last nodes keep SUMO on the same first and last lanes (a trip that ends on the far
+    lane of the street it started on drives out and back in coopnav, not 0 m in SUMO); with
+    --same-routes every crossroad of the route."""
+    inner = nodes[1:-1]
+    if not same_routes and len(inner) > 2:
+        inner = [inner[0], inner[-1]]
+    return inner
+
+
 def delay_pct(trip_s, free_s):
     return 100.0 * (trip_s - free_s) / free_s if free_s > 0 else None
 
@@ -167,7 +181,8 @@ def main():
     trips = []
     for d in demand:
         a, b = str(osm_of.get(d["from_node"], "")), str(osm_of.get(d["to_node"], ""))
-        if not all(net.hasNode(str(osm_of.get(n, ""))) for n in (d["nodes"] if args.same_routes else [d["from_node"], d["to_node"]])):
+        if not all(net.hasNode(str(osm_of.get(n, ""))) for n in
+                   [d["from_node"], d["to_node"]] + via_nodes(d["nodes"], args.same_routes)):
             unmapped.append(d["id"])
             continue
         key = (round(d["v_max"], 3), d["a_max"], d["length"])
@@ -179,8 +194,9 @@ def main():
         trips.append((d["depart_s"], d, a, b, types[key]))
     for depart, d, a, b, t in sorted(trips, key=lambda x: (x[0], x[1]["id"])):
         attrs = {}
-        if args.same_routes and len(d["nodes"]) > 2:
-            attrs["viaJunctions"] = " ".join(str(osm_of[n]) for n in d["nodes"][1:-1])
+        via = via_nodes(d["nodes"], args.same_routes)
+        if via:
+            attrs["viaJunctions"] = " ".join(str(osm_of[n]) for n in via)
         ET.SubElement(root, "trip", id=f"{d['kind']}-{d['id']}", type=t, depart=f"{depart:.2f}",
                       fromJunction=a, toJunction=b, departLane="best", departSpeed="0", **attrs)
     ET.indent(root)
@@ -252,7 +268,7 @@ def main():
     lines = [f"Same demand: {len(trips)} of the run's {cfg['fleet.vehicles']} vehicles "
              f"(seed {cfg['fleet.seed']}, {Path(map_path).name}); SUMO step {args.step_length} s, "
              f"default junction control, "
-             f"{'the coopnav routes' if args.same_routes else 'its own routes between the same origins and destinations'}.", "",
+             f"{'the coopnav routes' if args.same_routes else 'its own routes between the same first and last lanes'}.", "",
              "| | coopnav | SUMO |", "|---|---|---|"]
     na = lambda v: "n/a" if v is None else v
     lines += [f"| {name} | {na(a)} | {na(b)} |" for name, a, b in rows]
