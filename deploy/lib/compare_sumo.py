@@ -241,11 +241,19 @@ def main():
                 "mean_trip_s": mean([v["trip_s"] for v in arrived]),
                 "mean_route_m": mean([d["route_m"] for d in mine if d["result"] and d["result"]["arrived"]])}
 
+    # Trips whose SUMO route is more than 10 % longer or shorter than coopnav's (a turn SUMO's
+    # net does not allow, e.g. an OSM turn restriction coopnav ignores, makes it detour).
+    detours = []
+    for _, d, _, _, _ in trips:
+        t = infos.get(f"{d['kind']}-{d['id']}")
+        if t is not None and d["route_m"] > 0 and abs(float(t.get("routeLength")) / d["route_m"] - 1.0) > 0.1:
+            detours.append(d["id"])
+
     summary_file = run_dir / "summary.json"
     summary = json.loads(summary_file.read_text()) if summary_file.exists() else {}
     result = {"run_dir": str(run_dir), "map": map_path, "seed": cfg["fleet.seed"],
               "vehicles_in_run": cfg["fleet.vehicles"], "vehicles_compared": len(trips),
-              "unmapped": unmapped, "step_length_s": args.step_length, "same_routes": args.same_routes, "teleports": teleports,
+              "unmapped": unmapped, "route_length_off_10pct": detours, "step_length_s": args.step_length, "same_routes": args.same_routes, "teleports": teleports,
               "coopnav": {k: coopnav_side(k) for k in ("agent", "dynamic")},
               "sumo": {k: sumo_side(k) for k in ("agent", "dynamic")},
               "coopnav_collisions": summary.get("collisions")}
@@ -275,6 +283,9 @@ def main():
     still = [d["id"] for d in demand if d["result"] is None]
     if still:
         lines += ["", f"coopnav still running or without a result file: vehicles {still} (counted as not arrived)"]
+    if detours:
+        lines += ["", f"SUMO route length more than 10 % off coopnav's for {len(detours)} of {len(trips)} "
+                      f"vehicles: {detours}"]
     if unmapped:
         lines += ["", f"Left out (a crossroad of the trip is not a SUMO junction): vehicles {unmapped}"]
     (out / "comparison.md").write_text("\n".join(lines) + "\n")
