@@ -26,7 +26,7 @@ parser = argparse.ArgumentParser()
 parser.add_argument("case", choices=["owner", "vehicle"])
 parser.add_argument("--vendor", default="mixed")
 parser.add_argument("--out", required=True)
-parser.add_argument("--kill-after", type=float, default=30.0, help="wall s after the victim started")
+parser.add_argument("--kill-after", type=float, default=20.0, help="wall s after the victim started")
 parser.add_argument("--timeout", type=float, default=400.0)
 args = parser.parse_args()
 out = Path(args.out)
@@ -37,7 +37,7 @@ TAKEOVER_S = 1.0    # infrastructure.takeover_s
 A_MAX = 2.0         # vehicle.a_max_mps2
 FORGET_S = 30.0     # vehicle/src/onboard.cpp kForgetAfterS: a silent car is an obstacle this long
 victim = "infrastructure-0" if args.case == "owner" else "vehicle-1"
-sets = ["map=grid:3x3", "fleet.vehicles=16", "fleet.departure_spacing_s=4.0",
+sets = ["map=grid:3x3", "fleet.vehicles=12", "fleet.departure_spacing_s=3.0",
         "fleet.min_route_m=250", "fleet.timeout_s=300", f"dds.vendor={args.vendor}",
         f"dds.domain_id={test_domain()}", "fleet.infrastructure=2"]
 if args.case == "owner":

@@ -22,11 +22,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // angle of ours, is in our lane; crossing and oncoming traffic is the crossroad's business.
 constexpr double kSameLaneLateralM = 2.0;
 constexpr double kSameLaneHeadingRad = 0.9;
-// A vehicle not heard from for this long is no longer assumed to be in a crossroad box.
-constexpr double kBoxMemoryS = 5.0;
 // Vehicles are forgotten only after their END, or after this long without a state (a car
 // that fell silent stays an obstacle where it was last seen until then).
 constexpr double kForgetAfterS = 30.0;
+// A vehicle not heard from for this long is no longer assumed to be in a crossroad box. As
+// long as it is remembered at all: a car that died in the box is still there (it was 5 s,
+// and a car crossed the box through the wreck of a killed one 9 s after it fell silent).
+constexpr double kBoxMemoryS = kForgetAfterS;
 // A car ahead not heard from for this long has fallen silent (states come at 10 Hz; at 20 %
 // loss ten in a row are lost once in 10^7): where it is, is no longer known [s].
 constexpr double kSilentLeaderS = 1.0;
