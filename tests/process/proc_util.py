@@ -1,4 +1,5 @@
 """Helpers of the process tests: where things are, bounded runs, PID-based cleanup."""
+import math
 import os
 import signal
 import subprocess
@@ -132,3 +133,24 @@ def stop(proc, grace=5.0):
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+
+
+def footprint(x, y, theta, length, width):
+    """Corners of a vehicle's footprint centred at (x, y), as the observer places it."""
+    c, s = math.cos(theta), math.sin(theta)
+    return [(x + c * dx - s * dy, y + s * dx + c * dy)
+            for dx, dy in ((length / 2, width / 2), (-length / 2, width / 2), (-length / 2, -width / 2),
+                           (length / 2, -width / 2))]
+
+
+def overlap(p, q):
+    """Separating axis test of two convex quadrilaterals."""
+    for poly in (p, q):
+        for i in range(4):
+            (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % 4]
+            ax, ay = y2 - y1, x1 - x2
+            pa = [ax * x + ay * y for x, y in p]
+            qa = [ax * x + ay * y for x, y in q]
+            if max(pa) < min(qa) or max(qa) < min(pa):
+                return False
+    return True

@@ -20,7 +20,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from proc_util import REPO, Failures, alive, fleet_pids, stop_pids, test_domain
+from proc_util import REPO, Failures, alive, fleet_pids, footprint, overlap, stop_pids, test_domain
 
 parser = argparse.ArgumentParser()
 parser.add_argument("case", choices=["owner", "vehicle"])
@@ -35,6 +35,7 @@ shutil.rmtree(out, ignore_errors=True)
 LEASE_S = 2.0       # 4 heartbeat periods at infrastructure.heartbeat_hz 2
 TAKEOVER_S = 1.0    # infrastructure.takeover_s
 A_MAX = 2.0         # vehicle.a_max_mps2
+LENGTH, WIDTH = 4.0, 1.8  # vehicle.length_m, vehicle.width_m
 FORGET_S = 30.0     # vehicle/src/onboard.cpp kForgetAfterS: a silent car is an obstacle this long
 victim = "infrastructure-0" if args.case == "owner" else "vehicle-1"
 sets = ["map=grid:3x3", "fleet.vehicles=12", "fleet.departure_spacing_s=3.0",
@@ -114,23 +115,6 @@ else:
     last = max((s for s in trace if s["id"] == 1), key=lambda s: s["t"], default=None)
     f.check(last is not None and last["state"] != "End", "vehicle 1 was on the road when killed")
 
-    def corners(s, length=4.0, width=1.8):
-        c, d = math.cos(s["theta"]), math.sin(s["theta"])
-        return [(s["x"] + c * a - d * b, s["y"] + d * a + c * b)
-                for a, b in ((length / 2, width / 2), (-length / 2, width / 2),
-                             (-length / 2, -width / 2), (length / 2, -width / 2))]
-
-    def overlap(p, q):  # separating axis test of two convex quadrilaterals
-        for poly in (p, q):
-            for i in range(4):
-                (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % 4]
-                nx, ny = y2 - y1, x1 - x2
-                a = [nx * x + ny * y for x, y in p]
-                b = [nx * x + ny * y for x, y in q]
-                if max(a) < min(b) or max(b) < min(a):
-                    return False
-        return True
-
     if last is not None:
         # A car whose process dies brakes to a stop from its last state (its emergency stop,
         # at vehicle.a_max_mps2): the others credit exactly that braking distance to the car
@@ -139,10 +123,10 @@ else:
         ahead = last["v"] ** 2 / (2.0 * A_MAX)
         rest["x"] += ahead * math.cos(last["theta"])
         rest["y"] += ahead * math.sin(last["theta"])
-        wreck = corners(rest)
+        wreck = footprint(rest["x"], rest["y"], rest["theta"], LENGTH, WIDTH)
         window = FORGET_S - 5.0
         hits = {s["id"] for s in trace if s["id"] != 1 and last["t"] < s["t"] <= last["t"] + window
-                and overlap(corners(s), wreck)}
+                and overlap(footprint(s["x"], s["y"], s["theta"], LENGTH, WIDTH), wreck)}
         f.check(not hits, f"nobody drove into vehicle 1's resting pose ({ahead:.1f} m on from its last "
                 f"state) in the {window:.0f} s after it fell silent ({sorted(hits)})")
 print(f"{time.time() - t0:.0f} s")

@@ -39,7 +39,7 @@ import shutil
 import time
 from pathlib import Path
 
-from proc_util import Failures, alive, fleet_pids, run_fleet, test_domain
+from proc_util import Failures, alive, fleet_pids, footprint, overlap, run_fleet, test_domain
 
 MAP = "grid:3x3:60"  # short blocks: ~15 s per run, the order still comes while driving
 CROSSROAD = 4
@@ -272,26 +272,6 @@ if len(inside) == 2:
 
 
 # --- no collision -----------------------------------------------------------------------------
-def corners(x, y, th, length, width):
-    c, s = math.cos(th), math.sin(th)
-    return [(x + c * dx - s * dy, y + s * dx + c * dy)
-            for dx, dy in ((length / 2, width / 2), (-length / 2, width / 2), (-length / 2, -width / 2),
-                           (length / 2, -width / 2))]
-
-
-def overlap(p, q):
-    """Separating axis test of two convex quadrilaterals."""
-    for poly in (p, q):
-        for i in range(4):
-            (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % 4]
-            ax, ay = y2 - y1, x1 - x2
-            pa = [ax * x + ay * y for x, y in p]
-            qa = [ax * x + ay * y for x, y in q]
-            if max(pa) < min(qa) or max(qa) < min(pa):
-                return False
-    return True
-
-
 f.check(summary.get("collisions") == 0, f"the observer saw no collision ({summary.get('collisions')})")
 if len(region) == 2 and all(samples.values()):
     t_from = max(samples[0][0][0], samples[1][0][0])
@@ -301,7 +281,7 @@ if len(region) == 2 and all(samples.values()):
     while t <= t_to:
         poses = [interpolate(samples[v], t) for v in (0, 1)]
         closest = min(closest, math.dist(poses[0][1:3], poses[1][1:3]))
-        if overlap(*(corners(p[1], p[2], p[3], region[v][2], width_m) for v, p in zip((0, 1), poses))):
+        if overlap(*(footprint(p[1], p[2], p[3], region[v][2], width_m) for v, p in zip((0, 1), poses))):
             hits.append(round(t, 2))
         t += 0.05
         steps += 1
