@@ -15,8 +15,10 @@ reports per run:
 Writes OUT/bench-scale.md (Markdown table), OUT/bench-scale.csv, OUT/bench-scale.png and .svg
 (real-time factor and PSS against N per vendor; needs python3-matplotlib) and keeps each run's
 folder (OUT/VENDOR-nN-sS: summary.json, logs, per-process results). Progress goes to stderr.
-A run that failed, timed out or was stopped is still a row, with its status. After a run of
-a vendor times out, its larger N are skipped (rows "skipped") unless --keep-going.
+A run that failed, timed out or was stopped is still a row, with its status (a run cut by
+fleet.timeout_s keeps its figures: on Krems some lanes only have long routes, and one slow
+dynamic obstacle can outlast the others). After a run of a vendor reaches less than half its
+time scale, or leaves no summary, its larger N are skipped (rows "skipped") unless --keep-going.
 
 --search: instead of one run at --time-scale, search --search-scales for the highest
 fleet.time_scale whose control deadline misses stay below 1 % (up from --time-scale while
@@ -42,6 +44,7 @@ import fleetlib  # noqa: E402
 
 VENDORS = ("fastdds", "cyclonedds", "mixed")
 MISS_LIMIT_PCT = 1.0
+SKIP_BELOW_RTF = 0.5  # larger N of a vendor are skipped after a run below this share of its scale
 
 
 def log(msg):
@@ -432,7 +435,7 @@ def parse_args():
                    help="passed to every run's deploy/fleet (repeatable; wins over the options above)")
     p.add_argument("--out", default=None, help="output folder (default runs/bench-scale-<time>)")
     p.add_argument("--keep-going", action="store_true",
-                   help="run larger N of a vendor even after one of its runs timed out")
+                   help="run larger N of a vendor even after one of its runs fell below half its time scale")
     p.add_argument("--no-build", action="store_true",
                    help="do not install packages or build first (the shell wrapper does both by default)")
     args = p.parse_args()
@@ -481,9 +484,9 @@ def main():
     try:
         for i, (n, vendor) in enumerate(runs, 1):
             if vendor in timed_out_at and not args.keep_going:
-                rows.append({"n": n, "vendor": vendor, "time_scale": args.time_scale,
-                             "status": f"skipped (timed out at N={timed_out_at[vendor]})"})
-                log(f"[{i}/{len(runs)}] {vendor} N={n}: skipped, timed out at N={timed_out_at[vendor]}")
+                why = f"N={timed_out_at[vendor]} fell below RTF {SKIP_BELOW_RTF} or left no summary"
+                rows.append({"n": n, "vendor": vendor, "time_scale": args.time_scale, "status": f"skipped ({why})"})
+                log(f"[{i}/{len(runs)}] {vendor} N={n}: skipped, {why}")
                 continue
             scales = args.search_scales if args.search else [args.time_scale]
             # --search starts at the scale nearest --time-scale, then goes up or down.
@@ -497,7 +500,10 @@ def main():
                 rows.append(r)
                 write_outputs(args, rows, best, started)
                 log(f"[{i}/{len(runs)}] {vendor} N={n} time_scale {scale}: {summary_line(r)}")
-                if r["status"] == "timed out" or r["status"].startswith("killed"):
+                # A run cut by fleet.timeout_s still has its figures (Krems has lanes from
+                # which every route is long: one slow dynamic obstacle can outlast the rest);
+                # only a run that fell far behind real time, or left nothing, stops the vendor.
+                if r.get("real_time_factor") is None or r["real_time_factor"] < SKIP_BELOW_RTF * scale:
                     timed_out_at.setdefault(vendor, n)
                 if not args.search:
                     break
