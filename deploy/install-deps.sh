@@ -13,7 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libboost-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libboost-program-options-dev
-  python3 procps iproute2 openssl
+  python3 python3-matplotlib procps iproute2 openssl
   chromium fonts-dejavu-core
 )
 

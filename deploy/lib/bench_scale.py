@@ -14,7 +14,8 @@ reports per run:
 
 Writes OUT/bench-scale.md (Markdown table), OUT/bench-scale.csv, OUT/bench-scale.png and .svg
 (real-time factor and PSS against N per vendor; needs python3-matplotlib) and keeps each run's
-folder (OUT/VENDOR-nN-sS: summary.json, logs, per-process results). Progress goes to stderr.
+folder (OUT/VENDOR-nN-sS: summary.json, logs, per-process results, and
+bench-processes.json: CPU and PSS per kind of process). Progress goes to stderr.
 A run that failed, timed out or was stopped is still a row, with its status (a run cut by
 fleet.timeout_s keeps its figures: on Krems some lanes only have long routes, and one slow
 dynamic obstacle can outlast the others). After a run of a vendor reaches less than half its
@@ -56,11 +57,25 @@ def log(msg):
 # their PIDs are in OUT/pids as soon as they start.
 
 def fleet_pids(out):
+    return list(fleet_names(out))
+
+
+def fleet_names(out):
+    """{pid: name} from OUT/pids ("PID NAME" a line, e.g. "1234 vehicle-7")."""
     try:
         text = (Path(out) / "pids").read_text()
     except OSError:
-        return []
-    return [int(line.split()[0]) for line in text.splitlines() if line.strip()]
+        return {}
+    names = {}
+    for line in text.splitlines():
+        parts = line.split()
+        if parts:
+            names[int(parts[0])] = parts[1] if len(parts) > 1 else "?"
+    return names
+
+
+def kind(name):
+    return name.rsplit("-", 1)[0] if name[-1:].isdigit() else name  # vehicle-7 -> vehicle
 
 
 def is_coopnav(pid):
@@ -99,11 +114,14 @@ class Sampler:
         self.peak_processes = 0
         self.samples = 0
         self.cpu_last = {}  # pid -> last utime+stime seen (ticks)
+        self.pss_max = {}  # pid -> largest PSS seen (KiB)
+        self.names = {}
 
     def sample(self):
         total = 0
         alive = 0
-        for pid in fleet_pids(self.out):
+        self.names = fleet_names(self.out)
+        for pid in self.names:
             if not is_coopnav(pid):
                 continue
             kib = pss_kib(pid)
@@ -112,6 +130,7 @@ class Sampler:
                 continue
             total += kib
             alive += 1
+            self.pss_max[pid] = max(kib, self.pss_max.get(pid, 0))
             if ticks is not None:
                 self.cpu_last[pid] = ticks
         self.samples += 1
@@ -121,6 +140,28 @@ class Sampler:
 
     def cpu_s_sampled(self):
         return sum(self.cpu_last.values()) / os.sysconf("SC_CLK_TCK")
+
+    def by_kind(self):
+        """Per kind of process (vehicle, infrastructure, observer): count, CPU seconds seen
+        (up to the last sample) total and largest, PSS peak per process mean and largest."""
+        hz = os.sysconf("SC_CLK_TCK")
+        out = {}
+        for pid, name in self.names.items():
+            k = out.setdefault(kind(name), {"processes": 0, "cpu_s": 0.0, "cpu_s_max": 0.0,
+                                            "pss_mib_sum": 0.0, "pss_mib_max": 0.0})
+            cpu = self.cpu_last.get(pid, 0) / hz
+            pss = self.pss_max.get(pid, 0) / 1024.0
+            k["processes"] += 1
+            k["cpu_s"] += cpu
+            k["cpu_s_max"] = max(k["cpu_s_max"], cpu)
+            k["pss_mib_sum"] += pss
+            k["pss_mib_max"] = max(k["pss_mib_max"], pss)
+        for k in out.values():
+            k["pss_mib_mean"] = round(k.pop("pss_mib_sum") / max(1, k["processes"]), 2)
+            k["cpu_s"] = round(k["cpu_s"], 1)
+            k["cpu_s_max"] = round(k["cpu_s_max"], 1)
+            k["pss_mib_max"] = round(k["pss_mib_max"], 2)
+        return out
 
 
 def stop_pids(pids, grace=5.0):
@@ -144,11 +185,60 @@ def stop_pids(pids, grace=5.0):
 
 
 # ---------------------------------------------------------------------------------------------
+# Pinned binaries: a build that relinks while the bench runs (minutes to hours) would give the
+# runs different programs, or a half-written one ("Permission denied" at start: measured).
+
+PINNED = ("coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", "coopnav-config")
+
+
+def pin_binaries(out, attempts=6, wait_s=20.0):
+    """Copies the fleet's executables into OUT/build/bin once, checks that each runs
+    (--help), and points deploy/fleet there (COOPNAV_BUILD_DIR). Returns their mtimes."""
+    src = fleetlib.build_dir(REPO) / "bin"
+    dst = Path(out) / "build" / "bin"
+    dst.mkdir(parents=True, exist_ok=True)
+    for attempt in range(attempts):
+        try:
+            stamps = {}
+            for name in PINNED:
+                tmp = dst / f".{name}.tmp"
+                shutil.copy2(src / name, tmp)
+                os.replace(tmp, dst / name)
+                stamps[name] = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime((src / name).stat().st_mtime))
+                subprocess.run([str(dst / name), "--help"], capture_output=True, timeout=30, check=True)
+            os.environ["COOPNAV_BUILD_DIR"] = str(dst.parent)
+            return stamps
+        except (OSError, subprocess.SubprocessError) as e:
+            log(f"copying the executables from {src} failed ({e}); retrying in {wait_s:.0f} s (a relink?)")
+            time.sleep(wait_s)
+    raise SystemExit(f"deploy/bench-scale: could not copy working executables from {src}")
+
+
+# ---------------------------------------------------------------------------------------------
 # One run
 
 def children_cpu_s():
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
     return r.ru_utime + r.ru_stime
+
+
+def rtf_every_vehicle(s, out, scale, rate_hz):
+    """time_scale x (1 - missed / expected control ticks) over every vehicle, arrived or not.
+
+    The summary's real_time_factor divides the misses of every vehicle by the ticks of the
+    arrived ones between departure and arrival, so a fleet where most cars never arrive gets
+    a meaningless (even negative) figure. Here a vehicle's ticks run from sim time 0 (deploy/
+    fleet starts every process before the epoch) to its arrival, or to the end of the run for
+    one that was stopped; a process that started after the epoch is counted from 0 too, which
+    makes this slightly optimistic for fleets whose start-up overran."""
+    vehicles = fleetlib.read_json_files(out / "vehicles")
+    if not vehicles or "epoch_unix_s" not in s:
+        return None, None
+    end_s = (s["stopped_unix_s"] - s["epoch_unix_s"]) * scale
+    missed = sum(v.get("control_ticks_missed", 0) for v in vehicles)
+    expected = sum(max(1.0, v["arrival_s"] if v["arrived"] else end_s) * rate_hz for v in vehicles)
+    miss = min(1.0, missed / expected)
+    return round(scale * (1.0 - miss), 3), round(100.0 * miss, 2)
 
 
 def run_one(args, vendor, n, scale, out):
@@ -216,6 +306,8 @@ def run_one(args, vendor, n, scale, out):
     row["pss_per_process_mib"] = (round(sampler.peak_kib / 1024.0 / sampler.peak_processes, 2)
                                   if sampler.peak_processes else None)
     row["pss_samples"] = sampler.samples
+    # Which kind of process the CPU and memory went to (sampled: CPU up to the last sample).
+    (out / "bench-processes.json").write_text(json.dumps(sampler.by_kind(), indent=2) + "\n")
     summary_path = out / "summary.json"
     if not summary_path.exists():
         row["status"] = "killed, no summary" if killed else f"no summary (exit {p.returncode})"
@@ -234,7 +326,11 @@ def run_one(args, vendor, n, scale, out):
         status = "stopped" if killed else "interrupted"
     else:
         status = "failed"
+    cfg = json.loads((out / "config.json").read_text())
+    rtf_all, miss_all = rtf_every_vehicle(s, out, scale, cfg["vehicle.control_rate_hz"])
     row.update({
+        "rtf_every_vehicle": rtf_all,
+        "miss_pct_every_vehicle": miss_all,
         "status": status,
         "processes": s["processes_started"],
         "agents": s["agents"],
@@ -264,7 +360,7 @@ def run_one(args, vendor, n, scale, out):
 
 CSV_FIELDS = ["n", "vendor", "time_scale", "status", "processes", "agents", "dynamic_obstacles",
               "arrived", "missing_results", "collisions", "real_time_factor",
-              "control_deadline_miss_pct", "round_trips", "round_trip_ms_median",
+              "control_deadline_miss_pct", "rtf_every_vehicle", "miss_pct_every_vehicle", "round_trips", "round_trip_ms_median",
               "round_trip_ms_p99", "ack_timeouts", "messages_sent", "deliveries",
               "deliveries_per_s", "pss_peak_mib", "pss_per_process_mib", "pss_samples", "cpu_s",
               "cpu_s_sampled", "cpu_pct", "sim_time_s", "wall_time_s", "run_wall_s",
@@ -282,6 +378,7 @@ def md_row(r):
     return ("| " + " | ".join([
         str(r["n"]), r["vendor"], fmt(r.get("time_scale")), r["status"], fmt(r.get("processes")),
         pair("real_time_factor", "control_deadline_miss_pct"),
+        pair("rtf_every_vehicle", "miss_pct_every_vehicle"),
         f"{fmt(r.get('round_trip_ms_median'))} / {fmt(r.get('round_trip_ms_p99'))}",
         fmt(r.get("deliveries_per_s")),
         pair("pss_peak_mib", "pss_per_process_mib"),
@@ -292,9 +389,10 @@ def md_row(r):
 
 
 MD_HEADER = ("| N | vendor | time scale | status | processes | RTF (deadline miss %) "
+             "| RTF every vehicle (miss %) "
              "| round trip median / p99 ms (sim) | deliveries/s | PSS peak MiB (per process) "
              "| CPU s (% of {cores} cores) | collisions | arrived | wall s | load 1 min before / after |\n"
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def write_outputs(args, rows, best, started):
@@ -313,7 +411,12 @@ def write_outputs(args, rows, best, started):
         f"{os.cpu_count()} cores, load average at the end {' / '.join(f'{x:.2f}' for x in os.getloadavg())}",
         f"- map {args.map}, {args.owners} infrastructure processes, fleet.max_route_m {args.max_route_m}, "
         f"fleet.timeout_s {args.timeout}" + (f", --set {' '.join(args.sets)}" if args.sets else ""),
-        "- processes = vehicles + owners + observer; RTF = time_scale x (1 - control deadline misses); "
+        "- executables copied once from the build (built " +
+        ", ".join(f"{k} {v}" for k, v in getattr(args, "binaries", {}).items()) + ")",
+        "- processes = vehicles + owners + observer; RTF = the summary's real_time_factor, time_scale x "
+        "(1 - control deadline misses of every vehicle / ticks of the arrived ones, departure to arrival); "
+        "RTF every vehicle = the same over every vehicle's ticks from sim time 0 to its arrival or the run's end "
+        "(meaningful when many cars never arrive); "
         "round trip = order sent -> last ACK at the owner, median of the owners' medians / largest "
         "owner p99, in sim time at the owners' control tick; deliveries/s = samples delivered to "
         "readers, every topic, / wall time; PSS = peak of the fleet's summed PSS (sampled every "
@@ -479,6 +582,7 @@ def main():
     started = time.time()
     runs = plan(args)
     rows, best = [], {}
+    args.binaries = pin_binaries(out)
     timed_out_at = {}
     log(f"{len(runs)} fleet sizes x vendors, map {args.map}, output {out}")
     try:

@@ -340,6 +340,8 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "interrupted": interrupted,
         "missing_results": n - len(vehicles),
         "started_unix_s": t_start,
+        "epoch_unix_s": epoch,  # sim time 0
+        "stopped_unix_s": t_end,  # every process stopped
         "out_dir": str(out),
     }
     summary["success"] = (not timed_out and not interrupted and summary["arrived"] == summary["agents"]

@@ -63,3 +63,11 @@ foreach(vendor fastdds cyclonedds mixed)
   set_tests_properties(Soak.FaultsOnEveryTopic.${vendor} PROPERTIES
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE LABELS "process;fleet;soak")
 endforeach()
+
+# deploy/bench-scale (W8) on one tiny fleet (8 vehicles, grid:3x3, Cyclone): every column of
+# its table filled and sane, the plot written; the real measurements are docs/PERFORMANCE.md.
+add_test(NAME BenchScale.SmallFleetReportsEveryColumn
+         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_bench_scale.py
+                 --out ${CMAKE_BINARY_DIR}/test-output/bench-scale)
+set_tests_properties(BenchScale.SmallFleetReportsEveryColumn PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 200 RUN_SERIAL TRUE LABELS "process;fleet")
