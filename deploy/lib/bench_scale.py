@@ -445,24 +445,25 @@ def plot(out, rows):
         return False
     fig, (ax_rtf, ax_pss) = plt.subplots(1, 2, figsize=(10, 4))
     for vendor in VENDORS:
-        # At several scales (--search) the plot shows each N's highest RTF.
+        # RTF over every vehicle (the summary's goes negative when most cars never arrive);
+        # at several scales (--search) the plot shows each N's highest.
         by_n = {}
         for r in rows:
-            if r["vendor"] != vendor or r.get("real_time_factor") is None:
+            if r["vendor"] != vendor or r.get("rtf_every_vehicle") is None:
                 continue
-            if r["n"] not in by_n or r["real_time_factor"] > by_n[r["n"]]["real_time_factor"]:
+            if r["n"] not in by_n or r["rtf_every_vehicle"] > by_n[r["n"]]["rtf_every_vehicle"]:
                 by_n[r["n"]] = r
         pts = sorted(by_n.items())
         if not pts:
             continue
         marker = "s" if vendor == "mixed" else "o"
-        ax_rtf.plot([n for n, _ in pts], [r["real_time_factor"] for _, r in pts], marker=marker, label=vendor)
+        ax_rtf.plot([n for n, _ in pts], [r["rtf_every_vehicle"] for _, r in pts], marker=marker, label=vendor)
         pss = [(n, r["pss_peak_mib"]) for n, r in pts if r.get("pss_peak_mib")]
         if pss:
             ax_pss.plot([n for n, _ in pss], [m for _, m in pss], marker=marker, label=vendor)
     ax_rtf.axhline(1.0, color="grey", linewidth=0.8, linestyle="--")
     ax_rtf.set_xlabel("vehicles (processes)")
-    ax_rtf.set_ylabel("real-time factor")
+    ax_rtf.set_ylabel("real-time factor (every vehicle's ticks)")
     ax_rtf.set_ylim(bottom=0)
     ax_rtf.set_title("Real-time factor")
     ax_pss.set_xlabel("vehicles (processes)")
