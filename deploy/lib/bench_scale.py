@@ -395,7 +395,9 @@ MD_HEADER = ("| N | vendor | time scale | status | processes | RTF (deadline mis
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
-def write_outputs(args, rows, best, started):
+def write_outputs(args, rows, best, started, with_plot=False):
+    """The table and CSV after every run (a bench cut short keeps them); the plot only at the
+    end: matplotlib costs seconds of CPU that the next fleet's start-up would feel."""
     out = Path(args.out)
     with open(out / "bench-scale.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=CSV_FIELDS, extrasaction="ignore")
@@ -432,7 +434,8 @@ def write_outputs(args, rows, best, started):
                   "| N | vendor | time scale |", "|---|---|---|"]
         lines += [f"| {n} | {v} | {fmt(s, 'none')} |" for (v, n), s in sorted(best.items(), key=lambda x: (x[0][1], x[0][0]))]
     (out / "bench-scale.md").write_text("\n".join(lines) + "\n")
-    plot(out, rows)
+    if with_plot:
+        plot(out, rows)
 
 
 def plot(out, rows):
@@ -626,9 +629,9 @@ def main():
                 write_outputs(args, rows, best, started)
     except KeyboardInterrupt:
         log("interrupted: the table holds the runs so far")
-        write_outputs(args, rows, best, started)
+        write_outputs(args, rows, best, started, with_plot=True)
         sys.exit(130)
-    write_outputs(args, rows, best, started)
+    write_outputs(args, rows, best, started, with_plot=True)
     log(f"wrote {out}/bench-scale.md, bench-scale.csv, bench-scale.png/.svg")
     print((out / "bench-scale.md").read_text())
     sys.exit(0 if all(r["status"] == "ok" for r in rows) else 1)

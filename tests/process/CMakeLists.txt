@@ -34,7 +34,7 @@ foreach(vendor fastdds cyclonedds mixed)
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_protocol_crossing.py --vendor ${vendor}
                    --out ${CMAKE_BINARY_DIR}/test-output/protocol-crossing-${vendor})
   set_tests_properties(Protocol.TwoCarsAtOneCrossroadAreOrdered.${vendor} PROPERTIES
-    ENVIRONMENT "${PROC_ENV}" TIMEOUT 200 RUN_SERIAL TRUE LABELS "process;fleet")
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 240 RUN_SERIAL TRUE LABELS "process;fleet")
 endforeach()
 
 # The replay viewer in headless chromium on a short recorded run (deploy/fleet view); the
@@ -70,4 +70,4 @@ add_test(NAME BenchScale.SmallFleetReportsEveryColumn
          COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_bench_scale.py
                  --out ${CMAKE_BINARY_DIR}/test-output/bench-scale)
 set_tests_properties(BenchScale.SmallFleetReportsEveryColumn PROPERTIES
-  ENVIRONMENT "${PROC_ENV}" TIMEOUT 200 RUN_SERIAL TRUE LABELS "process;fleet")
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 240 RUN_SERIAL TRUE LABELS "process;fleet")

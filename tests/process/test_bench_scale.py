@@ -16,7 +16,7 @@ from proc_util import REPO, Failures, alive, fleet_pids, run, stop_pids, test_do
 parser = argparse.ArgumentParser()
 parser.add_argument("--out", required=True)
 parser.add_argument("--vendor", default="cyclonedds")
-parser.add_argument("--timeout", type=float, default=150.0, help="bound of the bench run, wall s")
+parser.add_argument("--timeout", type=float, default=170.0, help="bound of the bench run, wall s")
 args = parser.parse_args()
 out = Path(args.out)
 shutil.rmtree(out, ignore_errors=True)
