@@ -274,10 +274,14 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
               for v in arrived if v["free_flow_s"] > 0]
     last_arrival = max([v["arrival_s"] for v in vehicles if v["arrived"]], default=0.0)
     wall = max(0.0, min(t_end, epoch + last_arrival / cfg["fleet.time_scale"]) - epoch) if last_arrival else t_end - epoch
+    # Each vehicle's control loop ticks from sim time 0 until it arrived or the run stopped;
+    # its missed ticks are counted over that same span (counting only the arrived cars' trips
+    # made the share exceed 1 when most cars never arrived).
+    end_sim = max(0.0, (t_end - epoch) * cfg["fleet.time_scale"])
     ticks = sum(v.get("control_ticks_missed", 0) for v in vehicles)
-    total_ticks = sum(max(1.0, v["arrival_s"] - v["departure_s"]) * cfg["vehicle.control_rate_hz"]
-                      for v in vehicles if v["arrived"])
-    miss = ticks / total_ticks if total_ticks else 0.0
+    total_ticks = sum(max(1.0, v["arrival_s"] if v["arrived"] else end_sim) * cfg["vehicle.control_rate_hz"]
+                      for v in vehicles)
+    miss = min(1.0, ticks / total_ticks) if total_ticks else 0.0
     messages = {}
     for s in stats:
         for topic, c in s.get("topics", {}).items():
