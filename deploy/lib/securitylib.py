@@ -150,11 +150,12 @@ def make_pki(folder, vehicles, owners, days=30):
     sign(folder, "governance.xml", "governance.p7s")
     ids = identities(vehicles, owners)
     for serial, ident in enumerate(ids, start=1):
-        openssl("req", "-new", *ec, "-keyout", f"{ident}.key", "-out", f"{ident}.csr",
-                "-subj", f"/CN={ident}", cwd=folder)
-        openssl("x509", "-req", "-in", f"{ident}.csr", "-CA", "ca.pem", "-CAkey", "ca.key",
-                "-set_serial", str(serial), "-days", str(days), "-out", f"{ident}.pem", cwd=folder)
-        (folder / f"{ident}.csr").unlink()
+        # One openssl call per certificate (req -x509 -CA, OpenSSL 3): a fleet's PKI is made
+        # on a host already busy with other fleets.
+        openssl("req", "-x509", *ec, "-keyout", f"{ident}.key", "-out", f"{ident}.pem",
+                "-subj", f"/CN={ident}", "-CA", "ca.pem", "-CAkey", "ca.key",
+                "-set_serial", str(serial), "-days", str(days),
+                "-addext", "basicConstraints=critical,CA:FALSE", cwd=folder)
         (folder / f"{ident}.permissions.xml").write_text(permissions_xml(ident, not_before, not_after))
         sign(folder, f"{ident}.permissions.xml", f"{ident}.permissions.p7s")
     return ids
