@@ -27,6 +27,11 @@ dds:
   fastdds_profiles: builtin
   cyclonedds_uri: builtin
 
+# DDS Security (docs/ARCHITECTURE.md "Security"); used by deploy/fleet.
+security:
+  enabled: false
+  dir: ""
+
 faults:
   drop: 0.0
   delay_ms: [0.0, 0.0]

@@ -13,6 +13,9 @@ import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import securitylib  # noqa: E402
+
 STOP_GRACE_S = 10.0
 
 
@@ -115,6 +118,56 @@ def dds_profiles(repo, cfg, out, participants):
     return args
 
 
+SECURE_DOMAIN_MAX = securitylib.DOMAIN_MAX
+
+
+def security_profiles(cfg, out, vendor_args, n, k):
+    """security.enabled: {process name: [--set args]} giving each process its identity in
+    its own copy of the sized vendor file (dds_profiles), or {} when security is off.
+    Raises ConfigError before anything starts on a configuration that cannot be secured or
+    on missing, unreadable or invalid security files."""
+    if not cfg["security.enabled"]:
+        return {}
+    vendor = cfg["dds.vendor"]
+    if vendor == "mixed":
+        raise ConfigError("security.enabled: dds.vendor=mixed is not supported: cross-vendor DDS Security "
+                          "sessions are broken upstream (eclipse-cyclonedds/cyclonedds#1547); use one vendor per secure domain")
+    if cfg["dds.domain_id"] > SECURE_DOMAIN_MAX:
+        raise ConfigError(f"security.enabled: dds.domain_id {cfg['dds.domain_id']} is above {SECURE_DOMAIN_MAX}, "
+                          "the largest id Cyclone's governance parser accepts (the PKI's rules cover 0..230)")
+    key = "dds.fastdds_profiles" if vendor == "fastdds" else "dds.cyclonedds_uri"
+    if cfg[key] != "builtin":
+        raise ConfigError(f"security.enabled: needs {key}=builtin (deploy/fleet writes each process's "
+                          f"vendor configuration with its identity), not '{cfg[key]}'")
+    sized = [a.split("=", 1)[1] for a in vendor_args if a.startswith(key + "=")]
+    base_text = Path(sized[0].removeprefix("file://")).read_text()
+    names = ["observer"] + [f"infrastructure-{j}" for j in range(k)] + [f"vehicle-{i}" for i in range(n)]
+    try:
+        if cfg["security.dir"]:
+            folder = Path(cfg["security.dir"]).resolve()
+            if not folder.is_dir():
+                raise securitylib.PkiError(f"security.dir: {folder} is not a folder")
+            for name in names:
+                securitylib.verify_files(folder, name)
+        else:
+            folder = out / "security"
+            securitylib.make_pki(folder, n, k)
+        args = {}
+        for name in names:
+            files = securitylib.check_files(folder, name)
+            if vendor == "fastdds":
+                path = out / "dds" / f"{name}.fastdds.xml"
+                path.write_text(securitylib.fastdds_profile(base_text, files))
+                args[name] = ["--set", f"dds.fastdds_profiles={path}"]
+            else:
+                path = out / "dds" / f"{name}.cyclonedds.xml"
+                path.write_text(securitylib.cyclonedds_config(base_text, files))
+                args[name] = ["--set", f"dds.cyclonedds_uri=file://{path}"]
+    except securitylib.PkiError as e:
+        raise ConfigError(str(e))
+    return args
+
+
 def last_line(path):
     lines = [l for l in Path(path).read_text(errors="replace").splitlines() if l.strip()]
     return lines[-1] if lines else f"see {path}"
@@ -131,7 +184,7 @@ def read_json_files(folder):
 
 
 SHARED_KEYS = {"map", "dds.domain_id", "vehicle.id", "infrastructure.id", "run.out_dir"}
-SHARED_PREFIXES = ("fleet.", "locality.")
+SHARED_PREFIXES = ("fleet.", "locality.", "security.")
 
 
 def per_vehicle_sets(repo, configs, sets, vehicle_sets, n):
@@ -165,8 +218,13 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
     # Owners 0..K-1, then the standbys (they take over the crossroads of an owner gone silent).
     k = cfg["fleet.infrastructure"] + cfg["fleet.standby_owners"]
     spacing = cfg["fleet.start_spacing_s"]
-    # Sim time 0 once every process had time to start and discover the others.
-    allowance = 2.0 + (n + k + 1) * spacing + 0.02 * n
+    # Vendor files (and under security.enabled the PKI, which takes a while on a busy host)
+    # before the clock is set.
+    vendor_args = dds_profiles(repo, cfg, out, n + k + 1)
+    own_dds = security_profiles(cfg, out, vendor_args, n, k)
+    # Sim time 0 once every process had time to start and discover the others (secure
+    # participants also run a PKI-DH handshake with each peer first).
+    allowance = 2.0 + (n + k + 1) * spacing + 0.02 * n + (2.0 if own_dds else 0.0)
     epoch = time.time() + allowance
     base = []
     for c in configs:
@@ -176,7 +234,7 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
     vendor_env = os.environ.get("COOPNAV_DDS_VENDOR")
     if vendor_env:
         base += ["--set", f"dds.vendor={vendor_env}"]
-    base += dds_profiles(repo, cfg, out, n + k + 1)
+    base += vendor_args
     base += ["--set", f"fleet.epoch_unix_s={epoch:.6f}", "--set", f"run.out_dir={out}"]
     (out / "config.json").write_text(json.dumps(cfg, indent=2) + "\n")
 
@@ -192,19 +250,19 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
     config_error = None
     try:
         # The observer loads the map and draws the trips first: bad input stops the run here.
-        observer = fleet.start("observer", [str(bindir / "coopnav-observer")] + base)
+        observer = fleet.start("observer", [str(bindir / "coopnav-observer")] + base + own_dds.get("observer", []))
         while time.time() - t_start < 1.0 + 0.002 * n and observer.poll() is None:
             time.sleep(0.05)
         if observer.poll() == 2:
             raise ConfigError(last_line(out / "logs" / "observer.log"))
         for i in range(k):
             fleet.start(f"infrastructure-{i}", [str(bindir / "coopnav-infrastructure")] + base +
-                        ["--set", f"infrastructure.id={i}"])
+                        ["--set", f"infrastructure.id={i}"] + own_dds.get(f"infrastructure-{i}", []))
             time.sleep(spacing)
         for i in range(n):
             extra = [a for s in own_sets.get(i, []) for a in ("--set", s)]
             fleet.start(f"vehicle-{i}", [str(bindir / "coopnav-vehicle")] + base +
-                        ["--set", f"vehicle.id={i}"] + extra)
+                        ["--set", f"vehicle.id={i}"] + own_dds.get(f"vehicle-{i}", []) + extra)
             time.sleep(spacing)
         deadline = t_start + cfg["fleet.timeout_s"]
         last_report = 0.0
