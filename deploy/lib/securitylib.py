@@ -250,7 +250,10 @@ def _run(args, what):
     p = subprocess.run(["openssl", *args], capture_output=True)
     if p.returncode != 0:
         err = p.stderr.decode(errors="replace").strip().splitlines()
-        raise PkiError(f"{what}: {err[-1] if err else 'openssl ' + args[0] + ' failed'}")
+        why = err[-1] if err else f"openssl {args[0]} failed"
+        # "40C7...:error:10800075:PKCS7 routines:...:../crypto/x.c:291:Verify error: ..." -> the words
+        why = re.sub(r"\.\./\S+?\.c:\d+:", "", re.sub(r"^[0-9A-F]+:error:[0-9A-F]+:", "", why))
+        raise PkiError(f"{what}: {why}")
     return p.stdout
 
 
