@@ -46,6 +46,28 @@ add_test(NAME Viewer.ReplaysARecordedRun
 set_tests_properties(Viewer.ReplaysARecordedRun PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 360 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet;viewer")
 
+# DDS Security (security.enabled), per vendor (mixed secure sessions are broken upstream,
+# cyclonedds#1547): a secure 6-vehicle fleet arrives; a peer without credentials hears nothing
+# and is not heard; a vehicle identity's order writer is refused; bad security input is one
+# line and exit code 2.
+foreach(vendor fastdds cyclonedds)
+  add_test(NAME Security.Fleet.${vendor}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_security.py fleet --vendor ${vendor}
+                   --out ${CMAKE_BINARY_DIR}/test-output/security-fleet-${vendor})
+  set_tests_properties(Security.Fleet.${vendor} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 260 RUN_SERIAL TRUE LABELS "process;fleet;security")
+  add_test(NAME Security.Isolation.${vendor}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_security.py isolation --vendor ${vendor}
+                   --out ${CMAKE_BINARY_DIR}/test-output/security-isolation-${vendor})
+  set_tests_properties(Security.Isolation.${vendor} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 150 RUN_SERIAL TRUE LABELS "process;security")
+  add_test(NAME Security.BadConfig.${vendor}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_security.py config --vendor ${vendor}
+                   --out ${CMAKE_BINARY_DIR}/test-output/security-config-${vendor})
+  set_tests_properties(Security.BadConfig.${vendor} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 150 LABELS "process;security")
+endforeach()
+
 foreach(case bad_input help signals config_doc)
   add_test(NAME Executables.${case}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_executables.py ${case})
