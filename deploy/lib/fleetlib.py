@@ -152,6 +152,8 @@ def security_profiles(cfg, out, vendor_args, n, k):
         else:
             folder = out / "security"
             securitylib.make_pki(folder, n, k)
+            # The fleet needs no CA key once its identities are signed: none is left in a run.
+            (folder / "ca.key").unlink()
         args = {}
         for name in names:
             files = securitylib.check_files(folder, name)

@@ -10,10 +10,12 @@ when it is missing. The run folder's own files are served read-only under /run/.
 """
 import json
 import os
+import posixpath
 import signal
 import subprocess
 import sys
 import threading
+import urllib.parse
 from functools import partial
 from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
@@ -222,6 +224,10 @@ class Handler(SimpleHTTPRequestHandler):
 
     def translate_path(self, path):
         clean = path.split("?", 1)[0].split("#", 1)[0]
+        norm = posixpath.normpath(urllib.parse.unquote(clean))
+        if norm == "/run/security" or norm.startswith("/run/security/"):
+            # The run's DDS Security keys (security.enabled) are never served.
+            return str(Path(self.run_dir) / "security" / "not-served" / "x")
         if clean.startswith("/run/"):
             base, rest = self.run_dir, clean[len("/run"):]
         else:
