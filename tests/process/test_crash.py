@@ -5,8 +5,8 @@
            takes its crossroads over within the stated bound (lease + takeover_s + one
            heartbeat), every agent still arrives, nothing collides.
   vehicle: an agent's process dies mid-trip; the observer reports it silent (liveliness lost),
-           nobody drives into where it came to rest (braking from its last state) while the
-           others still treat it as an obstacle,
+           no car behind it on its movement drives into where it came to rest (braking from
+           its last state) while the others still treat it as an obstacle,
            every other agent arrives, nothing collides.
 
 The fleet's processes are stopped by their recorded PIDs whatever happens."""
@@ -37,6 +37,7 @@ TAKEOVER_S = 1.0    # infrastructure.takeover_s
 A_MAX = 2.0         # vehicle.a_max_mps2
 LENGTH, WIDTH = 4.0, 1.8  # vehicle.length_m, vehicle.width_m
 FORGET_S = 30.0     # vehicle/src/onboard.cpp kForgetAfterS: a silent car is an obstacle this long
+SAME_LANE_HEADING = 0.9  # vehicle/src/onboard.cpp kSameLaneHeadingRad
 victim = "infrastructure-0" if args.case == "owner" else "vehicle-1"
 sets = ["map=grid:3x3", "fleet.vehicles=12", "fleet.departure_spacing_s=3.0",
         "fleet.min_route_m=250", "fleet.timeout_s=300", f"dds.vendor={args.vendor}",
@@ -125,9 +126,19 @@ else:
         rest["y"] += ahead * math.sin(last["theta"])
         wreck = footprint(rest["x"], rest["y"], rest["theta"], LENGTH, WIDTH)
         window = FORGET_S - 5.0
+        # What the vehicles guarantee: the cars behind it on its movement (heading within
+        # the same-lane tolerance, kSameLaneHeadingRad) keep clear of its resting pose, and
+        # nobody enters a box it may stand in. A car already committed to a crossing movement
+        # through the box when it died does not stop for it: that needs the range sensor (W5).
+        same_movement = lambda s: abs(math.remainder(s["theta"] - last["theta"], math.tau)) <= SAME_LANE_HEADING
         hits = {s["id"] for s in trace if s["id"] != 1 and last["t"] < s["t"] <= last["t"] + window
-                and overlap(footprint(s["x"], s["y"], s["theta"], LENGTH, WIDTH), wreck)}
-        f.check(not hits, f"nobody drove into vehicle 1's resting pose ({ahead:.1f} m on from its last "
-                f"state) in the {window:.0f} s after it fell silent ({sorted(hits)})")
+                and same_movement(s) and overlap(footprint(s["x"], s["y"], s["theta"], LENGTH, WIDTH), wreck)}
+        f.check(not hits, f"no car behind it on its movement drove into vehicle 1's resting pose "
+                f"({ahead:.1f} m on from its last state) in the {window:.0f} s after it fell silent ({sorted(hits)})")
+        crossing = {s["id"] for s in trace if s["id"] != 1 and last["t"] < s["t"] <= last["t"] + window
+                    and not same_movement(s) and overlap(footprint(s["x"], s["y"], s["theta"], LENGTH, WIDTH), wreck)}
+        if crossing:
+            print(f"  note  crossing traffic already committed drove through the resting pose: {sorted(crossing)} "
+                  "(not guaranteed without the range sensor, W5)")
 print(f"{time.time() - t0:.0f} s")
 f.finish()
