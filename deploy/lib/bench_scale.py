@@ -78,14 +78,6 @@ def kind(name):
     return name.rsplit("-", 1)[0] if name[-1:].isdigit() else name  # vehicle-7 -> vehicle
 
 
-def is_coopnav(pid):
-    try:
-        with open(f"/proc/{pid}/cmdline", "rb") as f:
-            return b"coopnav-" in f.read()
-    except OSError:
-        return False
-
-
 def pss_kib(pid):
     """Proportional set size of PID in KiB (shared pages split among their users), or None."""
     try:
@@ -122,7 +114,7 @@ class Sampler:
         alive = 0
         self.names = fleet_names(self.out)
         for pid in self.names:
-            if not is_coopnav(pid):
+            if not fleetlib.is_coopnav(pid):
                 continue
             kib = pss_kib(pid)
             ticks = cpu_ticks(pid)
@@ -162,26 +154,6 @@ class Sampler:
             k["cpu_s_max"] = round(k["cpu_s_max"], 1)
             k["pss_mib_max"] = round(k["pss_mib_max"], 2)
         return out
-
-
-def stop_pids(pids, grace=5.0):
-    """SIGTERM, then SIGKILL, each PID that is still a coopnav executable (a driver we had to
-    kill leaves its children, which live in sessions of their own, behind)."""
-    mine = [pid for pid in pids if is_coopnav(pid)]
-    for pid in mine:
-        try:
-            os.kill(pid, signal.SIGTERM)
-        except ProcessLookupError:
-            pass
-    deadline = time.monotonic() + grace
-    while time.monotonic() < deadline and any(is_coopnav(pid) for pid in mine):
-        time.sleep(0.1)
-    for pid in mine:
-        if is_coopnav(pid):
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
 
 
 # ---------------------------------------------------------------------------------------------
@@ -289,9 +261,9 @@ def run_one(args, vendor, n, scale, out):
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait()
-            stop_pids(fleet_pids(out))
+            fleetlib.stop_pids(fleet_pids(out))
             raise
-    stop_pids(fleet_pids(out))  # normally none is left: deploy/fleet stops them by PID
+    fleetlib.stop_pids(fleet_pids(out))  # normally none is left: deploy/fleet stops them by PID
     run_wall = time.time() - t0
     # RUSAGE_CHILDREN: every descendant that was waited for (deploy/fleet waits for each of
     # its processes), so this is the fleet's whole CPU, the python driver included.

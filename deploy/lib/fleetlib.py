@@ -45,6 +45,37 @@ def effective_config(repo, configs, sets):
     return json.loads(p.stdout)
 
 
+def is_coopnav(pid):
+    """True while PID is alive and still a coopnav executable (a reused PID, or a zombie, is not)."""
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as f:
+            return b"coopnav-" in f.read()
+    except OSError:
+        return False
+
+
+def stop_pids(pids, grace=5.0):
+    """SIGTERM, then SIGKILL after `grace`, each PID that is still a coopnav executable (the
+    fleet's children live in sessions of their own: a driver that had to be killed leaves them
+    behind). Returns the PIDs it signalled."""
+    mine = [pid for pid in pids if is_coopnav(pid)]
+    for pid in mine:
+        try:
+            os.kill(pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+    deadline = time.monotonic() + grace
+    while time.monotonic() < deadline and any(is_coopnav(pid) for pid in mine):
+        time.sleep(0.1)
+    for pid in mine:
+        if is_coopnav(pid):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+    return mine
+
+
 class Fleet:
     """The processes of one run."""
 

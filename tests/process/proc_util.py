@@ -8,6 +8,8 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "deploy" / "lib"))
+from fleetlib import stop_pids  # noqa: E402,F401  (the tests stop fleets as deploy/fleet does)
 BUILD = Path(os.environ.get("COOPNAV_BUILD_DIR", REPO / "build"))
 BIN = BUILD / "bin"
 EXECUTABLES = ["coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", "coopnav-config",
@@ -65,33 +67,6 @@ def fleet_pids(out):
     if not path.exists():
         return []
     return [int(line.split()[0]) for line in path.read_text().splitlines() if line.strip()]
-
-
-def stop_pids(pids, grace=5.0):
-    """SIGTERM, then SIGKILL after `grace`, each PID that is alive and still a coopnav
-    executable (a PID reused by something else since is left alone)."""
-    def ours(pid):
-        try:
-            with open(f"/proc/{pid}/cmdline", "rb") as f:
-                return b"coopnav-" in f.read()
-        except OSError:
-            return False
-    mine = [pid for pid in pids if alive(pid) and ours(pid)]
-    for pid in mine:
-        try:
-            os.kill(pid, signal.SIGTERM)
-        except ProcessLookupError:
-            pass
-    deadline = time.monotonic() + grace
-    while time.monotonic() < deadline and any(alive(pid) for pid in mine):
-        time.sleep(0.1)
-    for pid in mine:
-        if alive(pid):
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-    return mine
 
 
 def run_fleet(out, args, timeout):
