@@ -2,29 +2,20 @@
 #include <gtest/gtest.h>
 
 #include "coopnav/traffic/ownership_table.hpp"
+#include "wire_samples.hpp"
 
 namespace coopnav::traffic::test
 {
 namespace
 {
 
-wire::CrossroadOwnership beat(std::uint32_t owner, std::uint64_t seq, double stamp_s,
-                              std::vector<std::uint32_t> crossroads, double lease_s = 2.0)
-{
-  wire::CrossroadOwnership h;
-  h.owner_id = owner;
-  h.seq = seq;
-  h.stamp_s = stamp_s;
-  h.lease_s = lease_s;
-  h.crossroads = std::move(crossroads);
-  return h;
-}
+using coopnav::testing::heartbeat;
 
 TEST(OwnershipTable, UnknownCrossroadHasNoOwner)
 {
   OwnershipTable t;
   EXPECT_FALSE(t.owner_of(3, 0.0));
-  ASSERT_TRUE(t.update(beat(1, 1, 10.0, {3, 4})));
+  ASSERT_TRUE(t.update(heartbeat(1, 1, 10.0, {3, 4})));
   EXPECT_FALSE(t.owner_of(5, 10.0));
   EXPECT_EQ(t.owner_of(3, 10.0), 1u);
   EXPECT_TRUE(t.owns(1, 4, 11.0));
@@ -35,29 +26,29 @@ TEST(OwnershipTable, UnknownCrossroadHasNoOwner)
 TEST(OwnershipTable, ClaimLapsesWithItsLeaseAndARenewalRestoresIt)
 {
   OwnershipTable t;
-  t.update(beat(1, 1, 10.0, {3}, 2.0));
+  t.update(heartbeat(1, 1, 10.0, {3}, 2.0));
   EXPECT_TRUE(t.owns(1, 3, 12.0));
   EXPECT_FALSE(t.owner_of(3, 12.01)) << "lease of 2 s from stamp 10 s";
-  t.update(beat(1, 2, 12.5, {3}, 2.0));
+  t.update(heartbeat(1, 2, 12.5, {3}, 2.0));
   EXPECT_TRUE(t.owns(1, 3, 14.0));
 }
 
 TEST(OwnershipTable, StaleDuplicatedOrReplayedHeartbeatsAreIgnored)
 {
   OwnershipTable t;
-  ASSERT_TRUE(t.update(beat(1, 5, 10.0, {3})));
-  EXPECT_FALSE(t.update(beat(1, 5, 10.0, {3})));  // duplicate
-  EXPECT_FALSE(t.update(beat(1, 4, 9.5, {7})));   // late: would have claimed 7
+  ASSERT_TRUE(t.update(heartbeat(1, 5, 10.0, {3})));
+  EXPECT_FALSE(t.update(heartbeat(1, 5, 10.0, {3})));  // duplicate
+  EXPECT_FALSE(t.update(heartbeat(1, 4, 9.5, {7})));   // late: would have claimed 7
   EXPECT_FALSE(t.owner_of(7, 10.0));
-  EXPECT_FALSE(t.update(beat(1, 3, 30.0, {3})));  // replayed seq with a fresh stamp
+  EXPECT_FALSE(t.update(heartbeat(1, 3, 30.0, {3})));  // replayed seq with a fresh stamp
   EXPECT_FALSE(t.owner_of(3, 20.0)) << "the replay did not extend the lease";
 }
 
 TEST(OwnershipTable, AnOwnerWithdrawsACrossroadByNotNamingIt)
 {
   OwnershipTable t;
-  t.update(beat(1, 1, 10.0, {3, 4}));
-  t.update(beat(1, 2, 10.5, {4}));
+  t.update(heartbeat(1, 1, 10.0, {3, 4}));
+  t.update(heartbeat(1, 2, 10.5, {4}));
   EXPECT_FALSE(t.owner_of(3, 10.5));
   EXPECT_TRUE(t.owns(1, 4, 10.5));
 }
@@ -65,15 +56,15 @@ TEST(OwnershipTable, AnOwnerWithdrawsACrossroadByNotNamingIt)
 TEST(OwnershipTable, ANewerClaimOfAnotherOwnerTakesOver)
 {
   OwnershipTable t;
-  t.update(beat(1, 1, 10.0, {3, 4}));
-  t.update(beat(2, 1, 11.0, {3}));  // standby takes crossroad 3 over
+  t.update(heartbeat(1, 1, 10.0, {3, 4}));
+  t.update(heartbeat(2, 1, 11.0, {3}));  // standby takes crossroad 3 over
   EXPECT_TRUE(t.owns(2, 3, 11.0));
   EXPECT_TRUE(t.owns(1, 4, 11.0));
-  t.update(beat(1, 2, 10.8, {3, 4}));  // the old owner's heartbeat, stamped before the takeover
+  t.update(heartbeat(1, 2, 10.8, {3, 4}));  // the old owner's heartbeat, stamped before the takeover
   EXPECT_TRUE(t.owns(2, 3, 11.0)) << "an older claim does not win back the crossroad";
-  t.update(beat(2, 2, 11.5, {}));  // the standby hands it back
+  t.update(heartbeat(2, 2, 11.5, {}));  // the standby hands it back
   EXPECT_FALSE(t.owner_of(3, 11.5)) << "until owner 1 claims it again";
-  t.update(beat(1, 3, 11.6, {3, 4}));
+  t.update(heartbeat(1, 3, 11.6, {3, 4}));
   EXPECT_TRUE(t.owns(1, 3, 11.6));
 }
 

@@ -19,11 +19,14 @@
 #include "coopnav/scenario/scenario.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 #include "shared_maps.hpp"
+#include "wire_samples.hpp"
 
 namespace coopnav::vehicle::test
 {
 namespace
 {
+
+using coopnav::testing::heartbeat;
 
 constexpr double kDt = 0.05;
 
@@ -70,15 +73,11 @@ private:
 // crossroad's current owner.
 void own_all(Onboard & car, std::uint32_t owner = 0)
 {
-  wire::CrossroadOwnership h;
-  h.owner_id = owner;
-  h.seq = 1;
-  h.stamp_s = 0.0;
-  h.lease_s = 1e9;
+  std::vector<std::uint32_t> crossroads;
   for (const auto & pass : car.itinerary().crossroads()) {
-    h.crossroads.push_back(pass.node);
+    crossroads.push_back(pass.node);
   }
-  car.on_ownership(h);
+  car.on_ownership(coopnav::testing::heartbeat(owner, 1, 0.0, crossroads, 1e9));
 }
 
 wire::SlotAssignment assignment(std::uint32_t crossroad, std::uint32_t vehicle, double t_entry,
@@ -292,18 +291,6 @@ TEST(Onboard, OrdersAreAcknowledgedOncePerSeq)
   EXPECT_EQ(car.counters().crossroads_ordered, 1);  // two orders, one crossroad
 }
 
-wire::CrossroadOwnership heartbeat(std::uint32_t owner, std::uint64_t seq, double stamp_s,
-                                   double lease_s, std::vector<std::uint32_t> crossroads)
-{
-  wire::CrossroadOwnership h;
-  h.owner_id = owner;
-  h.seq = seq;
-  h.stamp_s = stamp_s;
-  h.lease_s = lease_s;
-  h.crossroads = std::move(crossroads);
-  return h;
-}
-
 // Protocol invariant: orders and slot tables count only from the crossroad's current owner,
 // as its heartbeats tell; before any heartbeat, nobody owns it.
 TEST(Onboard, OrdersAndSlotsOnlyFromTheCrossroadsOwner)
@@ -315,7 +302,7 @@ TEST(Onboard, OrdersAndSlotsOnlyFromTheCrossroadsOwner)
   EXPECT_FALSE(car.on_order(order(node, 1, {me}, 1), 0.5)) << "no heartbeat heard yet";
   car.on_slots(assignment(node, me, 10.0, 30.0), 0.5);
   EXPECT_EQ(car.counters().slots, 0);
-  car.on_ownership(heartbeat(1, 1, 1.0, 2.0, {node}));
+  car.on_ownership(heartbeat(1, 1, 1.0, {node}, 2.0));
   EXPECT_FALSE(car.on_order(order(node, 2, {me}, 0), 1.1)) << "owner 0 does not own it";
   auto from_other = assignment(node, me, 10.0, 30.0);
   from_other.owner_id = 0;
@@ -376,14 +363,14 @@ TEST(Onboard, NoEntryWhileTheOwnersLeaseHasLapsed)
   const auto trip = trips(1, 0.0).front();
   Onboard car(grid3(), trip, params);
   const auto & first = car.itinerary().crossroads().front();
-  car.on_ownership(heartbeat(0, 1, 0.0, 5.0, {first.node}));
+  car.on_ownership(heartbeat(0, 1, 0.0, {first.node}, 5.0));
   car.on_slots(assignment(first.node, trip.vehicle_id, 8.0, 23.0), 0.0);
   ASSERT_EQ(car.counters().slots, 1);
   std::optional<double> entered;
   for (int k = 0; k < static_cast<int>(60.0 / kDt) && !entered; ++k) {
     const double now = k * kDt;
     if (k == static_cast<int>(20.0 / kDt)) {
-      car.on_ownership(heartbeat(0, 2, now, 100.0, {first.node}));
+      car.on_ownership(heartbeat(0, 2, now, {first.node}, 100.0));
       auto again = assignment(first.node, trip.vehicle_id, 25.0, 40.0, 2);
       again.stamp_s = now;
       car.on_slots(again, now);
