@@ -74,7 +74,7 @@ def fleet_sets(args, faulted):
             f"fleet.departure_spacing_s={0.75 * traffic_s / args.vehicles:.3f}"]
     sets += args.sets
     # Room for the slowest trips after the last departure, in wall time (sim / time_scale).
-    scale = fleetlib_time_scale(args)
+    scale = fleetlib.effective_config(REPO, [], args.sets)["fleet.time_scale"]
     sets.append(f"fleet.timeout_s={(traffic_s * 1.5 + 300.0) / scale:.0f}")
     if faulted:
         topics = "[]" if args.topics == "all" else "[" + args.topics + "]"
@@ -82,13 +82,6 @@ def fleet_sets(args, faulted):
                  f"faults.duplicate={args.duplicate}", f"faults.reorder={args.reorder}",
                  f"faults.topics={topics}"]
     return sets
-
-
-def fleetlib_time_scale(args):
-    for kv in args.sets:
-        if kv.startswith("fleet.time_scale="):
-            return float(kv.split("=", 1)[1])
-    return 1.0
 
 
 def fault_totals(summary):

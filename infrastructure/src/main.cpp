@@ -43,14 +43,9 @@ int run_infrastructure(const config::Config & cfg)
   const std::optional<runtime::Locality> loc = runtime::load_locality(cfg, *fleet.city);
   const auto crossroads =
     standby ? std::vector<std::uint32_t>{} : scenario::owned_crossroads(*fleet.city, index, owners);
-  // A standby hears (and may come to own) every crossroad.
-  std::vector<std::uint32_t> watched = crossroads;
-  if (standby) {
-    for (int k = 0; k < owners; ++k) {
-      const auto theirs = scenario::owned_crossroads(*fleet.city, static_cast<std::uint32_t>(k), owners);
-      watched.insert(watched.end(), theirs.begin(), theirs.end());
-    }
-  }
+  // A standby hears (and may come to own) every crossroad: the one share of a single owner.
+  const std::vector<std::uint32_t> watched =
+    standby ? scenario::owned_crossroads(*fleet.city, 0, 1) : crossroads;
 
   infrastructure::OwnerParams params;
   params.approach_distance_m = cfg.get_double("infrastructure.approach_distance_m");
