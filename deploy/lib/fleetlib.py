@@ -396,6 +396,10 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "arrived": len(arrived),
         "arrived_dynamic": sum(1 for v in dynamic if v["arrived"]),
         "collisions": obs.get("collisions", None),
+        # The collision check covers only cars the observer heard: a car on the road that it
+        # never heard (discovery not complete, a starved observer) makes "0 collisions" moot.
+        "vehicles_unobserved": sorted({v["vehicle_id"] for v in vehicles if v.get("departed", True)} -
+                                      set(obs.get("vehicle_ids_seen", []))) if obs else None,
         "collisions_involving_agents": sum(1 for c in obs.get("collision_list", []) if c["involves_agent"]),
         "sim_time_s": round(last_arrival, 3),
         "wall_time_s": round(wall, 3),
@@ -444,7 +448,8 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "out_dir": str(out),
     }
     summary["success"] = (not timed_out and not interrupted and summary["arrived"] == summary["agents"]
-                          and summary["collisions"] == 0 and summary["missing_results"] == 0)
+                          and summary["collisions"] == 0 and summary["missing_results"] == 0
+                          and summary["vehicles_unobserved"] == [])
     return summary
 
 
@@ -460,6 +465,8 @@ def print_table(s, out):
         ("agents arrived", f"{s['arrived']}/{s['agents']}"),
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),
         ("collisions", s["collisions"]),
+        ("departed vehicles the observer never heard",
+         len(s["vehicles_unobserved"]) if s["vehicles_unobserved"] is not None else "no observer result"),
         ("sim time / wall time", f"{s['sim_time_s']:.1f} s / {s['wall_time_s']:.1f} s"),
         ("real-time factor", f"{s['real_time_factor']} (deadline misses {s['control_deadline_miss_pct']} %)"),
         ("mean / max delay vs free flow", f"{s['mean_delay_pct']} % / {s['max_delay_pct']} %"),

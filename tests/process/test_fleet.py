@@ -55,6 +55,8 @@ if summary:
     f.check(summary["processes_started"] == n + k + 1, f"{n + k + 1} processes started ({summary['processes_started']})")
     f.check(summary["arrived"] == n - n_dyn, f"every agent arrived ({summary['arrived']}/{n - n_dyn})")
     f.check(summary["collisions"] == 0, f"no collision ({summary['collisions']})")
+    f.check(summary["vehicles_unobserved"] == [],
+            f"the observer heard every vehicle that departed (never heard: {summary['vehicles_unobserved']})")
     f.check(summary["sim_time_s"] > 10.0, f"the run lasted {summary['sim_time_s']} s of sim time")
     states = summary["messages"].get("vehicle_state", {})
     f.check(states.get("sent", 0) > 0 and states.get("delivered", 0) > states.get("sent", 0),

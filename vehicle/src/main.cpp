@@ -31,6 +31,8 @@ int run_vehicle(const config::Config & cfg)
 
   const kinematics::CarParams car = runtime::car_params(cfg);
   vehicle::OnboardParams params;
+  params.owners =
+    static_cast<std::uint32_t>(cfg.get_int("fleet.infrastructure") + cfg.get_int("fleet.standby_owners"));
   params.length_m = car.length_m;
   params.width_m = car.width_m;
   params.rear_axle_offset_m = car.rear_axle_offset_m;
@@ -109,9 +111,6 @@ int run_vehicle(const config::Config & cfg)
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
   const double state_period = 1.0 / cfg.get_double("fleet.state_rate_hz");
   const double max_trip_s = cfg.get_double("vehicle.max_trip_s");
-  const auto owner_ids =
-    static_cast<std::uint32_t>(cfg.get_int("fleet.infrastructure") + cfg.get_int("fleet.standby_owners"));
-  std::uint64_t heartbeats_rejected = 0;
   const double route_period = cfg.get_double("vehicle.route_period_s");
   route_pub.publish(onboard.route_message(clock.now_s()));
   double next_route_s = clock.now_s() + route_period;
@@ -130,13 +129,8 @@ int run_vehicle(const config::Config & cfg)
     for (const auto & s : states.take()) {
       onboard.on_state(s, now);
     }
-    // Heartbeats first: orders and slots are taken only from a crossroad's current owner,
-    // and owners are the configured infrastructure processes (an id beyond them owns nothing).
+    // Heartbeats first: orders and slots are taken only from a crossroad's current owner.
     for (const auto & h : ownership.take()) {
-      if (h.owner_id >= owner_ids) {
-        ++heartbeats_rejected;
-        continue;
-      }
       onboard.on_ownership(h);
     }
     for (const auto & o : orders.take()) {
@@ -226,6 +220,7 @@ int run_vehicle(const config::Config & cfg)
                       {"vendor", mw::to_string(participant->vendor())},
                       {"outcome", outcome},
                       {"arrived", result == runtime::kExitOk},
+                      {"departed", onboard.departed()},
                       {"departure_s", onboard.departure_s()},
                       {"arrival_s", onboard.arrival_s()},
                       {"trip_s", result == runtime::kExitOk ? trip_s : -1.0},
@@ -238,7 +233,7 @@ int run_vehicle(const config::Config & cfg)
                       {"slots_given_up", c.slots_given_up},
                       {"orders_rejected", c.orders_rejected},
                       {"slot_tables_rejected", c.slot_tables_rejected},
-                      {"heartbeats_rejected", heartbeats_rejected},
+                      {"heartbeats_rejected", c.heartbeats_rejected},
                       {"crossings", c.crossings},
                       {"crossroad_coordinations", c.crossroad_coordinations},
                       {"crossroads_ordered", c.crossroads_ordered},

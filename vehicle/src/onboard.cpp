@@ -78,12 +78,14 @@ constexpr double kUnreachableCurvatureFactor = 1.5;
 // plan from a slightly-off state can still follow them.
 constexpr double kUTurnRadiusFactor = 1.15;
 
-tiji::Corridor vehicle_corridor(const map::Itinerary & itinerary, double corner_offset_m,
+tiji::Corridor vehicle_corridor(const map::Itinerary & itinerary, const OnboardParams & params,
                                 const kinematics::CarParams & car)
 {
   tiji::CorridorOptions options;
-  options.max_corner_offset_m = corner_offset_m;
+  options.max_corner_offset_m = params.corridor_corner_offset_m;
+  options.street_corner_offset_m = params.corridor_street_corner_offset_m;
   options.u_turn_radius_m = kUTurnRadiusFactor * car.wheelbase_m / std::tan(car.phi_max_rad);
+  options.min_corner_radius_m = options.u_turn_radius_m;
   const tiji::Corridor base = tiji::corridor_from_itinerary(
     itinerary, 0.0, std::numeric_limits<double>::infinity(), options);
   std::vector<core::Vec2> points = base.points();
@@ -163,7 +165,7 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
   params_(params),
   car_params_(with_speed_bound(checked(car, params), trip.v_max_mps)),
   itinerary_(city, trip.route),
-  setup_(vehicle_corridor(itinerary_, params.corridor_corner_offset_m, car_params_), car_params_,
+  setup_(vehicle_corridor(itinerary_, params, car_params_), car_params_,
          onboard_budget(tiji, params)),
   plain_solver_(tiji::Solver(car_params_, without_splits(onboard_budget(tiji, params)))),
   platooning_(trip.vehicle_id, !trip.dynamic_obstacle, params.platoon)
@@ -966,6 +968,15 @@ void Onboard::step(double now_s, double dt_s)
   counters_.platoon_coordinations = platooning_.joins();
   counters_.platoon_merges = platooning_.merges();
   counters_.platoon_time_s = platooning_.time_following_s(now_s + dt_s);
+}
+
+void Onboard::on_ownership(const wire::CrossroadOwnership & heartbeat)
+{
+  if (params_.owners != 0 && heartbeat.owner_id >= params_.owners) {
+    ++counters_.heartbeats_rejected;
+    return;
+  }
+  ownership_.update(heartbeat);
 }
 
 void Onboard::on_platoon(const wire::PlatoonMessage & msg, double now_s)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "coopnav/core/angles.hpp"
@@ -33,22 +34,47 @@ double distance_to_segment(const core::Vec2 & q, const core::Vec2 & a, const cor
   return (a + t * ab - q).norm();
 }
 
-// The itinerary's polygon restricted to [s_from, s_to], ends interpolated, duplicates dropped.
-Points cut(const map::Itinerary & it, double s_from, double s_to)
+// The centreline polygon on its way to a corridor: its vertices, their arc length on the
+// itinerary (a merged corner: the middle of the piece it replaced) and whether a vertex must
+// stay where it is (the ends, the street anchors).
+struct Polygon
 {
-  Points out{it.position(s_from)};
-  auto push = [&out](const core::Vec2 & p) {
-    if ((p - out.back()).norm() >= 1e-3) {
-      out.push_back(p);
+  Points p;
+  std::vector<double> s;
+  std::vector<bool> fixed;
+
+  void push(const core::Vec2 & q, double s_q, bool fix)
+  {
+    p.push_back(q);
+    s.push_back(s_q);
+    fixed.push_back(fix);
+  }
+  void erase(std::size_t i)
+  {
+    p.erase(p.begin() + static_cast<std::ptrdiff_t>(i));
+    s.erase(s.begin() + static_cast<std::ptrdiff_t>(i));
+    fixed.erase(fixed.begin() + static_cast<std::ptrdiff_t>(i));
+  }
+};
+
+// The itinerary's polygon restricted to [s_from, s_to], ends interpolated, duplicates dropped.
+Polygon cut(const map::Itinerary & it, double s_from, double s_to)
+{
+  Polygon out;
+  out.push(it.position(s_from), s_from, true);
+  auto push = [&out](const core::Vec2 & q, double s_q) {
+    if ((q - out.p.back()).norm() >= 1e-3) {
+      out.push(q, s_q, false);
     }
   };
   const auto & s = it.arc_lengths();
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (s[i] > s_from && s[i] < s_to) {
-      push(it.points()[i]);
+      push(it.points()[i], s[i]);
     }
   }
-  push(it.position(s_to));
+  push(it.position(s_to), s_to);
+  out.fixed.back() = true;
   return out;
 }
 
@@ -71,30 +97,33 @@ void douglas_peucker(const Points & p, std::size_t lo, std::size_t hi, double to
   }
 }
 
-Points simplify(const Points & p, double tol)
+Polygon simplify(const Polygon & poly, double tol)
 {
-  std::vector<bool> keep(p.size(), false);
+  std::vector<bool> keep(poly.p.size(), false);
   keep.front() = keep.back() = true;
-  douglas_peucker(p, 0, p.size() - 1, tol, keep);
-  Points out;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  douglas_peucker(poly.p, 0, poly.p.size() - 1, tol, keep);
+  Polygon out;
+  for (std::size_t i = 0; i < poly.p.size(); ++i) {
     if (keep[i]) {
-      out.push_back(p[i]);
+      out.push(poly.p[i], poly.s[i], poly.fixed[i]);
     }
   }
   return out;
 }
 
 // Replaces the shortest piece below min_len by one corner, until none is left. An end piece
-// loses its inner vertex (the itinerary's ends stay where they are).
-Points merge_short_pieces(Points p, double min_len)
+// loses its inner vertex (the itinerary's ends stay where they are), as does a piece with one
+// fixed end; a piece between two fixed vertices stays.
+Polygon merge_short_pieces(Polygon poly, double min_len)
 {
+  const Points & p = poly.p;
+  const std::vector<bool> & fixed = poly.fixed;
   while (p.size() > 2) {
     std::size_t best = p.size();
     double best_len = min_len;
     for (std::size_t i = 0; i + 1 < p.size(); ++i) {  // piece i -> i + 1
       const double len = (p[i + 1] - p[i]).norm();
-      if (len < best_len) {
+      if (len < best_len && !(fixed[i] && fixed[i + 1])) {
         best_len = len;
         best = i;
       }
@@ -103,8 +132,8 @@ Points merge_short_pieces(Points p, double min_len)
       break;
     }
     const std::size_t i = best;
-    if (i == 0 || i + 2 == p.size()) {
-      p.erase(p.begin() + static_cast<std::ptrdiff_t>(i == 0 ? 1 : i));
+    if (fixed[i] || fixed[i + 1]) {
+      poly.erase(fixed[i] ? i + 1 : i);
       continue;
     }
     const double t0 = turn_at(p, i);
@@ -123,14 +152,16 @@ Points merge_short_pieces(Points p, double min_len)
         corner = meet;
       }
     }
-    p[i] = corner;
-    p.erase(p.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+    poly.p[i] = corner;
+    poly.s[i] = 0.5 * (poly.s[i] + poly.s[i + 1]);
+    poly.erase(i + 1);
   }
-  return p;
+  return poly;
 }
 
-// Fillets every corner of p, sampled every step_m.
-Points fillet(const Points & p, const CorridorOptions & o)
+// Fillets every corner of p, sampled every step_m; the arc at vertex v passes at most
+// max_offset[v] inside it (but not tighter than o.min_corner_radius_m).
+Points fillet(const Points & p, const std::vector<double> & max_offset, const CorridorOptions & o)
 {
   Points out{p.front()};
   auto emit = [&out](const core::Vec2 & q) {
@@ -209,7 +240,9 @@ Points fillet(const Points & p, const CorridorOptions & o)
     }
     const core::Vec2 d_in = (p[v] - p[v - 1]).normalized();
     // Corner point to arc: radius * (1 / cos(half) - 1).
-    const double offset_radius = o.max_corner_offset_m / (1.0 / std::cos(half) - 1.0);
+    const double offset_radius = std::max(
+      max_offset[v] / (1.0 / std::cos(half) - 1.0),
+      std::min(o.min_corner_radius_m, o.max_corner_offset_m / (1.0 / std::cos(half) - 1.0)));
     const double tangent =
       std::min({room, std::min(o.max_fillet_radius_m, offset_radius) * std::tan(half)});
     const double radius = tangent / std::tan(half);
@@ -228,10 +261,9 @@ Points fillet(const Points & p, const CorridorOptions & o)
   return out;
 }
 
-// Width at each corridor point: the itinerary's at the closest point, searched forward from
-// the previous match (the itinerary may pass the same place twice).
-std::vector<double> widths_along(const Points & pts, const map::Itinerary & it, double s_from,
-                                 const CorridorOptions & o)
+// Arc length on the itinerary of each point: the closest point, searched forward from the
+// previous match (the itinerary may pass the same place twice).
+std::vector<double> arc_lengths_on(const Points & pts, const map::Itinerary & it, double s_from)
 {
   const auto & ip = it.points();
   const auto & is = it.arc_lengths();
@@ -258,16 +290,79 @@ std::vector<double> widths_along(const Points & pts, const map::Itinerary & it, 
       walked += j > seg ? ab.norm() : 0.0;
     }
     seg = best_seg;
-    // Full extra width over the pass and its aprons, tapering to none over the next
-    // apron length (a kerb does not step).
-    double extra = 0.0;
-    for (const auto & pass : it.crossroads()) {
-      const double outside = std::max({0.0, pass.entry_s_m - o.crossroad_apron_m - best_s,
-                                       best_s - pass.exit_s_m - o.crossroad_apron_m});
-      extra = std::max(extra, o.crossroad_extra_width_m *
-                                std::clamp(1.0 - outside / std::max(o.crossroad_apron_m, 1e-6), 0.0, 1.0));
+    out.push_back(best_s);
+  }
+  return out;
+}
+
+// 1 over a crossroad pass and its aprons, tapering to 0 over the next apron length.
+double crossroad_weight(const map::Itinerary & it, double s, double apron_m)
+{
+  double weight = 0.0;
+  for (const auto & pass : it.crossroads()) {
+    const double outside =
+      std::max({0.0, pass.entry_s_m - apron_m - s, s - pass.exit_s_m - apron_m});
+    weight = std::max(weight, std::clamp(1.0 - outside / std::max(apron_m, 1e-6), 0.0, 1.0));
+  }
+  return weight;
+}
+
+// Full extra width over the pass and its aprons, tapering to none (a kerb does not step).
+std::vector<double> widths_along(const Points & pts, const map::Itinerary & it, double s_from,
+                                 const CorridorOptions & o)
+{
+  std::vector<double> out;
+  out.reserve(pts.size());
+  for (const double s : arc_lengths_on(pts, it, s_from)) {
+    out.push_back(it.lane_width_m(s) +
+                  o.crossroad_extra_width_m * crossroad_weight(it, s, o.crossroad_apron_m));
+  }
+  return out;
+}
+
+// The corner offset bound at each vertex: the street bound away from crossroads.
+std::vector<double> corner_offsets(const Polygon & poly, const map::Itinerary & it,
+                                   const CorridorOptions & o)
+{
+  std::vector<double> out;
+  out.reserve(poly.s.size());
+  for (const double s : poly.s) {
+    const bool street = crossroad_weight(it, s, o.crossroad_apron_m) == 0.0;
+    out.push_back(street ? std::min(o.max_corner_offset_m, o.street_corner_offset_m)
+                         : o.max_corner_offset_m);
+  }
+  return out;
+}
+
+// Fixed vertices on the lane centre where each crossroad's aprons and their tapers end (where
+// they lie on a street, outside every other crossroad's): a corner merged from a cluster of short pieces
+// inside a junction moves off the lane, and the straight from it to the next distant vertex
+// would stay off the lane for tens of metres of street (1.6 m measured 20 m past a Krems
+// junction). Anchored, the corridor is back on the lane centre where the street begins.
+Polygon with_street_anchors(const Polygon & poly, const map::Itinerary & it, const CorridorOptions & o)
+{
+  std::vector<double> anchors;
+  for (const auto & pass : it.crossroads()) {
+    const double reach = 2.0 * o.crossroad_apron_m;  // the apron and its taper
+    for (const double a : {pass.entry_s_m - reach, pass.exit_s_m + reach}) {
+      const bool on_street = std::none_of(it.crossroads().begin(), it.crossroads().end(), [&](const auto & q) {
+        return a > q.entry_s_m - reach + 1e-6 && a < q.exit_s_m + reach - 1e-6;
+      });
+      if (on_street && a > poly.s.front() + 1e-3 && a < poly.s.back() - 1e-3) {
+        anchors.push_back(a);
+      }
     }
-    out.push_back(it.lane_width_m(best_s) + extra);
+  }
+  std::sort(anchors.begin(), anchors.end());
+  Polygon out;
+  std::size_t next = 0;
+  for (std::size_t i = 0; i < poly.p.size(); ++i) {
+    for (; next < anchors.size() && anchors[next] < poly.s[i]; ++next) {
+      if ((it.position(anchors[next]) - poly.p[i]).norm() >= 1e-3) {
+        out.push(it.position(anchors[next]), anchors[next], true);
+      }
+    }
+    out.push(poly.p[i], poly.s[i], poly.fixed[i]);
   }
   return out;
 }
@@ -283,10 +378,11 @@ Corridor corridor_from_itinerary(const map::Itinerary & itinerary, double s_from
     throw std::invalid_argument("corridor_from_itinerary: empty stretch [" +
                                 std::to_string(s_from_m) + ", " + std::to_string(s_to_m) + "]");
   }
-  Points pts = fillet(merge_short_pieces(simplify(cut(itinerary, s_from_m, s_to_m),
-                                                  options.simplify_tolerance_m),
-                                         options.min_piece_m),
-                      options);
+  const Polygon polygon = merge_short_pieces(
+    with_street_anchors(simplify(cut(itinerary, s_from_m, s_to_m), options.simplify_tolerance_m),
+                        itinerary, options),
+    options.min_piece_m);
+  Points pts = fillet(polygon.p, corner_offsets(polygon, itinerary, options), options);
   std::vector<double> widths = widths_along(pts, itinerary, s_from_m, options);
   return Corridor(std::move(pts), std::move(widths));
 }

@@ -183,6 +183,7 @@ int run_observer(const config::Config & cfg)
   }
   nlohmann::json j = {{"vendor", mw::to_string(participant->vendor())},
                       {"vehicles_seen", seen.size()},
+                      {"vehicle_ids_seen", seen},
                       {"vehicles_ended_seen", ended.size()},
                       {"max_on_road", monitor.max_on_road()},
                       {"owners_seen", owners.size()},

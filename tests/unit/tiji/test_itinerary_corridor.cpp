@@ -130,6 +130,48 @@ TEST(ItineraryCorridor, CornerOffsetBoundsTheRadiusOfSharpCornersOnly)
   EXPECT_NEAR(b.max_abs_curvature_1pm(0.0, b.length_m()), 1.0 / 25.0, 0.003);
 }
 
+// Away from crossroads the street bound applies, so that a bend of a two-way street keeps
+// the car in its lane; at a crossroad pass the crossroad bound still lets a turn cut the
+// corner; the car's smallest radius wins over the street bound.
+TEST(ItineraryCorridor, StreetBendsStayInTheirLaneCrossroadTurnsMayCutTheCorner)
+{
+  const double a = 60.0 * kPi / 180.0;
+  const std::vector<coopnav::core::Vec2> polyline{
+    {0, 0}, {100, 0}, {100 + 100 * std::cos(a), 100 * std::sin(a)}};
+  // Distance from the corner to the corridor's polyline (its chords, not only its samples).
+  auto closest_to_corner = [](const tiji::Corridor & c) {
+    const coopnav::core::Vec2 corner(100, 0);
+    double closest = 1e9;
+    const auto & p = c.points();
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+      const coopnav::core::Vec2 ab = p[i + 1] - p[i];
+      const double t = std::clamp((corner - p[i]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      closest = std::min(closest, (p[i] + t * ab - corner).norm());
+    }
+    return closest;
+  };
+  tiji::CorridorOptions o;
+  o.max_corner_offset_m = 2.5;
+  o.street_corner_offset_m = 0.5;
+  const auto street = map::Itinerary::from_polyline(polyline, 3.5);
+  EXPECT_NEAR(closest_to_corner(tiji::corridor_from_itinerary(street, 0.0, 1e18, o)), 0.5, 0.03);
+
+  // A 90-degree crossroad turn (the 60-degree bend's arc would need 9.3 m of each piece,
+  // and the street anchors 16 m past the pass leave it 9 m).
+  map::Itinerary::CrossroadPass pass;
+  pass.node = 1;
+  pass.s_m = 100.0;
+  pass.entry_s_m = 98.0;
+  pass.exit_s_m = 102.0;
+  const auto crossing = map::Itinerary::from_polyline({{0, 0}, {100, 0}, {100, 100}}, 3.5, {pass});
+  EXPECT_NEAR(closest_to_corner(tiji::corridor_from_itinerary(crossing, 0.0, 1e18, o)), 2.5, 0.03);
+
+  o.min_corner_radius_m = 5.0;  // the bound alone would give 0.5 / (1 / cos 30 deg - 1) = 3.2 m
+  const tiji::Corridor tight = tiji::corridor_from_itinerary(street, 0.0, 1e18, o);
+  EXPECT_NEAR(tight.max_abs_curvature_1pm(0.0, tight.length_m()), 1.0 / 5.0, 0.01);
+  EXPECT_NEAR(closest_to_corner(tight), 5.0 * (1.0 / std::cos(a / 2.0) - 1.0), 0.03);
+}
+
 TEST(ItineraryCorridor, CutsAStretch)
 {
   const auto it = map::Itinerary::from_polyline({{0, 0}, {100, 0}}, 3.5);

@@ -2,3 +2,7 @@
 if(TARGET coopnav::vehicle)
   coopnav_add_gtest(test_onboard SOURCES test_onboard.cpp test_platooning.cpp LIBS coopnav::vehicle)
 endif()
+if(TARGET coopnav::vehicle AND TARGET coopnav::infrastructure)
+  coopnav_add_gtest(test_wire_fuzz SOURCES test_wire_fuzz.cpp
+    LIBS coopnav::vehicle coopnav::infrastructure)
+endif()

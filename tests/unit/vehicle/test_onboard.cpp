@@ -520,6 +520,9 @@ struct TripRun
   int bound_violations{0};    ///< steps where a state or control bound did not hold
   double max_abs_phi{0.0};
   std::vector<double> lateral_m;  ///< |rear axle - corridor centreline| after every step
+  /// |rear axle - itinerary (lane centre)| after every step on a street: farther than 20 m
+  /// from every crossroad pass and from both ends, and not in a U-turn
+  std::vector<double> street_offset_m;
   double trip_s{0.0};
   double free_flow_s{0.0};
   OnboardCounters counters;
@@ -551,6 +554,17 @@ TripRun drive_alone(const map::CityMap & city, scenario::Trip trip, double max_s
     const double cs = car.corridor_s_m();
     run.lateral_m.push_back(
       std::abs(car.corridor().project(car.car_state().position(), cs - 2.0, cs + 2.0).lateral_m));
+    const map::Itinerary & it = car.itinerary();
+    const core::Vec2 axle = car.car_state().position();
+    const double s_axle = it.project(axle, car.s_m() - 15.0, car.s_m() + 5.0);
+    const bool near_crossroad = std::any_of(it.crossroads().begin(), it.crossroads().end(), [&](const auto & c) {
+      return s_axle > c.entry_s_m - 20.0 && s_axle < c.exit_s_m + 20.0;
+    });
+    const bool u_turn =
+      std::abs(core::wrap_angle(it.heading_rad(s_axle + 20.0) - it.heading_rad(s_axle - 20.0))) > 2.0;
+    if (!near_crossroad && !u_turn && s_axle > 20.0 && s_axle < it.length_m() - 20.0) {
+      run.street_offset_m.push_back((it.position(s_axle) - axle).norm());
+    }
   }
   run.arrived = car.ended();
   run.trip_s = car.arrival_s() - car.departure_s();
@@ -608,7 +622,7 @@ TEST(OnboardCar, DrivesWholeTripsOnTheBuiltInCity)
 }
 
 // 40 trips on the real Krems map (routes up to 800 m, as the Krems fleet test): every car
-// arrives and every bound holds at every step. Measured lateral deviation of the rear axle
+// arrives, every bound holds at every step, and on streets the car stays near its lane centre. Measured lateral deviation of the rear axle
 // from the corridor centreline over all steps: median 0.01 m, p95 0.13 m, p99 0.24 m, max
 // 2.3 m; the tail is at bends the corridor rounds tighter than the car can turn (short
 // pieces between corners), where the car swings wide and rejoins.
@@ -624,6 +638,7 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
   p.max_route_m = 800.0;
   const auto fleet = scenario::make_trips(city, p);
   std::vector<double> lateral;
+  std::vector<double> street_offset;
   int steering = 0;
   for (const auto & trip : fleet) {
     SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
@@ -632,6 +647,7 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
     EXPECT_GE(run.trip_s, run.free_flow_s - kDt) << "never faster than alone at top speed";
     EXPECT_EQ(run.bound_violations, 0);
     lateral.insert(lateral.end(), run.lateral_m.begin(), run.lateral_m.end());
+    street_offset.insert(street_offset.end(), run.street_offset_m.begin(), run.street_offset_m.end());
     steering += run.max_abs_phi > 0.3 ? 1 : 0;
   }
   // Two trips of the 30-vehicle Krems fleet that start through a cluster of three crossroads
@@ -651,6 +667,15 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
   EXPECT_LT(quantile(lateral, 0.95), 0.2);
   EXPECT_LT(quantile(lateral, 0.99), 0.3);
   EXPECT_LT(quantile(lateral, 1.0), 3.0);
+  // On streets the car keeps to its lane (3-3.5 m wide, the car 1.8 m). Measured: median
+  // 0.012 m, p99 0.68 m, max 2.06 m (at bends sharper than the car's turning circle); before
+  // corridor_street_corner_offset_m and the street anchors, p99 1.27 m and max 6.2 m.
+  std::printf("street offset from the lane centre: median %.3f p99 %.3f p99.9 %.3f max %.3f m over %zu steps\n",
+              quantile(street_offset, 0.5), quantile(street_offset, 0.99),
+              quantile(street_offset, 0.999), quantile(street_offset, 1.0), street_offset.size());
+  EXPECT_GT(street_offset.size(), 10000u);
+  EXPECT_LT(quantile(street_offset, 0.99), 0.8);
+  EXPECT_LT(quantile(street_offset, 1.0), 2.5);
   EXPECT_GE(steering, 30);
 }
 

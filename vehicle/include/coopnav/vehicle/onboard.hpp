@@ -26,6 +26,9 @@ namespace coopnav::vehicle
 /// equal those of the car model given to Onboard (the constructor checks it).
 struct OnboardParams
 {
+  /// Owners are the configured infrastructure processes, ids 0 .. owners - 1 (active and
+  /// standby): a heartbeat from an id beyond them owns nothing. 0 = any id.
+  std::uint32_t owners{0};
   double length_m{4.0};
   double width_m{1.8};
   double rear_axle_offset_m{0.8};  ///< rear bumper to rear axle (l-psi control point)
@@ -58,6 +61,12 @@ struct OnboardParams
   /// max_corner_offset_m): a 90-degree crossroad turn gets a 6 m radius, close to the lanes
   /// rather than across the block; a gentle bend keeps a wide arc (up to 25 m).
   double corridor_corner_offset_m{2.5};
+  /// The same bound for bends away from crossroads (tiji::CorridorOptions::
+  /// street_corner_offset_m) [m]: half the 0.85 m between a 1.8 m car and a 3.5 m lane's
+  /// edge, rounded up, so that a bend of a two-way street keeps the car in its lane. 2.5 m
+  /// there put a car's centre 1.6 m from an oncoming car's on Krems. A bend sharper than the
+  /// car can turn within that still gets the car's turning radius (x 1.15).
+  double corridor_street_corner_offset_m{0.5};
 };
 
 /// What the onboard stack did, for the vehicle's result file and the run summary.
@@ -73,6 +82,7 @@ struct OnboardCounters
   /// reordered or replayed), or giving us an impossible slot (exit not after entry, or
   /// outside [now - 60 s, now + 1 h]).
   int slot_tables_rejected{0};
+  int heartbeats_rejected{0};  ///< from an id that is no configured owner (OnboardParams::owners)
   int slots_given_up{0};    ///< slots not met and handed back
   int crossings{0};         ///< crossroads crossed with a slot
   /// Crossroads where it was coordinated with others (the thesis's "crossroad coordination":
@@ -165,7 +175,7 @@ public:
   void on_slots(const wire::SlotAssignment & slots, double now_s);
   /// A crossroad owner's heartbeat: orders and slots are taken only from the current owner,
   /// and a slot is used only while its owner still holds the crossroad.
-  void on_ownership(const wire::CrossroadOwnership & heartbeat) { ownership_.update(heartbeat); }
+  void on_ownership(const wire::CrossroadOwnership & heartbeat);
   void on_platoon(const wire::PlatoonMessage & msg, double now_s);
 
   /// Advances the car from now_s by dt_s.

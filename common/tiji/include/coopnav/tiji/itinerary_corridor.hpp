@@ -20,6 +20,14 @@ struct CorridorOptions
   /// (a crossroad turn) gets a tight arc close to the lanes, a gentle bend a wide one.
   /// Infinite = only max_fillet_radius_m and the piece lengths limit the radius.
   double max_corner_offset_m{std::numeric_limits<double>::infinity()};
+  /// The same bound for corners away from crossroads (farther than crossroad_apron_m from a
+  /// pass) [m]. On a two-way street a bend's arc cut 2.5 m inside the corner puts the car's
+  /// centre across the centre line, into the oncoming lane; about half the margin between car
+  /// and lane keeps it in its own. Never tighter than min_corner_radius_m allows.
+  double street_corner_offset_m{std::numeric_limits<double>::infinity()};
+  /// Smallest arc the street bound may force [m] (the car's turning radius): a bend sharper
+  /// than the car can turn within its lane still gets an arc it can drive.
+  double min_corner_radius_m{0.0};
   double crossroad_extra_width_m{2.0};  ///< a junction is wider than a lane [m]
   double crossroad_apron_m{8.0};        ///< ... also this far before and after it (kerb radius),
                                         ///< then tapering to the lane width over as much again [m]
@@ -39,9 +47,11 @@ struct CorridorOptions
 /// The itinerary is the GG's raw polygon: lanes are OSM polylines with pieces down to a few
 /// centimetres, and every crossroad is a straight connector of 2-7 m, so its heading jumps at
 /// vertices and a 90-degree turn is two 45-degree corners 3 m apart, which no car can follow
-/// inside a 3 m lane. The centreline is therefore (1) simplified (Douglas-Peucker), (2) rid of
-/// pieces shorter than min_piece_m by replacing their two corners with the one where the
-/// neighbouring pieces meet (or by the middle of the piece for an S-jog), and (3) rounded with
+/// inside a 3 m lane. The centreline is therefore (1) simplified (Douglas-Peucker), (2) pinned
+/// to the lane centre where each crossroad's apron and taper end (2 crossroad_apron_m past the
+/// pass, where that is on a street), (3) rid of pieces shorter than min_piece_m by replacing
+/// their two corners with the one where the neighbouring pieces meet (or by the middle of the
+/// piece for an S-jog; pinned vertices stay), and (4) rounded with
 /// a circular fillet at each remaining corner, as large as max_fillet_radius_m allows with each
 /// fillet using at most half of each adjacent piece, so consecutive fillets never overlap.
 /// Widths come from the itinerary at the closest point, plus crossroad_extra_width_m inside a
