@@ -19,6 +19,7 @@ fleet.epoch_unix_s: {type: double, min: 0.0, unit: s, description: "Wall instant
 fleet.timeout_s: {type: double, min: 1.0, max: 86400.0, unit: "wall s", description: "deploy/fleet stops the run after this long even if vehicles are still driving (then the run fails)."}
 fleet.state_rate_hz: {type: double, min: 1.0, max: 100.0, unit: "Hz (sim)", description: "Rate at which each vehicle publishes its VehicleState."}
 fleet.start_spacing_s: {type: double, min: 0.0, max: 10.0, unit: "wall s", description: "Pause between process starts, so that discovery is not hit by all participants at once."}
+fleet.vehicle_niceness: {type: int, min: 0, max: 19, description: "deploy/fleet starts every vehicle process with this nice value, the owners and the observer at 0: on one host, a hundred runnable vehicle processes otherwise starve the few processes all of them depend on (measured: owners' heartbeats seconds late at N = 100, so every lease lapsed; docs/PERFORMANCE.md). 0 = no difference."}
 fleet.departure_spacing_s: {type: double, min: 0.0, max: 60.0, unit: "s (sim)", description: "Vehicle i departs at sim time i * spacing (after the fleet's start-up allowance)."}
 fleet.min_route_m: {type: double, min: 0.0, max: 100000.0, unit: m, description: "Trips shorter than this are redrawn (while another start/goal pair can be found)."}
 fleet.max_route_m: {type: double, min: 0.0, max: 1000000.0, unit: m, description: "Trips longer than this are redrawn (0 = no bound); keeps runs on a large map short."}

@@ -86,11 +86,12 @@ class Fleet:
         (out / "logs").mkdir(parents=True, exist_ok=True)
         self.pid_file = open(out / "pids", "w")
 
-    def start(self, name, argv):
+    def start(self, name, argv, niceness=0):
         log = open(self.out / "logs" / f"{name}.log", "w")
         self.logs.append(log)
         p = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                             start_new_session=True)
+                             start_new_session=True,
+                             preexec_fn=(lambda: os.nice(niceness)) if niceness else None)
         self.children[name] = p
         self.pid_file.write(f"{p.pid} {name}\n")
         self.pid_file.flush()
@@ -295,7 +296,8 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
         for i in range(n):
             extra = [a for s in own_sets.get(i, []) for a in ("--set", s)]
             fleet.start(f"vehicle-{i}", [str(bindir / "coopnav-vehicle")] + base +
-                        ["--set", f"vehicle.id={i}"] + own_dds.get(f"vehicle-{i}", []) + extra)
+                        ["--set", f"vehicle.id={i}"] + own_dds.get(f"vehicle-{i}", []) + extra,
+                        niceness=cfg["fleet.vehicle_niceness"])
             time.sleep(spacing)
         deadline = t_start + cfg["fleet.timeout_s"]
         last_report = 0.0
