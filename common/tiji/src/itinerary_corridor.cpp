@@ -239,10 +239,10 @@ Points fillet(const Points & p, const std::vector<double> & max_offset, const Co
       continue;
     }
     const core::Vec2 d_in = (p[v] - p[v - 1]).normalized();
-    // Corner point to arc: radius * (1 / cos(half) - 1).
-    const double offset_radius = std::max(
-      max_offset[v] / (1.0 / std::cos(half) - 1.0),
-      std::min(o.min_corner_radius_m, o.max_corner_offset_m / (1.0 / std::cos(half) - 1.0)));
+    const double offset_per_radius = 1.0 / std::cos(half) - 1.0;  // corner point to arc
+    const double offset_radius =
+      std::max(max_offset[v] / offset_per_radius,
+               std::min(o.min_corner_radius_m, o.max_corner_offset_m / offset_per_radius));
     const double tangent =
       std::min({room, std::min(o.max_fillet_radius_m, offset_radius) * std::tan(half)});
     const double radius = tangent / std::tan(half);
@@ -345,10 +345,10 @@ Polygon with_street_anchors(const Polygon & poly, const map::Itinerary & it, con
   for (const auto & pass : it.crossroads()) {
     const double reach = 2.0 * o.crossroad_apron_m;  // the apron and its taper
     for (const double a : {pass.entry_s_m - reach, pass.exit_s_m + reach}) {
-      const bool on_street = std::none_of(it.crossroads().begin(), it.crossroads().end(), [&](const auto & q) {
+      const bool street = std::none_of(it.crossroads().begin(), it.crossroads().end(), [&](const auto & q) {
         return a > q.entry_s_m - reach + 1e-6 && a < q.exit_s_m + reach - 1e-6;
       });
-      if (on_street && a > poly.s.front() + 1e-3 && a < poly.s.back() - 1e-3) {
+      if (street && a > poly.s.front() + 1e-3 && a < poly.s.back() - 1e-3) {
         anchors.push_back(a);
       }
     }
