@@ -104,6 +104,41 @@ infrastructure:
   gamma2: 1.0
   republish_s: 1.0
 
+# Static obstacles and the sensor-driven layer (docs/ARCHITECTURE.md "Sensor-driven layer").
+obstacles:
+  count: 0
+  length_m: 4.5
+  width_m: 1.8
+  lateral_offset_m: 1.2
+  clear_of_crossroads_m: 25.0
+
+sensor:
+  range_m: 30.0
+  rays: 121
+  fov_rad: 2.0944
+  noise_sd_m: 0.02
+  rate_hz: 5.0
+
+occupancy:
+  resolution_m: 0.2
+  shadow_depth_m: 5.0
+  keep_radius_m: 60.0
+
+escape:
+  planner: rrt
+  solve_time_s: 0.2
+  goal_heading_tolerance_rad: 0.2
+  goal_position_tolerance_m: 0.5
+  goal_speed_tolerance_mps: 6.0
+  goal_stretch_m: 10.0
+  goal_clear_m: 3.0
+  body_margin_m: 0.3
+  dodge_range_m: 15.0
+  left_m: 4.0
+  right_m: 1.0
+  retry_s: 0.5
+  oncoming_clear_m: 60.0
+
 observer:
   collision_margin_m: 0.0
   trace: true

@@ -382,6 +382,8 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
             for key, value in c.items():
                 m[key] = m.get(key, 0) + value
     rt = [o["round_trip_s_median"] for o in owners if o.get("round_trips")]
+    sdl = [v.get("sensor_layer", {}) for v in vehicles]
+    escape_ms = [t for x in sdl for t in x.get("escape_plan_ms", [])]
     vendors = sorted({v.get("vendor") for v in vehicles + owners if v.get("vendor")})
     summary = {
         "vendor": cfg["dds.vendor"],
@@ -403,6 +405,17 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "vehicles_unobserved": sorted({v["vehicle_id"] for v in vehicles if v.get("departed", True)} -
                                       set(obs.get("vehicle_ids_seen", []))) if obs else None,
         "collisions_involving_agents": sum(1 for c in obs.get("collision_list", []) if c["involves_agent"]),
+        # The sensor-driven layer (W5): ground-truth obstacles and what the cars did about them.
+        "static_obstacles": cfg["obstacles.count"],
+        "static_collisions": obs.get("static_collisions", None),
+        "dodges": sum(x.get("dodges", 0) for x in sdl),
+        "dodges_completed": sum(x.get("dodges_completed", 0) for x in sdl),
+        "dodges_aborted": sum(x.get("dodges_aborted", 0) for x in sdl),
+        "dodges_deferred": sum(x.get("dodges_deferred", 0) for x in sdl),
+        "escape_failures": sum(x.get("escape_failures", 0) for x in sdl),
+        "lanes_blocked_seen": sum(x.get("lane_blocked", 0) for x in sdl),
+        "escape_plan_ms_median": round(percentile(escape_ms, 0.5), 2) if escape_ms else None,
+        "escape_plan_ms_p99": round(percentile(escape_ms, 0.99), 2) if escape_ms else None,
         "sim_time_s": round(last_arrival, 3),
         "wall_time_s": round(wall, 3),
         "time_scale": cfg["fleet.time_scale"],
@@ -451,6 +464,7 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
     }
     summary["success"] = (not timed_out and not interrupted and summary["arrived"] == summary["agents"]
                           and summary["collisions"] == 0 and summary["missing_results"] == 0
+                          and summary["static_collisions"] == 0
                           and summary["vehicles_unobserved"] == [])
     return summary
 
@@ -467,6 +481,12 @@ def print_table(s, out):
         ("agents arrived", f"{s['arrived']}/{s['agents']}"),
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),
         ("collisions", s["collisions"]),
+        ("static obstacles / collisions with them",
+         f"{s['static_obstacles']} / {s['static_collisions']}"),
+        ("dodges: started / done / dropped / put off",
+         f"{s['dodges']} / {s['dodges_completed']} / {s['dodges_aborted']} / {s['dodges_deferred']}"),
+        ("escape solves failed / median / p99 ms",
+         f"{s['escape_failures']} / {s['escape_plan_ms_median']} / {s['escape_plan_ms_p99']}"),
         ("departed vehicles the observer never heard",
          len(s["vehicles_unobserved"]) if s["vehicles_unobserved"] is not None else "no observer result"),
         ("sim time / wall time", f"{s['sim_time_s']:.1f} s / {s['wall_time_s']:.1f} s"),

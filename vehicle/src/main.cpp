@@ -17,6 +17,34 @@ namespace
 {
 using namespace coopnav;
 
+vehicle::SensorLayerParams sensor_layer_params(const config::Config & cfg)
+{
+  vehicle::SensorLayerParams p;
+  p.sensor.range_m = cfg.get_double("sensor.range_m");
+  p.sensor.rays = static_cast<int>(cfg.get_int("sensor.rays"));
+  p.sensor.fov_rad = cfg.get_double("sensor.fov_rad");
+  p.sensor.noise_sd_m = cfg.get_double("sensor.noise_sd_m");
+  p.sensor.rate_hz = cfg.get_double("sensor.rate_hz");
+  p.grid.resolution_m = cfg.get_double("occupancy.resolution_m");
+  p.grid.shadow_depth_m = cfg.get_double("occupancy.shadow_depth_m");
+  p.keep_radius_m = cfg.get_double("occupancy.keep_radius_m");
+  p.escape.planner = cfg.get_string("escape.planner") == "sst" ? escape::PlannerType::kSst
+                                                                 : escape::PlannerType::kRrt;
+  p.escape.solve_time_s = cfg.get_double("escape.solve_time_s");
+  p.escape.goal_heading_tolerance_rad = cfg.get_double("escape.goal_heading_tolerance_rad");
+  p.escape.goal_position_tolerance_m = cfg.get_double("escape.goal_position_tolerance_m");
+  p.escape.goal_speed_tolerance_mps = cfg.get_double("escape.goal_speed_tolerance_mps");
+  p.goal_stretch_m = cfg.get_double("escape.goal_stretch_m");
+  p.goal_clear_m = cfg.get_double("escape.goal_clear_m");
+  p.body_margin_m = cfg.get_double("escape.body_margin_m");
+  p.dodge_range_m = cfg.get_double("escape.dodge_range_m");
+  p.left_m = cfg.get_double("escape.left_m");
+  p.right_m = cfg.get_double("escape.right_m");
+  p.retry_s = cfg.get_double("escape.retry_s");
+  p.oncoming_clear_m = cfg.get_double("escape.oncoming_clear_m");
+  return p;
+}
+
 int run_vehicle(const config::Config & cfg)
 {
   const auto id = static_cast<std::uint32_t>(cfg.get_int("vehicle.id"));
@@ -50,6 +78,16 @@ int run_vehicle(const config::Config & cfg)
     }
   }
   onboard.set_spawn_predecessors(before_me);
+  if (!fleet.obstacles.empty()) {
+    std::vector<sensing::Shape> world;
+    for (const auto & o : fleet.obstacles) {
+      world.push_back(sensing::box(o.centre, o.heading_rad, o.length_m, o.width_m));
+    }
+    // OMPL draws from one process-wide generator: seeded once, per vehicle.
+    const std::uint64_t seed = static_cast<std::uint64_t>(cfg.get_int("fleet.seed")) * 7919U + id;
+    escape::KinodynamicPlanner::set_seed(static_cast<unsigned long>(seed));
+    onboard.enable_sensor_layer(std::move(world), sensor_layer_params(cfg), seed);
+  }
 
   auto participant = mw::make_participant(
     runtime::participant_config(cfg, name, runtime::Role::Vehicle, static_cast<int>(id)));
@@ -119,6 +157,8 @@ int run_vehicle(const config::Config & cfg)
   std::uint32_t platoon_leader = wire::kNone;
   double last_s = ticker.next();
   bool announced_departure = false;
+  bool dodging = false;
+  int aborted = 0;
   int result = runtime::kExitFailure;
   std::string outcome = "stopped";
   while (!runtime::stop_requested()) {
@@ -173,6 +213,20 @@ int run_vehicle(const config::Config & cfg)
       platoon_pub.publish(m);
       spdlog::debug("platoon event {} to {} (platoon {})", static_cast<int>(m.event), m.target_id,
                     m.platoon_id);
+    }
+    if (onboard.dodging() != dodging) {
+      dodging = onboard.dodging();
+      const auto c = onboard.counters();
+      if (dodging) {
+        spdlog::info("t={:.1f} s: Dodge at s={:.1f} m: escape around a blocked lane (escape "
+                     "solves so far {}, of which failed {})", now, onboard.s_m(),
+                     c.escape_failures + c.dodges, c.escape_failures);
+      } else {
+        spdlog::info("t={:.1f} s: escape {} at s={:.1f} m, control back to the interrupted layer",
+                     now, c.dodges_aborted > aborted ? "dropped (the grid blocks its rest)" : "done",
+                     onboard.s_m());
+        aborted = c.dodges_aborted;
+      }
     }
     if (onboard.departed() && !announced_departure) {
       announced_departure = true;
@@ -252,6 +306,20 @@ int run_vehicle(const config::Config & cfg)
                                     {"plan_time_max_ms", c.plan_time_max_ms},
                                     {"lateral_max_m", c.lateral_max_m},
                                     {"itinerary_offset_max_m", c.itinerary_offset_max_m}}},
+                      {"sensor_layer", {{"enabled", !fleet.obstacles.empty()},
+                                        {"scans", c.scans},
+                                        {"blockages", c.blockages},
+                                        {"dodges", c.dodges},
+                                        {"dodges_completed", c.dodges_completed},
+                                        {"dodges_aborted", c.dodges_aborted},
+                                        {"dodges_deferred", c.dodges_deferred},
+                                        {"escape_failures", c.escape_failures},
+                                        {"lane_blocked", c.lane_blocked},
+                                        {"escape_plan_median_ms", c.escape_plan_median_ms},
+                                        {"escape_plan_p99_ms", c.escape_plan_p99_ms},
+                                        {"escape_plan_ms", onboard.sensor_layer()
+                                                             ? onboard.sensor_layer()->escape_times_ms()
+                                                             : std::vector<double>{}}}},
                       {"control_ticks_missed", ticker.missed()},
                       {"neighbourhood_changes", states.changes()},
                       {"state_writers", state_pub.writers()}};

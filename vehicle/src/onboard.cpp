@@ -68,6 +68,15 @@ constexpr double kCreepMps = 1.0;
 constexpr double kCreepAccelMps2 = 0.5;
 // Below this the car counts as standing (and a standing car the laws hold needs no plan).
 constexpr double kStandstillMps = 0.05;
+// The SDL: a dodge needs to know who is coming, and only fresh states say it [s]; the car
+// stops its front this far before the first blocked pose [m]; the lane ahead is tested for
+// blockages this far beyond the braking distance [m] (the sensor's range is what limits it).
+constexpr double kOncomingMemoryS = 3.0;
+constexpr double kBlockStopMarginM = 0.5;
+constexpr double kBlockWatchM = 40.0;
+// Dodge into the opposite lane only if nobody heard is within oncoming_clear_m, except cars
+// behind us heading our way (followers) within this angle [rad].
+constexpr double kFollowerHeadingRad = 1.0;
 
 // A bend whose curvature exceeds the car's largest (tan(phi_max) / L) by this factor cannot
 // be followed even approximately: the MDL goal is put beyond it. Measured on 40 Krems trips:
@@ -145,7 +154,8 @@ tiji::Params onboard_budget(tiji::Params p, const OnboardParams & params)
   return p;
 }
 
-double percentile(std::vector<float> v, double q)
+template <typename T>
+double percentile(std::vector<T> v, double q)
 {
   if (v.empty()) {
     return 0.0;
@@ -276,6 +286,11 @@ OnboardCounters Onboard::counters() const
   c.plan_time_max_ms = plan_times_ms_.empty()
                          ? 0.0
                          : *std::max_element(plan_times_ms_.begin(), plan_times_ms_.end());
+  if (sdl_) {
+    c.scans = sdl_->scans();
+    c.escape_plan_median_ms = percentile(sdl_->escape_times_ms(), 0.5);
+    c.escape_plan_p99_ms = percentile(sdl_->escape_times_ms(), 0.99);
+  }
   return c;
 }
 
@@ -834,7 +849,12 @@ void Onboard::replan(double now_s, double v_target)
       now_s + params_.replan_period_s < plan_.t0_s + plan_.trajectory.back().t_s) {
     return;
   }
-  plan_.trajectory = std::move(result.trajectory);
+  install_plan(std::move(result.trajectory), now_s, result.success, fixed);
+}
+
+void Onboard::install_plan(kinematics::Trajectory trajectory, double now_s, bool success, bool fixed)
+{
+  plan_.trajectory = std::move(trajectory);
   plan_.distance_m.assign(plan_.trajectory.size(), 0.0);
   for (std::size_t i = 1; i < plan_.trajectory.size(); ++i) {
     const auto & a = plan_.trajectory[i - 1];
@@ -844,8 +864,118 @@ void Onboard::replan(double now_s, double v_target)
   }
   plan_.t0_s = now_s;
   plan_.travelled_m = 0.0;
-  plan_.success = result.success;
+  plan_.success = success;
   plan_.fixed = fixed;
+}
+
+void Onboard::enable_sensor_layer(std::vector<sensing::Shape> world, const SensorLayerParams & params,
+                                  std::uint64_t seed)
+{
+  sdl_.emplace(car_params_, params, std::move(world), seed);
+}
+
+double Onboard::rear_cs_for_front(double s_front_m) const
+{
+  return corridor_s_of(s_front_m - 0.5 * params_.length_m) -
+         (0.5 * params_.length_m - params_.rear_axle_offset_m);
+}
+
+bool Onboard::dodge_window_clear() const
+{
+  const core::Vec2 me = body_centre();
+  const core::Vec2 heading{std::cos(car_.theta_rad), std::sin(car_.theta_rad)};
+  const double range = sdl_->params().oncoming_clear_m;
+  for (const auto & [id, known] : picture_.vehicles()) {
+    if (id == trip_.vehicle_id || !known.on_road() ||
+        known.received_s < last_step_s_ - kOncomingMemoryS) {
+      continue;
+    }
+    const core::Vec2 d = core::Vec2{known.state->x_m, known.state->y_m} - me;
+    if (d.norm() > range) {
+      continue;
+    }
+    const bool follower = d.dot(heading) < 0.0 &&
+      std::abs(core::angle_diff(known.state->theta_rad, car_.theta_rad)) < kFollowerHeadingRad;
+    if (!follower) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead)
+{
+  const SensorLayerParams & p = sdl_->params();
+  next_escape_s_ = now_s + p.retry_s;
+  // The escape must end in the lane before the next stop line that holds and behind the car
+  // ahead: the SDL may not carry the car into a crossroad or onto another car.
+  const double goal_cs = block_->end_cs_m + p.goal_clear_m;
+  double limit_cs = setup_.corridor().length_m();
+  if (const Pass * open = next_open_pass()) {
+    limit_cs = std::min(limit_cs, rear_cs_for_front(open->where.entry_s_m - params_.stop_margin_m) - 1.0);
+  }
+  if (lead) {
+    limit_cs = std::min(limit_cs, rear_cs_for_front(lead->rear_s - params_.min_gap_m));
+  }
+  const double stretch = std::min(p.goal_stretch_m, limit_cs - goal_cs);
+  if (stretch < 0.0 || !dodge_window_clear()) {
+    ++counters_.dodges_deferred;
+    return false;
+  }
+  escape::EscapeResult r = sdl_->plan_escape(car_, setup_.corridor(), cs_, goal_cs, stretch);
+  if (!r.success || r.trajectory.size() < 2) {
+    ++counters_.escape_failures;
+    return false;
+  }
+  install_plan(std::move(r.trajectory), now_s, true, false);
+  dodging_ = true;
+  ++counters_.dodges;
+  return true;
+}
+
+void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead)
+{
+  sdl_->sense(car_, now_s);
+  if (dodging_) {
+    const double tau = now_s - plan_.t0_s;
+    const auto & tr = plan_.trajectory;
+    const bool driven = plan_.travelled_m >= plan_.distance_m.back() - 0.1 || tau >= tr.back().t_s;
+    if (driven) {
+      // Hand back: the interrupted layer (MDL / CDL) plans on from where the escape ended.
+      dodging_ = false;
+      block_.reset();
+      ++counters_.dodges_completed;
+      next_plan_s_ = now_s;
+      return;
+    }
+    const auto next = std::upper_bound(tr.begin(), tr.end(), tau,
+      [](double t, const kinematics::TrajectorySample & x) { return t < x.t_s; });
+    const auto from = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (next - tr.begin()) - 1));
+    if (!sdl_->blocked(tr, from)) {
+      return;
+    }
+    // What the sensor has seen since makes the rest of the escape a collision: stop for the
+    // block and plan again from here.
+    dodging_ = false;
+    ++counters_.dodges_aborted;
+    next_plan_s_ = now_s;
+  }
+  const double brake_m = v_ * v_ / (2.0 * params_.a_max_mps2);
+  const bool had_block = block_.has_value();
+  block_ = sdl_->blockage(setup_.corridor(), cs_, cs_ + brake_m + kBlockWatchM);
+  if (!block_) {
+    return;
+  }
+  if (!had_block) {
+    ++counters_.blockages;
+    if (block_->open_ended) {
+      ++counters_.lane_blocked;
+    }
+  }
+  if (!block_->open_ended && block_->begin_cs_m - cs_ <= sdl_->params().dodge_range_m &&
+      now_s >= next_escape_s_) {
+    try_dodge(now_s, lead);
+  }
 }
 
 void Onboard::drive(double now_s, double dt_s, double v_target)
@@ -932,11 +1062,24 @@ void Onboard::step(double now_s, double dt_s)
     departure_s_ = now_s;
   }
 
+  last_step_s_ = now_s;
   const auto lead = leader(now_s);
-  const double v_target = speed_law(now_s, dt_s, lead);
-  // A car the laws hold at a standstill needs no plan; it plans as soon as it may move.
+  if (sdl_) {
+    sensor_layer_step(now_s, lead);
+  }
+  double v_target = speed_law(now_s, dt_s, lead);
+  if (block_ && !dodging_) {
+    // SDL > CDL > MDL: whatever the other layers allow, the car stops before what its grid
+    // says blocks the lane, until an escape around it starts.
+    const double front_cs = block_->begin_cs_m + params_.length_m - params_.rear_axle_offset_m;
+    const double stop_s = itinerary_s_of(front_cs - 0.5 * params_.length_m) +
+                          0.5 * params_.length_m - kBlockStopMarginM;
+    v_target = std::min(v_target, std::max(0.0, stop_law(stop_s, dt_s)));
+  }
+  // A car the laws hold at a standstill needs no plan; it plans as soon as it may move. An
+  // escape being driven is the plan until it ends.
   const bool held = v_ < kStandstillMps && v_target < kStandstillMps;
-  if (!held && now_s >= next_plan_s_ - 1e-9) {
+  if (!held && !dodging_ && now_s >= next_plan_s_ - 1e-9) {
     replan(now_s, v_target);
     next_plan_s_ = now_s + params_.replan_period_s;
   }
@@ -1065,6 +1208,9 @@ wire::VehicleState Onboard::state_message(double now_s)
       st.crossroad_id = p.where.node;
       break;
     }
+  }
+  if (dodging_) {
+    st.state = wire::LayerState::STATE_DODGE;  // the SDL overrides the other layers
   }
   if (ended_) {
     st.state = wire::LayerState::STATE_END;

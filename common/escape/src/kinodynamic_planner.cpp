@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/control/SimpleDirectedControlSampler.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/control/SimpleSetup.h>
 #include <ompl/control/planners/rrt/RRT.h>
 #include <ompl/control/planners/sst/SST.h>
@@ -25,21 +25,26 @@ namespace coopnav::escape
 namespace
 {
 
+// The pose is (x, y, theta) with theta unwrapped, within half a turn of the start's: an escape
+// never turns further, and a plain interval keeps every heading in bounds wherever the lane
+// points (an SE2 space's SO2 heading tripped OMPL's bounds assertion near +-pi, on lanes
+// heading west).
 kinematics::State to_state(const ob::State * s)
 {
   const auto * cs = s->as<ob::CompoundState>();
-  const auto * se2 = cs->as<ob::SE2StateSpace::StateType>(0);
+  const auto * pose = cs->as<ob::RealVectorStateSpace::StateType>(0);
   const auto * rv = cs->as<ob::RealVectorStateSpace::StateType>(1);
-  return {se2->getX(), se2->getY(), se2->getYaw(), rv->values[0], rv->values[1]};
+  return {pose->values[0], pose->values[1], pose->values[2], rv->values[0], rv->values[1]};
 }
 
 void from_state(const kinematics::State & k, ob::State * s)
 {
   auto * cs = s->as<ob::CompoundState>();
-  auto * se2 = cs->as<ob::SE2StateSpace::StateType>(0);
+  auto * pose = cs->as<ob::RealVectorStateSpace::StateType>(0);
   auto * rv = cs->as<ob::RealVectorStateSpace::StateType>(1);
-  se2->setXY(k.x_m, k.y_m);
-  se2->setYaw(core::wrap_angle(k.theta_rad));
+  pose->values[0] = k.x_m;
+  pose->values[1] = k.y_m;
+  pose->values[2] = k.theta_rad;
   rv->values[0] = k.phi_rad;
   rv->values[1] = k.v_mps;
 }
@@ -49,29 +54,51 @@ void from_state(const kinematics::State & k, ob::State * s)
 class CarGoal : public ob::GoalSampleableRegion
 {
 public:
-  CarGoal(const ob::SpaceInformationPtr & si, const kinematics::State & goal,
+  CarGoal(const ob::SpaceInformationPtr & si, const kinematics::State & goal, double along_m,
           const EscapeParams & p)
-  : ob::GoalSampleableRegion(si), goal_(goal), p_(p)
+  : ob::GoalSampleableRegion(si), goal_(goal), along_m_(std::max(0.0, along_m)), p_(p)
   {
     setThreshold(1.0);
   }
 
+  // The region is the stretch [0, along_m] ahead of the goal along its heading, widened by
+  // the position tolerance; the distance is the largest of the normalised position, heading
+  // and speed errors (<= 1 inside).
   double distanceGoal(const ob::State * st) const override
   {
     const kinematics::State s = to_state(st);
-    const double dp = std::hypot(s.x_m - goal_.x_m, s.y_m - goal_.y_m) / p_.goal_position_tolerance_m;
+    const double c = std::cos(goal_.theta_rad);
+    const double n = std::sin(goal_.theta_rad);
+    const double dx = s.x_m - goal_.x_m;
+    const double dy = s.y_m - goal_.y_m;
+    const double lon = dx * c + dy * n;
+    const double lat = -dx * n + dy * c;
+    const double lon_error = lon < 0.0 ? -lon : std::max(0.0, lon - along_m_);
+    const double dp = std::hypot(lon_error, lat) / p_.goal_position_tolerance_m;
     const double dh =
       std::abs(core::angle_diff(s.theta_rad, goal_.theta_rad)) / p_.goal_heading_tolerance_rad;
     const double dv = std::abs(s.v_mps - goal_.v_mps) / p_.goal_speed_tolerance_mps;
     return std::max({dp, dh, dv});
   }
 
-  void sampleGoal(ob::State * st) const override { from_state(goal_, st); }
-  unsigned int maxSampleCount() const override { return 1; }
+  void sampleGoal(ob::State * st) const override
+  {
+    kinematics::State g = goal_;
+    const double d = along_m_ > 0.0 ? rng_.uniformReal(0.0, along_m_) : 0.0;
+    g.x_m += d * std::cos(goal_.theta_rad);
+    g.y_m += d * std::sin(goal_.theta_rad);
+    from_state(g, st);
+  }
+  unsigned int maxSampleCount() const override
+  {
+    return along_m_ > 0.0 ? std::numeric_limits<unsigned int>::max() : 1;
+  }
 
 private:
   kinematics::State goal_;
+  double along_m_;
   EscapeParams p_;
+  mutable ompl::RNG rng_;
 };
 
 }  // namespace
@@ -86,12 +113,14 @@ void KinodynamicPlanner::set_seed(unsigned long seed) { ompl::RNG::setSeed(seed)
 EscapeResult KinodynamicPlanner::solve(const EscapeProblem & problem) const
 {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-  auto se2 = std::make_shared<ob::SE2StateSpace>();
-  ob::RealVectorBounds xy(2);
+  auto se2 = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds xy(3);
   xy.setLow(0, problem.x_min_m);
   xy.setHigh(0, problem.x_max_m);
   xy.setLow(1, problem.y_min_m);
   xy.setHigh(1, problem.y_max_m);
+  xy.setLow(2, problem.start.theta_rad - core::kPi);
+  xy.setHigh(2, problem.start.theta_rad + core::kPi);
   se2->setBounds(xy);
   auto pv = std::make_shared<ob::RealVectorStateSpace>(2);
   ob::RealVectorBounds pvb(2);
@@ -143,10 +172,13 @@ EscapeResult KinodynamicPlanner::solve(const EscapeProblem & problem) const
   si->setMinMaxControlDuration(static_cast<unsigned>(params_.min_control_steps),
                                static_cast<unsigned>(params_.max_control_steps));
 
+  // The goal heading unwrapped next to the start's.
+  kinematics::State goal = problem.goal;
+  goal.theta_rad = problem.start.theta_rad + core::angle_diff(goal.theta_rad, problem.start.theta_rad);
   ob::ScopedState<> start(space);
   from_state(problem.start, start.get());
   ss.setStartState(start);
-  ss.setGoal(std::make_shared<CarGoal>(si, problem.goal, params_));
+  ss.setGoal(std::make_shared<CarGoal>(si, goal, problem.goal_along_m, params_));
 
   if (params_.planner == PlannerType::kSst) {
     auto planner = std::make_shared<oc::SST>(si);

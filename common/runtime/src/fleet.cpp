@@ -50,6 +50,18 @@ Fleet load_fleet(const config::Config & cfg)
     const std::string what = e.what();
     throw config::ConfigError(what.rfind("fleet.", 0) == 0 ? what : "fleet: " + what);
   }
+  scenario::ObstacleParams o;
+  o.count = static_cast<int>(cfg.get_int("obstacles.count"));
+  o.seed = static_cast<std::uint64_t>(cfg.get_int("fleet.seed"));
+  o.length_m = cfg.get_double("obstacles.length_m");
+  o.width_m = cfg.get_double("obstacles.width_m");
+  o.lateral_offset_m = cfg.get_double("obstacles.lateral_offset_m");
+  o.clear_of_crossroads_m = cfg.get_double("obstacles.clear_of_crossroads_m");
+  try {
+    fleet.obstacles = scenario::place_obstacles(*fleet.city, o);
+  } catch (const scenario::ScenarioError & e) {
+    throw config::ConfigError(e.what());
+  }
   return fleet;
 }
 

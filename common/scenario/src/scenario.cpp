@@ -7,24 +7,12 @@
 #include <string>
 
 #include "coopnav/routing/routing.hpp"
+#include "draw.hpp"
 
 namespace coopnav::scenario
 {
 namespace
 {
-
-// std::uniform_*_distribution differ between standard libraries; every process of a fleet
-// must draw the same trips, so the mapping from the engine's bits is written out here.
-class Draw
-{
-public:
-  explicit Draw(std::uint64_t seed) : engine_(seed) {}
-  std::size_t index(std::size_t n) { return static_cast<std::size_t>(engine_() % n); }
-  double unit() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-
-private:
-  std::mt19937_64 engine_;
-};
 
 // A U-turn at a crossroad (back onto the street we came from); at a dead end it is the only
 // way on and is allowed.

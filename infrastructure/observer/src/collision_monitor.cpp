@@ -73,6 +73,29 @@ std::vector<Collision> CollisionMonitor::check(double t_s)
     }
   }
   overlapping_ = std::move(now_overlapping);
+  static_started_.clear();
+  std::set<std::pair<std::uint32_t, std::uint32_t>> now_touching;
+  for (const auto & a : bodies) {
+    for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+      const auto & o = obstacles_[k];
+      const core::Vec2 oc = o.body.centre(o.x_m, o.y_m, o.theta_rad);
+      const double reach = 0.5 * std::hypot(a.fp.body.length_m, a.fp.body.width_m) +
+                           0.5 * std::hypot(o.body.length_m, o.body.width_m) + 2.0 * margin_m_;
+      if (std::hypot(a.fp.x_m - oc.x(), a.fp.y_m - oc.y()) > reach ||
+          !kinematics::footprints_overlap(a.fp, o, margin_m_)) {
+        continue;
+      }
+      const auto key = std::make_pair(a.state->vehicle_id, static_cast<std::uint32_t>(k));
+      now_touching.insert(key);
+      if (touching_.count(key) == 0) {
+        StaticCollision c{t_s, key.first, key.second, a.fp.x_m, a.fp.y_m,
+                          a.state->kind == wire::VehicleKind::KIND_AGENT};
+        static_started_.push_back(c);
+        static_all_.push_back(c);
+      }
+    }
+  }
+  touching_ = std::move(now_touching);
   return started;
 }
 

@@ -71,6 +71,15 @@ int run_observer(const config::Config & cfg)
     }
   };
   observer::CollisionMonitor monitor(cfg.get_double("observer.collision_margin_m"));
+  {
+    std::vector<kinematics::PlacedFootprint> obstacles;
+    for (const auto & o : fleet.obstacles) {
+      // Centred boxes, as the vehicles' sensors see them (sensing::box).
+      obstacles.push_back({kinematics::Footprint{o.length_m, o.width_m, 0.5 * o.length_m},
+                           o.centre.x(), o.centre.y(), o.heading_rad});
+    }
+    monitor.set_obstacles(std::move(obstacles));
+  }
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, 2.0 * cfg.get_double("fleet.state_rate_hz"));
   std::set<std::uint32_t> seen, ended, owners;
@@ -175,11 +184,20 @@ int run_observer(const config::Config & cfg)
       spdlog::error("COLLISION at t={:.2f} s: vehicle {} at ({:.1f}, {:.1f}) and vehicle {} at ({:.1f}, {:.1f})",
                     c.t_s, c.a, c.ax_m, c.ay_m, c.b, c.bx_m, c.by_m);
     }
+    for (const auto & c : monitor.static_started()) {
+      spdlog::error("COLLISION with static obstacle {} at t={:.2f} s: vehicle {} at ({:.1f}, {:.1f})",
+                    c.obstacle, c.t_s, c.vehicle, c.x_m, c.y_m);
+    }
   }
   nlohmann::json collisions = nlohmann::json::array();
   for (const auto & c : monitor.collisions()) {
     collisions.push_back({{"t_s", c.t_s}, {"a", c.a}, {"b", c.b}, {"a_xy", {c.ax_m, c.ay_m}},
                           {"b_xy", {c.bx_m, c.by_m}}, {"involves_agent", c.involves_agent}});
+  }
+  nlohmann::json static_collisions = nlohmann::json::array();
+  for (const auto & c : monitor.static_collisions()) {
+    static_collisions.push_back({{"t_s", c.t_s}, {"vehicle", c.vehicle}, {"obstacle", c.obstacle},
+                                 {"xy", {c.x_m, c.y_m}}, {"agent", c.agent}});
   }
   nlohmann::json j = {{"vendor", mw::to_string(participant->vendor())},
                       {"vehicles_seen", seen.size()},
@@ -198,7 +216,10 @@ int run_observer(const config::Config & cfg)
                       {"vehicles_went_silent", went_silent},
                       {"vehicles_silent_at_end", silent},
                       {"collisions", monitor.collisions().size()},
-                      {"collision_list", collisions}};
+                      {"collision_list", collisions},
+                      {"static_obstacles", fleet.obstacles.size()},
+                      {"static_collisions", monitor.static_collisions().size()},
+                      {"static_collision_list", static_collisions}};
   runtime::write_output(cfg, "observer.json", j);
   runtime::write_traffic_stats(cfg, "observer", participant->vendor(), participant->stats());
   spdlog::info("stopping: {} vehicles seen, {} ended, {} collisions", seen.size(), ended.size(),

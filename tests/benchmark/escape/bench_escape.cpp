@@ -94,6 +94,9 @@ int main(int argc, char ** argv)
   app.add_option("--step", escape_params.propagation_step_s, "OMPL propagation step [s]");
   app.add_option("--max-steps", escape_params.max_control_steps, "longest control duration [steps]");
   app.add_option("--speed-tolerance", escape_params.goal_speed_tolerance_mps, "goal speed tolerance [m/s]");
+  double goal_along_m = 0.0;
+  app.add_option("--goal-along", goal_along_m,
+                 "the goal region reaches this far along the lane beyond the goal [m] (0 = a point)");
   CLI11_PARSE(app, argc, argv);
 
   const kinematics::CarParams car;
@@ -135,7 +138,8 @@ int main(int argc, char ** argv)
       pb.start = c.start;
       pb.goal = {c.box_end_x + 8.0 + 0.8, -0.5 * kLaneWidthM, 0.0, 0.0, std::max(2.0, c.start.v_mps)};
       pb.x_min_m = c.start.x_m - 5.0;
-      pb.x_max_m = pb.goal.x_m + 10.0;
+      pb.goal_along_m = goal_along_m;
+      pb.x_max_m = pb.goal.x_m + goal_along_m + 10.0;
       pb.y_min_m = -kLaneWidthM;
       pb.y_max_m = kLaneWidthM;
       pb.is_valid = [&](double x, double y, double th) {

@@ -17,6 +17,7 @@
 #include "coopnav/traffic/ownership_table.hpp"
 #include "coopnav/traffic/traffic_picture.hpp"
 #include "coopnav/vehicle/platooning.hpp"
+#include "coopnav/vehicle/sensor_layer.hpp"
 #include "coopnav/wire/messages.hpp"
 
 namespace coopnav::vehicle
@@ -111,6 +112,17 @@ struct OnboardCounters
   /// reported pose is from the line along which the 1-D laws and the other vehicles measure
   /// arc lengths (the corridor rounds the polygon's corners).
   double itinerary_offset_max_m{0.0};
+  // The sensor-driven layer (zero while it is off: no static obstacles in the run).
+  int scans{0};                    ///< range scans inserted into the occupancy grid
+  int blockages{0};                ///< blocked stretches of the lane ahead found by the grid
+  int dodges{0};                   ///< escapes started (state Dodge)
+  int dodges_completed{0};         ///< escapes driven to their end (control handed back)
+  int dodges_aborted{0};           ///< escapes dropped because the grid blocked their rest
+  int escape_failures{0};          ///< escape solves without an exact solution
+  int dodges_deferred{0};          ///< attempts put off: oncoming traffic, or no room before a stop
+  int lane_blocked{0};             ///< blockages still blocked 40 m on (no escape is tried)
+  double escape_plan_median_ms{0.0};  ///< wall time of one escape solve [ms]
+  double escape_plan_p99_ms{0.0};
 };
 
 /// The onboard platform of one vehicle, without the middleware: the process feeds it the
@@ -163,6 +175,15 @@ public:
   /// The car's speed bound is the trip's (trip.v_max_mps).
   Onboard(const map::CityMap & city, const scenario::Trip & trip, const OnboardParams & params,
           const kinematics::CarParams & car = {}, const tiji::Params & tiji = {});
+
+  /// Turns the sensor-driven layer on: a range sensor that sees `world` (the ground truth of
+  /// the static obstacles), its occupancy grid, and Dodge (an OMPL escape around a blocked
+  /// lane, then control back to the layer it interrupted). Off by default.
+  void enable_sensor_layer(std::vector<sensing::Shape> world, const SensorLayerParams & params,
+                           std::uint64_t seed);
+  bool dodging() const { return dodging_; }
+  /// The sensor-driven layer, nullptr while it is off.
+  const SensorLayer * sensor_layer() const { return sdl_ ? &*sdl_ : nullptr; }
 
   /// Vehicles that start on our lane before us: we spawn only after we heard each on the road.
   void set_spawn_predecessors(std::vector<std::uint32_t> ids) { spawn_after_ = std::move(ids); }
@@ -299,6 +320,16 @@ private:
   /// Its inverse: the corridor arc length where the corridor reaches itinerary arc length s.
   double corridor_s_of(double s_m) const;
   bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const;
+  /// Rear-axle corridor arc length of the car whose front bumper is at itinerary arc length s.
+  double rear_cs_for_front(double s_front_m) const;
+  /// SDL, once per step: sense, find the blockage ahead, start, watch and end a dodge.
+  void sensor_layer_step(double now_s, const std::optional<Leader> & lead);
+  /// Starts a dodge around block_ if there is room and nobody is coming; false otherwise.
+  bool try_dodge(double now_s, const std::optional<Leader> & lead);
+  /// No vehicle heard within oncoming_clear_m, other than cars behind us on our heading.
+  bool dodge_window_clear() const;
+  /// Makes `trajectory` (starting now) the plan the car executes.
+  void install_plan(kinematics::Trajectory trajectory, double now_s, bool success, bool fixed);
   bool others_inside_or_coming(const Pass & pass, double now_s, double my_clear_s,
                                const std::optional<Leader> & lead) const;
   void release(Pass & pass, double now_s);
@@ -333,6 +364,11 @@ private:
   double next_plan_s_{-1e300};
   double split_blocked_until_cs_{-1e300};
   std::vector<float> plan_times_ms_;
+  std::optional<SensorLayer> sdl_;
+  std::optional<Blockage> block_;  ///< the blocked stretch ahead, from the last grid test
+  bool dodging_{false};
+  double last_step_s_{0.0};
+  double next_escape_s_{-1e300};
   bool departed_{false};
   bool ended_{false};
   double departure_s_{0.0};

@@ -39,6 +39,11 @@ struct EscapeProblem
 {
   kinematics::State start;
   kinematics::State goal;     ///< phi of the goal is not constrained
+  /// The goal region reaches this far beyond `goal` along the goal's heading [m]: an escape
+  /// back onto a lane may end anywhere on that stretch of it (0 = around `goal` only). A
+  /// stretch rather than a point is what makes the RRT find escapes within its budget
+  /// (bench_escape: the same cases go from 75 % to ...; see docs/PERFORMANCE.md).
+  double goal_along_m{0.0};
   double x_min_m{-50.0};
   double x_max_m{50.0};
   double y_min_m{-50.0};
@@ -61,7 +66,8 @@ struct EscapeResult
 /// \brief Kinodynamic planner for the car-like model of kinematics (same bounds, same RK4
 /// propagation), built on OMPL's control layer (thesis §5.5, Algorithm 5: RRT in the SDL).
 ///
-/// State space (x, y, theta) x (phi, v) with phi in [-phi_max, phi_max] and v in [0, v_max];
+/// State space (x, y, theta) x (phi, v), theta unwrapped within half a turn of the start heading,
+/// phi in [-phi_max, phi_max] and v in [0, v_max];
 /// control space (a, zeta) in [-a_max, a_max] x [-zeta_max, zeta_max]; the control is passed
 /// through kinematics::admissible_control at every propagation step, so every bound holds at
 /// every step. The budget is wall-clock (OMPL's timed termination): the one place in coopnav

@@ -11,6 +11,7 @@
 #include "coopnav/config/config.hpp"
 #include "coopnav/core/sim_clock.hpp"
 #include "coopnav/map/city_map.hpp"
+#include "coopnav/scenario/obstacles.hpp"
 #include "coopnav/scenario/scenario.hpp"
 
 namespace coopnav::runtime
@@ -22,9 +23,11 @@ struct Fleet
 {
   std::unique_ptr<map::CityMap> city;
   std::vector<scenario::Trip> trips;
+  std::vector<scenario::StaticObstacle> obstacles;  ///< obstacles.*: the ground truth
 };
 
-/// Loads the map and draws the trips. \throws config::ConfigError naming `map` or `fleet.*`
+/// Loads the map, draws the trips and places the static obstacles. \throws config::ConfigError
+/// naming `map`, `fleet.*` or `obstacles.*`
 /// when the map cannot be loaded or the fleet cannot be placed on it (exit code 2).
 Fleet load_fleet(const config::Config & cfg);
 

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "coopnav/kinematics/footprint.hpp"
 #include "coopnav/wire/messages.hpp"
 
 namespace coopnav::observer
@@ -22,6 +23,16 @@ struct Collision
   bool involves_agent{false};
 };
 
+/// One collision of a vehicle with a static obstacle (the scenario's ground truth).
+struct StaticCollision
+{
+  double t_s{0.0};
+  std::uint32_t vehicle{0};
+  std::uint32_t obstacle{0};  ///< index into the obstacles given to the monitor
+  double x_m{0.0}, y_m{0.0};  ///< the vehicle's footprint centre then
+  bool agent{false};
+};
+
 /// Ground-truth collision test over the broadcast states: every vehicle on the road is its
 /// footprint (centred on its state's x, y) moved on at its speed to the test time. A pair
 /// that starts to overlap is one collision, however long the overlap lasts.
@@ -33,12 +44,22 @@ public:
   {
   }
 
+  /// The static obstacles (ground truth); every footprint is tested against them too.
+  void set_obstacles(std::vector<kinematics::PlacedFootprint> obstacles)
+  {
+    obstacles_ = std::move(obstacles);
+  }
+
   /// \return false for a sample older than the one kept (reordered or duplicated).
   bool update(const wire::VehicleState & state);
-  /// Tests all pairs at time t_s; returns the collisions that began now.
+  /// Tests all pairs (and each footprint against each obstacle) at time t_s; returns the
+  /// collisions between vehicles that began now (static_collisions() collects the others).
   std::vector<Collision> check(double t_s);
 
   const std::vector<Collision> & collisions() const { return all_; }
+  const std::vector<StaticCollision> & static_collisions() const { return static_all_; }
+  /// Static collisions that began in the last check().
+  const std::vector<StaticCollision> & static_started() const { return static_started_; }
   std::size_t on_road() const { return on_road_; }
   std::size_t max_on_road() const { return max_on_road_; }
 
@@ -48,6 +69,10 @@ private:
   std::map<std::uint32_t, wire::VehicleState> latest_;
   std::set<std::pair<std::uint32_t, std::uint32_t>> overlapping_;
   std::vector<Collision> all_;
+  std::vector<kinematics::PlacedFootprint> obstacles_;
+  std::set<std::pair<std::uint32_t, std::uint32_t>> touching_;  ///< (vehicle, obstacle)
+  std::vector<StaticCollision> static_all_;
+  std::vector<StaticCollision> static_started_;
   std::size_t on_road_{0};
   std::size_t max_on_road_{0};
 };

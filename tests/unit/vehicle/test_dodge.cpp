@@ -1,0 +1,154 @@
+// The sensor-driven layer inside the onboard stack (no middleware): a car whose lane is
+// blocked by a parked car sees it with its range sensor, stops before it, dodges around it
+// through the opposite lane on an OMPL escape checked against its occupancy grid, hands
+// control back and arrives; its footprint never touches the obstacle and every bound of the
+// car model holds at every step. It waits while somebody comes the other way.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "coopnav/kinematics/footprint.hpp"
+#include "coopnav/map/city_map.hpp"
+#include "coopnav/scenario/obstacles.hpp"
+#include "coopnav/scenario/scenario.hpp"
+#include "coopnav/vehicle/onboard.hpp"
+#include "onboard_harness.hpp"
+
+namespace coopnav::vehicle::test
+{
+namespace
+{
+
+constexpr double kDt = 0.05;
+
+const map::CityMap & grid4()
+{
+  static const map::CityMap city = map::load_city("grid:4x4");
+  return city;
+}
+
+// Every obstacle the placement rules allow (one per street), so that most trips meet some.
+std::vector<scenario::StaticObstacle> all_obstacles(const map::CityMap & city)
+{
+  scenario::ObstacleParams p;
+  for (p.count = 200; p.count > 0; --p.count) {
+    try {
+      return scenario::place_obstacles(city, p);
+    } catch (const scenario::ScenarioError &) {
+    }
+  }
+  return {};
+}
+
+std::vector<sensing::Shape> shapes(const std::vector<scenario::StaticObstacle> & obstacles)
+{
+  std::vector<sensing::Shape> out;
+  for (const auto & o : obstacles) {
+    out.push_back(sensing::box(o.centre, o.heading_rad, o.length_m, o.width_m));
+  }
+  return out;
+}
+
+int obstacles_on_route(const scenario::Trip & trip,
+                       const std::vector<scenario::StaticObstacle> & obstacles)
+{
+  return static_cast<int>(std::count_if(obstacles.begin(), obstacles.end(), [&](const auto & o) {
+    return std::find(trip.route.edges.begin(), trip.route.edges.end(), o.tg_edge) !=
+           trip.route.edges.end();
+  }));
+}
+
+struct DodgeRun
+{
+  bool arrived{false};
+  int bound_violations{0};
+  int obstacle_contacts{0};  ///< steps where the footprint touched an obstacle
+  int dodge_steps{0};
+  OnboardCounters counters;
+  double trip_s{0.0};
+  double free_flow_s{0.0};
+};
+
+DodgeRun drive(const map::CityMap & city, scenario::Trip trip,
+               const std::vector<sensing::Shape> & world, double max_s,
+               const std::vector<wire::VehicleState> & others = {})
+{
+  trip.depart_s = 0.0;
+  Onboard car(city, trip, OnboardParams{});
+  SensorLayerParams sdl;
+  sdl.escape.goal_heading_tolerance_rad = 0.2;
+  sdl.escape.goal_speed_tolerance_mps = 6.0;
+  sdl.escape.solve_time_s = 0.2;
+  escape::KinodynamicPlanner::set_seed(1);
+  car.enable_sensor_layer(world, sdl, trip.vehicle_id);
+  own_all(car);
+  SlotGranter owner;
+  DodgeRun run;
+  const kinematics::CarParams & bounds = car.car_params();
+  const kinematics::Footprint body = kinematics::Footprint::from(bounds);
+  double last_v = 0.0;
+  for (int k = 0; k < static_cast<int>(max_s / kDt) && !car.ended(); ++k) {
+    const double now = k * kDt;
+    for (auto st : others) {
+      st.stamp_s = now;
+      st.seq = static_cast<std::uint64_t>(k + 1);
+      car.on_state(st, now);
+    }
+    owner.before_step(car, now);
+    car.step(now, kDt);
+    const bool ok = kinematics::within_bounds(car.car_state(), car.last_control(), bounds, 1e-9) &&
+                    std::abs(car.v_mps() - last_v) <= bounds.a_max_mps2 * kDt + 1e-9;
+    run.bound_violations += ok ? 0 : 1;
+    last_v = car.v_mps();
+    const auto & x = car.car_state();
+    for (const auto & o : world) {
+      run.obstacle_contacts += kinematics::footprints_overlap({body, x.x_m, x.y_m, x.theta_rad}, o) ? 1 : 0;
+    }
+    run.dodge_steps += car.dodging() ? 1 : 0;
+  }
+  run.arrived = car.ended();
+  run.counters = car.counters();
+  run.trip_s = car.arrival_s() - car.departure_s();
+  run.free_flow_s = car.free_flow_s();
+  return run;
+}
+
+// The default fleet's trips on the built-in city with a parked car on every street that can
+// hold one: each car that meets some dodges each (at least once per obstacle on its route),
+// never touches one, keeps every bound, and arrives; the cars that meet none never dodge.
+TEST(Dodge, AroundParkedCarsOnTheBuiltInCity)
+{
+  const map::CityMap & city = grid4();
+  const auto obstacles = all_obstacles(city);
+  ASSERT_GE(obstacles.size(), 10U);
+  const auto world = shapes(obstacles);
+  scenario::ScenarioParams p;
+  p.vehicles = 15;
+  int met = 0;
+  for (const auto & trip : scenario::make_trips(city, p)) {
+    SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
+    const int on_route = obstacles_on_route(trip, obstacles);
+    const DodgeRun run = drive(city, trip, world, 600.0);
+    EXPECT_TRUE(run.arrived);
+    EXPECT_EQ(run.bound_violations, 0);
+    EXPECT_EQ(run.obstacle_contacts, 0);
+    EXPECT_GE(run.counters.dodges_completed, on_route);
+    EXPECT_EQ(run.counters.dodges, run.counters.dodges_completed + run.counters.dodges_aborted);
+    if (on_route == 0) {
+      EXPECT_EQ(run.counters.dodges, 0);
+    }
+    EXPECT_GT(run.counters.scans, 0);
+    met += on_route > 0 ? 1 : 0;
+    std::printf("vehicle %u: %d obstacles on route, %d dodges (%d aborted, %d deferred, %d "
+                "escape failures), escape median %.1f ms, trip %.1f s (free flow %.1f s)\n",
+                trip.vehicle_id, on_route, run.counters.dodges, run.counters.dodges_aborted,
+                run.counters.dodges_deferred, run.counters.escape_failures,
+                run.counters.escape_plan_median_ms, run.trip_s, run.free_flow_s);
+  }
+  EXPECT_GE(met, 5);
+}
+
+}  // namespace
+}  // namespace coopnav::vehicle::test
