@@ -133,7 +133,9 @@ escape:
   goal_stretch_m: 10.0
   goal_clear_m: 3.0
   body_margin_m: 0.3
-  dodge_range_m: 15.0
+  abort_margin_m: 0.1
+  dodge_range_m: 18.0
+  standoff_m: 10.0
   left_m: 4.0
   right_m: 1.0
   retry_s: 0.5

@@ -37,7 +37,9 @@ vehicle::SensorLayerParams sensor_layer_params(const config::Config & cfg)
   p.goal_stretch_m = cfg.get_double("escape.goal_stretch_m");
   p.goal_clear_m = cfg.get_double("escape.goal_clear_m");
   p.body_margin_m = cfg.get_double("escape.body_margin_m");
+  p.abort_margin_m = cfg.get_double("escape.abort_margin_m");
   p.dodge_range_m = cfg.get_double("escape.dodge_range_m");
+  p.standoff_m = cfg.get_double("escape.standoff_m");
   p.left_m = cfg.get_double("escape.left_m");
   p.right_m = cfg.get_double("escape.right_m");
   p.retry_s = cfg.get_double("escape.retry_s");
@@ -223,7 +225,7 @@ int run_vehicle(const config::Config & cfg)
                      c.escape_failures + c.dodges, c.escape_failures);
       } else {
         spdlog::info("t={:.1f} s: escape {} at s={:.1f} m, control back to the interrupted layer",
-                     now, c.dodges_aborted > aborted ? "dropped (the grid blocks its rest)" : "done",
+                     now, c.dodges_aborted > aborted ? "ended by the grid" : "done",
                      onboard.s_m());
         aborted = c.dodges_aborted;
       }

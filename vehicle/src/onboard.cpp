@@ -74,9 +74,13 @@ constexpr double kStandstillMps = 0.05;
 constexpr double kOncomingMemoryS = 3.0;
 constexpr double kBlockStopMarginM = 0.5;
 constexpr double kBlockWatchM = 40.0;
-// Dodge into the opposite lane only if nobody heard is within oncoming_clear_m, except cars
-// behind us heading our way (followers) within this angle [rad].
+// An escape replaced mid-way looks for the obstacle from this far behind the car [m].
+constexpr double kBlockBehindM = 15.0;
+// Dodge into the opposite lane only if no car coming the other way (heading within this
+// angle [rad] of the opposite of ours) is within oncoming_clear_m ahead.
 constexpr double kFollowerHeadingRad = 1.0;
+// ... and nobody heading elsewhere (crossing, turning) within this distance [m].
+constexpr double kCloseByM = 25.0;
 
 // A bend whose curvature exceeds the car's largest (tan(phi_max) / L) by this factor cannot
 // be followed even approximately: the MDL goal is put beyond it. Measured on 40 Krems trips:
@@ -891,12 +895,14 @@ bool Onboard::dodge_window_clear() const
       continue;
     }
     const core::Vec2 d = core::Vec2{known.state->x_m, known.state->y_m} - me;
-    if (d.norm() > range) {
-      continue;
-    }
-    const bool follower = d.dot(heading) < 0.0 &&
-      std::abs(core::angle_diff(known.state->theta_rad, car_.theta_rad)) < kFollowerHeadingRad;
-    if (!follower) {
+    const double dist = d.norm();
+    const double turn = std::abs(core::angle_diff(known.state->theta_rad, car_.theta_rad));
+    // Cars heading our way are followers or leaders (the leader bounds the escape's end);
+    // a car coming the other way ahead of us is in the lane the escape borrows; anything else
+    // (crossing, turning) must not be close.
+    const bool same_way = turn < kFollowerHeadingRad;
+    const bool oncoming = !same_way && turn > core::kPi - kFollowerHeadingRad && d.dot(heading) > 0.0;
+    if ((oncoming && dist <= range) || (!same_way && dist <= kCloseByM)) {
       return false;
     }
   }
@@ -940,7 +946,7 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
     const double tau = now_s - plan_.t0_s;
     const auto & tr = plan_.trajectory;
     const bool driven = plan_.travelled_m >= plan_.distance_m.back() - 0.1 || tau >= tr.back().t_s;
-    if (driven) {
+    if (driven && !dodge_stalled_) {
       // Hand back: the interrupted layer (MDL / CDL) plans on from where the escape ended.
       dodging_ = false;
       block_.reset();
@@ -951,14 +957,33 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
     const auto next = std::upper_bound(tr.begin(), tr.end(), tau,
       [](double t, const kinematics::TrajectorySample & x) { return t < x.t_s; });
     const auto from = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (next - tr.begin()) - 1));
-    if (!sdl_->blocked(tr, from)) {
+    if (!dodge_stalled_ && !sdl_->blocked(tr, from, sdl_->params().abort_margin_m)) {
       return;
     }
-    // What the sensor has seen since makes the rest of the escape a collision: stop for the
-    // block and plan again from here.
-    dodging_ = false;
-    ++counters_.dodges_aborted;
-    next_plan_s_ = now_s;
+    if (!dodge_stalled_) {
+      ++counters_.dodges_aborted;
+      dodge_stalled_ = true;
+      next_escape_s_ = now_s;
+    }
+    // Mid-escape, what the sensor has seen since makes the rest of the escape a collision. The
+    // MDL may not take over (the lane centre is where the obstacle is): a new escape from
+    // here, else the car brakes on the old one's path and tries again every retry_s.
+    if (now_s < next_escape_s_) {
+      return;
+    }
+    const double reach = v_ * v_ / (2.0 * params_.a_max_mps2) + kBlockWatchM;
+    block_ = sdl_->blockage(setup_.corridor(), std::max(0.0, cs_ - kBlockBehindM), cs_ + reach);
+    if (!block_) {
+      dodging_ = false;  // nothing blocks any more: back to the interrupted layer
+      dodge_stalled_ = false;
+      next_plan_s_ = now_s;
+      return;
+    }
+    if (!block_->open_ended && try_dodge(now_s, lead)) {
+      dodge_stalled_ = false;
+    }
+    next_escape_s_ = now_s + sdl_->params().retry_s;
+    return;
   }
   const double brake_m = v_ * v_ / (2.0 * params_.a_max_mps2);
   const bool had_block = block_.has_value();
@@ -1071,10 +1096,14 @@ void Onboard::step(double now_s, double dt_s)
   if (block_ && !dodging_) {
     // SDL > CDL > MDL: whatever the other layers allow, the car stops before what its grid
     // says blocks the lane, until an escape around it starts.
-    const double front_cs = block_->begin_cs_m + params_.length_m - params_.rear_axle_offset_m;
+    const double front_cs = block_->begin_cs_m - sdl_->params().standoff_m + params_.length_m -
+                            params_.rear_axle_offset_m;
     const double stop_s = itinerary_s_of(front_cs - 0.5 * params_.length_m) +
                           0.5 * params_.length_m - kBlockStopMarginM;
     v_target = std::min(v_target, std::max(0.0, stop_law(stop_s, dt_s)));
+  }
+  if (dodge_stalled_) {
+    v_target = std::min(v_target, std::max(0.0, stop_law(front(), dt_s)));
   }
   // A car the laws hold at a standstill needs no plan; it plans as soon as it may move. An
   // escape being driven is the plan until it ends.

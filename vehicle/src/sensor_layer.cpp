@@ -52,9 +52,9 @@ void SensorLayer::sense(const kinematics::State & car, double now_s)
   grid_.prune_far(car.position(), params_.keep_radius_m);
 }
 
-bool SensorLayer::pose_blocked(double x_m, double y_m, double theta_rad) const
+bool SensorLayer::pose_blocked(double x_m, double y_m, double theta_rad, double margin_m) const
 {
-  return grid_.blocked({body_, x_m, y_m, theta_rad}, params_.body_margin_m);
+  return grid_.blocked({body_, x_m, y_m, theta_rad}, margin_m);
 }
 
 std::optional<Blockage> SensorLayer::blockage(const tiji::Corridor & corridor, double cs_from_m,
@@ -65,7 +65,7 @@ std::optional<Blockage> SensorLayer::blockage(const tiji::Corridor & corridor, d
   }
   const auto blocked_at = [&](double cs) {
     const core::Vec2 p = corridor.position(cs);
-    return pose_blocked(p.x(), p.y(), corridor.heading_rad(cs));
+    return pose_blocked(p.x(), p.y(), corridor.heading_rad(cs), params_.body_margin_m);
   };
   for (double cs = cs_from_m; cs <= cs_to_m; cs += kSearchStepM) {
     if (!blocked_at(cs)) {
@@ -87,11 +87,12 @@ std::optional<Blockage> SensorLayer::blockage(const tiji::Corridor & corridor, d
   return std::nullopt;
 }
 
-bool SensorLayer::blocked(const kinematics::Trajectory & trajectory, std::size_t from) const
+bool SensorLayer::blocked(const kinematics::Trajectory & trajectory, std::size_t from,
+                          double margin_m) const
 {
   for (std::size_t i = from; i < trajectory.size(); ++i) {
     const auto & s = trajectory[i].state;
-    if (pose_blocked(s.x_m, s.y_m, s.theta_rad)) {
+    if (pose_blocked(s.x_m, s.y_m, s.theta_rad, margin_m)) {
       return true;
     }
   }
@@ -122,7 +123,11 @@ escape::EscapeResult SensorLayer::plan_escape(const kinematics::State & start,
     pb.y_max_m = std::max(pb.y_max_m, p.y() + grow);
   }
   const double ahead = car_.length_m - car_.rear_axle_offset_m;
-  pb.is_valid = [&, lo, hi, ahead](double x, double y, double theta) {
+  const double margin =
+    pose_blocked(start.x_m, start.y_m, start.theta_rad, params_.body_margin_m)
+      ? params_.abort_margin_m  // a car already close to the obstacle (an escape replaced mid-way)
+      : params_.body_margin_m;
+  pb.is_valid = [&, lo, hi, ahead, margin](double x, double y, double theta) {
     // Rear axle and front bumper within the road either side of the lane centre.
     const core::Vec2 rear{x, y};
     const core::Vec2 front = rear + ahead * core::Vec2{std::cos(theta), std::sin(theta)};
@@ -132,7 +137,7 @@ escape::EscapeResult SensorLayer::plan_escape(const kinematics::State & start,
         return false;
       }
     }
-    return !pose_blocked(x, y, theta);
+    return !pose_blocked(x, y, theta, margin);
   };
   const auto t0 = std::chrono::steady_clock::now();
   escape::EscapeResult r = planner_.solve(pb);

@@ -5,10 +5,12 @@
 // car model holds at every step. It waits while somebody comes the other way.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "coopnav/core/angles.hpp"
 #include "coopnav/kinematics/footprint.hpp"
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/scenario/obstacles.hpp"
@@ -71,9 +73,15 @@ struct DodgeRun
   double free_flow_s{0.0};
 };
 
+// States of other vehicles heard at a given time.
+using Others = std::function<std::vector<wire::VehicleState>(double now_s)>;
+
+// Called after every step.
+using Watch = std::function<void(const Onboard & car, double now_s)>;
+
 DodgeRun drive(const map::CityMap & city, scenario::Trip trip,
-               const std::vector<sensing::Shape> & world, double max_s,
-               const std::vector<wire::VehicleState> & others = {})
+               const std::vector<sensing::Shape> & world, double max_s, const Others & others = {},
+               const Watch & watch = {})
 {
   trip.depart_s = 0.0;
   Onboard car(city, trip, OnboardParams{});
@@ -91,10 +99,12 @@ DodgeRun drive(const map::CityMap & city, scenario::Trip trip,
   double last_v = 0.0;
   for (int k = 0; k < static_cast<int>(max_s / kDt) && !car.ended(); ++k) {
     const double now = k * kDt;
-    for (auto st : others) {
-      st.stamp_s = now;
-      st.seq = static_cast<std::uint64_t>(k + 1);
-      car.on_state(st, now);
+    if (others) {
+      for (auto st : others(now)) {
+        st.stamp_s = now;
+        st.seq = static_cast<std::uint64_t>(k + 1);
+        car.on_state(st, now);
+      }
     }
     owner.before_step(car, now);
     car.step(now, kDt);
@@ -107,6 +117,9 @@ DodgeRun drive(const map::CityMap & city, scenario::Trip trip,
       run.obstacle_contacts += kinematics::footprints_overlap({body, x.x_m, x.y_m, x.theta_rad}, o) ? 1 : 0;
     }
     run.dodge_steps += car.dodging() ? 1 : 0;
+    if (watch) {
+      watch(car, now + kDt);
+    }
   }
   run.arrived = car.ended();
   run.counters = car.counters();
@@ -148,6 +161,68 @@ TEST(Dodge, AroundParkedCarsOnTheBuiltInCity)
                 run.counters.escape_plan_median_ms, run.trip_s, run.free_flow_s);
   }
   EXPECT_GE(met, 5);
+}
+
+// A car standing in the opposite lane beside the parked car (heard, heading the other way)
+// until 10 s after ours came near: ours waits at its standoff, dodges once the other has
+// gone, and never touches either.
+TEST(Dodge, WaitsWhileSomebodyComesTheOtherWay)
+{
+  const map::CityMap & city = grid4();
+  const auto obstacles = all_obstacles(city);
+  const auto world = shapes(obstacles);
+  scenario::ScenarioParams p;
+  p.vehicles = 15;
+  const auto fleet = scenario::make_trips(city, p);
+  const auto trip = std::find_if(fleet.begin(), fleet.end(), [&](const auto & t) {
+    return obstacles_on_route(t, obstacles) == 1 && !t.dynamic_obstacle;
+  });
+  ASSERT_NE(trip, fleet.end());
+  const auto obstacle = std::find_if(obstacles.begin(), obstacles.end(), [&](const auto & o) {
+    return std::find(trip->route.edges.begin(), trip->route.edges.end(), o.tg_edge) !=
+           trip->route.edges.end();
+  });
+  wire::VehicleState other;
+  other.vehicle_id = 999;
+  other.kind = wire::VehicleKind::KIND_AGENT;
+  other.state = wire::LayerState::STATE_FREE;
+  const core::Vec2 left{-std::sin(obstacle->heading_rad), std::cos(obstacle->heading_rad)};
+  const core::Vec2 at = obstacle->centre + 4.0 * left;  // centre of the opposite lane
+  other.x_m = at.x();
+  other.y_m = at.y();
+  other.theta_rad = core::wrap_angle(obstacle->heading_rad + core::kPi);
+  other.length_m = 4.0;
+  other.width_m = 1.8;
+  const sensing::Shape other_box = sensing::box(at, other.theta_rad, 4.0, 1.8);
+  // The other car leaves 10 s after ours came within 30 m of the parked car.
+  double near_s = -1.0;
+  const auto there = [&](double now) { return near_s < 0.0 || now < near_s + 10.0; };
+  const auto others = [&](double now) {
+    return there(now) ? std::vector<wire::VehicleState>{other} : std::vector<wire::VehicleState>{};
+  };
+  int touches_other = 0;
+  double dodge_start_s = -1.0;
+  double gone_s = 0.0;
+  const auto watch = [&](const Onboard & car, double now) {
+    const auto & x = car.car_state();
+    if (near_s < 0.0 && (x.position() - obstacle->centre).norm() < 30.0) {
+      near_s = now;
+    }
+    gone_s = near_s + 10.0;
+    const kinematics::PlacedFootprint me{kinematics::Footprint::from(car.car_params()), x.x_m,
+                                         x.y_m, x.theta_rad};
+    touches_other += there(now) && kinematics::footprints_overlap(me, other_box) ? 1 : 0;
+    if (car.dodging() && dodge_start_s < 0.0) {
+      dodge_start_s = now;
+    }
+  };
+  const DodgeRun run = drive(city, *trip, world, 600.0, others, watch);
+  EXPECT_TRUE(run.arrived);
+  EXPECT_EQ(run.obstacle_contacts, 0);
+  EXPECT_EQ(touches_other, 0);
+  EXPECT_GT(run.counters.dodges_deferred, 0) << "it waited for the other car";
+  EXPECT_GE(dodge_start_s, gone_s) << "the first dodge came after the other car had gone";
+  EXPECT_GE(run.counters.dodges_completed, 1);
 }
 
 }  // namespace

@@ -117,7 +117,7 @@ struct OnboardCounters
   int blockages{0};                ///< blocked stretches of the lane ahead found by the grid
   int dodges{0};                   ///< escapes started (state Dodge)
   int dodges_completed{0};         ///< escapes driven to their end (control handed back)
-  int dodges_aborted{0};           ///< escapes dropped because the grid blocked their rest
+  int dodges_aborted{0};           ///< escapes whose rest the grid blocked (replaced by a new one)
   int escape_failures{0};          ///< escape solves without an exact solution
   int dodges_deferred{0};          ///< attempts put off: oncoming traffic, or no room before a stop
   int lane_blocked{0};             ///< blockages still blocked 40 m on (no escape is tried)
@@ -367,6 +367,7 @@ private:
   std::optional<SensorLayer> sdl_;
   std::optional<Blockage> block_;  ///< the blocked stretch ahead, from the last grid test
   bool dodging_{false};
+  bool dodge_stalled_{false};  ///< dodging, but the rest of the escape is blocked: braking
   double last_step_s_{0.0};
   double next_escape_s_{-1e300};
   bool departed_{false};

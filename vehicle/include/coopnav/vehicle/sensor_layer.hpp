@@ -24,7 +24,15 @@ struct SensorLayerParams
   escape::EscapeParams escape;
   double keep_radius_m{60.0};      ///< grid cells further than this from the car are forgotten
   double body_margin_m{0.3};       ///< footprint growth in every test against the grid
-  double dodge_range_m{15.0};      ///< plan an escape once the block is this close (rear axle)
+  /// An escape being driven is dropped only if its rest meets the grid with this smaller
+  /// margin, and a new one may start from a pose that is blocked only with the full margin:
+  /// the grid grows as the car passes the obstacle, by a cell or two near its edges.
+  double abort_margin_m{0.1};
+  double dodge_range_m{18.0};      ///< plan an escape once the block is this close (rear axle)
+  /// Waiting for an escape, the car stops this far (rear axle) before the first blocked pose:
+  /// it only drives forward, and swerving around a parked car takes room (an escape from
+  /// right behind it does not exist, measured: every solve failed).
+  double standoff_m{10.0};
   double goal_clear_m{3.0};        ///< goal stretch begins this far past the last blocked pose
   double goal_stretch_m{10.0};     ///< ... and is this long
   double left_m{4.0};              ///< an escape stays within this far left of the lane centre
@@ -65,8 +73,9 @@ public:
   std::optional<Blockage> blockage(const tiji::Corridor & corridor, double cs_from_m,
                                    double cs_to_m) const;
 
-  /// True if a pose of `trajectory` from sample `from` on is blocked by the grid.
-  bool blocked(const kinematics::Trajectory & trajectory, std::size_t from) const;
+  /// True if a pose of `trajectory` from sample `from` on is blocked by the grid (footprint
+  /// grown by margin_m).
+  bool blocked(const kinematics::Trajectory & trajectory, std::size_t from, double margin_m) const;
 
   /// An escape from `start` (rear axle at corridor arc length start_cs_m) around `block` to
   /// the lane stretch [goal_cs_m, goal_cs_m + stretch_m], every state checked against the
@@ -81,7 +90,7 @@ public:
   std::size_t occupied_cells() const { return grid_.occupied_cells(); }
 
 private:
-  bool pose_blocked(double x_m, double y_m, double theta_rad) const;
+  bool pose_blocked(double x_m, double y_m, double theta_rad, double margin_m) const;
 
   kinematics::CarParams car_;
   kinematics::Footprint body_;
