@@ -60,7 +60,9 @@ if rows:
     f.check(all(int(r["seed"]) == 3 + int(r["run"]) for r in rows), "run r uses seed 3 + r")
     finished = [r for r in rows if r["status"] == "ok" or r["status"].startswith("failed:")]
     f.check(len(finished) == len(rows), f"every run finished ({[r['status'] for r in rows]})")
-    always_empty = {"exit_codes", "order_ack_round_trip_s_median", "vehicles_unobserved"}  # empty when all is well
+    # Empty when all is well; the escape times are empty without static obstacles (no escape).
+    always_empty = {"exit_codes", "order_ack_round_trip_s_median", "vehicles_unobserved",
+                    "escape_plan_ms_median", "escape_plan_ms_p99"}
     empty = sorted({k for r in finished for k, v in r.items() if v == "" and k not in always_empty})
     f.check(not empty, f"every field of the finished runs filled ({empty})")
     f.check(all(int(r["vehicles"]) == int(r["n"]) for r in finished), "fleet.vehicles = N in every run")

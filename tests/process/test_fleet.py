@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """deploy/fleet run on one vendor (default: the default fleet, 20 vehicles on the built-in
-city; --set changes it): every agent arrives, no collision, the summary is complete, and no
-process is left behind. A --map that does not exist makes the test report SKIPPED (exit 77)."""
+city; --set changes it): every agent arrives, no collision (with each other or a static
+obstacle), the summary is complete, and no process is left behind. With --obstacles the cars
+must have dodged. A --map that does not exist makes the test report SKIPPED (exit 77)."""
 import argparse
 import json
 import shutil
@@ -16,12 +17,16 @@ parser.add_argument("--out", required=True)
 parser.add_argument("--set", action="append", default=[], dest="sets")
 parser.add_argument("--map", help="map file; the test is skipped when it is absent")
 parser.add_argument("--timeout", type=float, default=400.0)
+parser.add_argument("--obstacles", type=int, default=0,
+                    help="static obstacles (obstacles.count): then the cars must dodge them")
 args = parser.parse_args()
 if args.map:
     if not Path(args.map).exists():
         print(f"[  SKIPPED ] {args.map} not found (needs ../shared/maps beside the checkout)")
         raise SystemExit(77)
     args.sets.append(f"map={args.map}")
+if args.obstacles:
+    args.sets.append(f"obstacles.count={args.obstacles}")
 out = Path(args.out)
 shutil.rmtree(out, ignore_errors=True)
 
@@ -55,6 +60,13 @@ if summary:
     f.check(summary["processes_started"] == n + k + 1, f"{n + k + 1} processes started ({summary['processes_started']})")
     f.check(summary["arrived"] == n - n_dyn, f"every agent arrived ({summary['arrived']}/{n - n_dyn})")
     f.check(summary["collisions"] == 0, f"no collision ({summary['collisions']})")
+    f.check(summary["static_collisions"] == 0,
+            f"no collision with a static obstacle ({summary['static_collisions']} of {summary['static_obstacles']} obstacles)")
+    if args.obstacles:
+        f.check(summary["static_obstacles"] == args.obstacles, f"{args.obstacles} static obstacles placed")
+        f.check(summary["dodges"] > 0 and summary["dodges_completed"] > 0,
+                f"cars dodged them (started {summary['dodges']}, completed {summary['dodges_completed']}, "
+                f"escape median {summary['escape_plan_ms_median']} ms, p99 {summary['escape_plan_ms_p99']} ms)")
     f.check(summary["vehicles_unobserved"] == [],
             f"the observer heard every vehicle that departed (never heard: {summary['vehicles_unobserved']})")
     f.check(summary["sim_time_s"] > 10.0, f"the run lasted {summary['sim_time_s']} s of sim time")

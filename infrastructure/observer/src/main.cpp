@@ -79,6 +79,16 @@ int run_observer(const config::Config & cfg)
                            o.centre.x(), o.centre.y(), o.heading_rad});
     }
     monitor.set_obstacles(std::move(obstacles));
+    // The ground truth beside the trace, for the viewer (deploy/lib/viewer.py reads it).
+    nlohmann::json boxes = nlohmann::json::array();
+    for (const auto & o : fleet.obstacles) {
+      boxes.push_back({{"id", o.id}, {"x", o.centre.x()}, {"y", o.centre.y()},
+                       {"theta", o.heading_rad}, {"length_m", o.length_m}, {"width_m", o.width_m},
+                       {"tg_edge", o.tg_edge}});
+    }
+    if (!fleet.obstacles.empty()) {
+      runtime::write_output(cfg, "static_obstacles.json", boxes);
+    }
   }
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, 2.0 * cfg.get_double("fleet.state_rate_hz"));
