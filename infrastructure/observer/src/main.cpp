@@ -39,12 +39,12 @@ int run_observer(const config::Config & cfg)
     mw::make_participant(runtime::participant_config(cfg, "observer", runtime::Role::Observer, 0));
   spdlog::info("watching {} vehicles on {}, vendor {}", fleet.trips.size(), cfg.get_string("map"),
                mw::to_string(participant->vendor()));
-  // The one reader of the whole fleet: every tile with a road (docs/ARCHITECTURE.md).
-  const mw::EndpointOptions everywhere{runtime::partitions_of(
-    loc, loc ? locality::road_tiles(*fleet.city, loc->tiling, 10.0) : std::set<locality::Tile>{})};
+  // The one reader of the whole fleet: every tile (docs/ARCHITECTURE.md), by one wildcard.
+  const mw::EndpointOptions everywhere{loc ? std::vector<std::string>{locality::Tiling::all_tiles()}
+                                           : std::vector<std::string>{}};
   if (loc) {
-    spdlog::info("locality: reads all {} road tiles of {} m", everywhere.partitions.size(),
-                 loc->tiling.tile_m());
+    spdlog::info("locality: reads every tile of {} m (partition '{}')", loc->tiling.tile_m(),
+                 locality::Tiling::all_tiles());
   }
   mw::Subscription<wire::VehicleState> states(*participant, everywhere);
   mw::Subscription<wire::RouteAnnouncement> routes(*participant, everywhere);

@@ -1,8 +1,10 @@
 // SDL escape benchmark (W5): seeded blocking situations on a straight two-lane street. A box
 // (parked car, skip) covers part of the right lane 10-22 m ahead of a car at 0-6 m/s; the car
 // scans it (3 scans while approaching), builds its OctoMap grid, and asks OMPL's control
-// planner (RRT, then SST) for an escape to the right lane 8 m past the box, each candidate
-// state checked against the grid and the street's edges. Reported per planner: success
+// planner (RRT, then SST) for an escape to the right lane 8 m past the box (and, with
+// --goal-along, anywhere on that stretch of it), each candidate state checked against the grid
+// and the street's edges. The defaults are the vehicle's (deploy/config/default.yaml escape.*:
+// 0.2 s budget, a 10 m goal stretch, 0.2 rad, any speed). Reported per planner: success
 // (exact solution within the budget), time median / p90 / p99, and ground-truth checks of
 // every solution (footprint against the true box, every bound at every step). Also the cost
 // of one scan, one grid insertion and one swept-footprint query.
@@ -75,7 +77,7 @@ int main(int argc, char ** argv)
   CLI::App app{"bench_escape: SDL escape planning (range sensor -> OctoMap -> OMPL control "
                "planner) over seeded blocking situations; prints Markdown tables"};
   int cases = 200;
-  double budget_ms = 200.0;
+  double budget_ms = 200.0;  // escape.solve_time_s
   unsigned seed = 1;
   app.add_option("--cases", cases, "blocking situations")->check(CLI::PositiveNumber);
   app.add_option("--budget-ms", budget_ms, "OMPL solve budget per problem")->check(CLI::PositiveNumber);
@@ -83,6 +85,8 @@ int main(int argc, char ** argv)
   sensing::RangeSensorParams sensor_params;
   occupancy::GridParams grid_params;
   escape::EscapeParams escape_params;
+  escape_params.goal_heading_tolerance_rad = 0.2;  // escape.goal_heading_tolerance_rad
+  escape_params.goal_speed_tolerance_mps = 6.0;    // escape.goal_speed_tolerance_mps
   app.add_option("--rays", sensor_params.rays, "sensor rays");
   app.add_option("--range", sensor_params.range_m, "sensor range [m]");
   app.add_option("--resolution", grid_params.resolution_m, "grid cell [m]");
@@ -94,7 +98,7 @@ int main(int argc, char ** argv)
   app.add_option("--step", escape_params.propagation_step_s, "OMPL propagation step [s]");
   app.add_option("--max-steps", escape_params.max_control_steps, "longest control duration [steps]");
   app.add_option("--speed-tolerance", escape_params.goal_speed_tolerance_mps, "goal speed tolerance [m/s]");
-  double goal_along_m = 0.0;
+  double goal_along_m = 10.0;  // escape.goal_stretch_m
   app.add_option("--goal-along", goal_along_m,
                  "the goal region reaches this far along the lane beyond the goal [m] (0 = a point)");
   CLI11_PARSE(app, argc, argv);

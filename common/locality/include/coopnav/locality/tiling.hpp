@@ -42,6 +42,11 @@ public:
   std::set<Tile> tiles_along(const std::vector<core::Vec2> & points, double r_m) const;
 
   static std::string partition(const Tile & t);
+  /// The DDS partition expression that matches every tile's partition (both vendors match
+  /// partition names with fnmatch-style wildcards). One name instead of one per tile keeps a
+  /// reader's discovery announcement small: with the 232 tile names of Krems it was 3.7 KB, sent
+  /// in 3 fragments, and Cyclone 0.10 repairs a lost fragment of a retransmitted sample slowly.
+  static std::string all_tiles() { return "tile_*"; }
   static std::vector<std::string> partitions(const std::vector<Tile> & tiles);
   static std::vector<std::string> partitions(const std::set<Tile> & tiles);
 
