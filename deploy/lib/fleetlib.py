@@ -321,7 +321,11 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
                 done = n - len(fleet.running("vehicle-"))
                 print(f"  t={now - epoch:6.1f} s  vehicles done {done}/{n}", file=sys.stderr)
             time.sleep(0.2)
-        if not timed_out and not interrupted:
+        # Every vehicle may have refused its configuration before the loop looked (a slow start).
+        bad = [name for name, p in fleet.children.items() if p.poll() == 2]
+        if bad and not config_error:
+            config_error = last_line(out / "logs" / f"{bad[0]}.log")
+        if not timed_out and not interrupted and not config_error:
             time.sleep(cfg["observer.settle_s"])
     finally:
         fleet.stop_all()
