@@ -108,7 +108,7 @@ infrastructure.republish_s: {type: double, min: 0.1, max: 60.0, unit: "s (sim)",
 obstacles.count: {type: int, min: 0, max: 1000, description: "Static obstacles (parked cars, boxes) placed on lanes of two-way streets, at most one per street, seeded by fleet.seed. Every process derives the same list; the observer checks collisions against it and the vehicles' range sensors see it. 0 = none, and the vehicles' sensor-driven layer is off."}
 obstacles.length_m: {type: double, min: 0.5, max: 30.0, unit: m, description: "Length of each static obstacle (along its lane)."}
 obstacles.width_m: {type: double, min: 0.2, max: 10.0, unit: m, description: "Width of each static obstacle (across its lane)."}
-obstacles.lateral_offset_m: {type: double, min: -5.0, max: 5.0, unit: m, description: "An obstacle's centre lies this far right of its lane's centre line (1.2 m with a 1.8 m width: a parked car sticking 0.3 m past the centre line into a 3.5 m lane, so a car must dodge into the opposite lane)."}
+obstacles.lateral_offset_m: {type: double, min: -5.0, max: 5.0, unit: m, description: "An obstacle's centre lies this far right of its lane's centre line (1.2 m with a 1.8 m width: a parked car from 0.3 m to 2.1 m right of the lane centre, sticking out of a 3.5 m lane's kerb by 0.35 m; a 1.8 m car cannot pass inside its lane and must dodge into the opposite one)."}
 obstacles.clear_of_crossroads_m: {type: double, min: 0.0, max: 500.0, unit: m, description: "Clear road between an obstacle and the stop line and clearing point at either end of its lane, so a car that dodges is back in its lane before it has to stop for the crossroad."}
 
 sensor.range_m: {type: double, min: 1.0, max: 200.0, unit: m, description: "Onboard range sensor (a planar scan from the front bumper): longest measured distance."}
@@ -124,7 +124,7 @@ occupancy.keep_radius_m: {type: double, min: 10.0, max: 1000.0, unit: m, descrip
 escape.planner: {type: enum, values: [rrt, sst], description: "OMPL control planner of the sensor-driven escape (Dodge): rrt (ompl::control::RRT, fastest to a first solution) or sst."}
 escape.solve_time_s: {type: double, min: 0.005, max: 5.0, unit: "wall s", description: "Budget of one escape solve (OMPL's timed termination)."}
 escape.goal_heading_tolerance_rad: {type: double, min: 0.01, max: 1.0, unit: rad, description: "An escape ends with the car's heading this close to its lane's."}
-escape.goal_position_tolerance_m: {type: double, min: 0.05, max: 5.0, unit: m, description: "An escape ends with the rear axle this close to its lane's centre line (and on the goal stretch)."}
+escape.goal_position_tolerance_m: {type: double, min: 0.05, max: 5.0, unit: m, description: "An escape ends with the rear axle this close to its lane's centre line and to the goal stretch."}
 escape.goal_speed_tolerance_mps: {type: double, min: 0.1, max: 40.0, unit: m/s, description: "An escape ends with a speed this close to the goal speed (max(2, the car's speed at the start)); a wide tolerance lets it end at any speed, from which Tiji takes over."}
 escape.goal_stretch_m: {type: double, min: 0.0, max: 100.0, unit: m, description: "The escape may end anywhere on this stretch of the lane, beginning escape.goal_clear_m past the last blocked pose (a stretch, not a point, is what lets the RRT succeed within its budget: bench_escape)."}
 escape.goal_clear_m: {type: double, min: 0.0, max: 50.0, unit: m, description: "The goal stretch begins this far (rear axle, along the lane) past the last pose of the car that the grid blocks."}
@@ -135,7 +135,7 @@ escape.standoff_m: {type: double, min: 0.0, max: 100.0, unit: m, description: "W
 escape.left_m: {type: double, min: 0.0, max: 20.0, unit: m, description: "An escape keeps the car's rear axle and front at most this far left of its lane's centre line (into the opposite lane)."}
 escape.right_m: {type: double, min: 0.0, max: 20.0, unit: m, description: "... and at most this far right of it."}
 escape.retry_s: {type: double, min: 0.05, max: 60.0, unit: "s (sim)", description: "After an escape that could not be planned (or not started: oncoming traffic), the next attempt comes this much later."}
-escape.oncoming_clear_m: {type: double, min: 0.0, max: 1000.0, unit: m, description: "A dodge starts only when no vehicle heard coming the other way is this close ahead (and nobody crossing or turning within 25 m): the escape borrows the opposite lane, and only the CDL's picture says who is coming."}
+escape.oncoming_clear_m: {type: double, min: 0.0, max: 1000.0, unit: m, description: "A dodge starts only when no vehicle heard coming the other way (or dodging ahead of us) is within this distance plus the escape's duration times the car's top speed, and nobody crossing or turning within 25 m: the escape borrows the opposite lane, and only the CDL's picture says who is coming (silent cars count where they would be by now, until the picture forgets them after 30 s)."}
 
 observer.collision_margin_m: {type: double, min: 0.0, max: 5.0, unit: m, description: "Footprints are grown by this margin before the ground-truth collision test."}
 observer.trace: {type: bool, description: "Write every received state to trace.jsonl and every coordination message (routes, orders, ACKs, slots, releases) to protocol.jsonl, for replay and tests."}

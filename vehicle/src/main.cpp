@@ -44,6 +44,12 @@ vehicle::SensorLayerParams sensor_layer_params(const config::Config & cfg)
   p.right_m = cfg.get_double("escape.right_m");
   p.retry_s = cfg.get_double("escape.retry_s");
   p.oncoming_clear_m = cfg.get_double("escape.oncoming_clear_m");
+  // A car waiting at its standoff must be close enough to plan, or it waits for ever.
+  if (p.standoff_m >= p.dodge_range_m) {
+    throw config::ConfigError("escape.standoff_m: " + std::to_string(p.standoff_m) +
+                              " must be below escape.dodge_range_m (" +
+                              std::to_string(p.dodge_range_m) + ")");
+  }
   return p;
 }
 
@@ -160,7 +166,6 @@ int run_vehicle(const config::Config & cfg)
   double last_s = ticker.next();
   bool announced_departure = false;
   bool dodging = false;
-  int aborted = 0;
   int result = runtime::kExitFailure;
   std::string outcome = "stopped";
   while (!runtime::stop_requested()) {
@@ -224,10 +229,9 @@ int run_vehicle(const config::Config & cfg)
                      "solves so far {}, of which failed {})", now, onboard.s_m(),
                      c.escape_failures + c.dodges, c.escape_failures);
       } else {
-        spdlog::info("t={:.1f} s: escape {} at s={:.1f} m, control back to the interrupted layer",
-                     now, c.dodges_aborted > aborted ? "ended by the grid" : "done",
-                     onboard.s_m());
-        aborted = c.dodges_aborted;
+        spdlog::info("t={:.1f} s: Dodge over at s={:.1f} m ({} escapes, {} of them cut short by "
+                     "the grid), control back to the interrupted layer",
+                     now, onboard.s_m(), c.dodges, c.dodges_aborted);
       }
     }
     if (onboard.departed() && !announced_departure) {

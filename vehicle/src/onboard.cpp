@@ -22,6 +22,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // angle of ours, is in our lane; crossing and oncoming traffic is the crossroad's business.
 constexpr double kSameLaneLateralM = 2.0;
 constexpr double kSameLaneHeadingRad = 0.9;
+// A dodging car whose centre is this close to our path reaches over our lane: two 1.8 m wide
+// bodies and 0.5 m between them [m].
+constexpr double kDodgerLateralM = 2.3;
 // Vehicles are forgotten only after their END, or after this long without a state (a car
 // that fell silent stays an obstacle where it was last seen until then).
 constexpr double kForgetAfterS = 30.0;
@@ -68,10 +71,8 @@ constexpr double kCreepMps = 1.0;
 constexpr double kCreepAccelMps2 = 0.5;
 // Below this the car counts as standing (and a standing car the laws hold needs no plan).
 constexpr double kStandstillMps = 0.05;
-// The SDL: a dodge needs to know who is coming, and only fresh states say it [s]; the car
-// stops its front this far before the first blocked pose [m]; the lane ahead is tested for
+// The SDL: the car stops its front this far before its standoff point [m]; the lane ahead is tested for
 // blockages this far beyond the braking distance [m] (the sensor's range is what limits it).
-constexpr double kOncomingMemoryS = 3.0;
 constexpr double kBlockStopMarginM = 0.5;
 constexpr double kBlockWatchM = 40.0;
 // An escape replaced mid-way looks for the obstacle from this far behind the car [m].
@@ -523,6 +524,18 @@ std::optional<Onboard::Leader> Onboard::leader(double now_s) const
     const double lateral = (itinerary_.position(s_other) - p).norm();
     const double dheading =
       std::abs(core::wrap_angle(itinerary_.heading_rad(s_other) - st.theta_rad));
+    // A car dodging an obstacle (STATE_DODGE) stands or moves partly in our lane whatever its
+    // heading: it is in our way if its body reaches over our lane. One coming our way is
+    // taken as standing (the stop law stops us behind it; it is getting out of our lane).
+    const bool dodger = st.state == wire::LayerState::STATE_DODGE;
+    if (dodger && lateral <= kDodgerLateralM && dheading > kSameLaneHeadingRad) {
+      const double rear_s = s_other - 0.5 * st.length_m;
+      if (!best || rear_s < best_key) {
+        best = Leader{rear_s, 0.0, id};
+        best_key = rear_s;
+      }
+      continue;
+    }
     bool in_lane = lateral <= kSameLaneLateralM && dheading <= kSameLaneHeadingRad;
     if (!in_lane) {
       const double cs = corridor_s_of(s_other);
@@ -893,32 +906,40 @@ double Onboard::rear_cs_for_front(double s_front_m) const
          (0.5 * params_.length_m - params_.rear_axle_offset_m);
 }
 
-bool Onboard::dodge_window_clear() const
+bool Onboard::dodge_window_clear(double range_m) const
 {
   const core::Vec2 me = body_centre();
   const core::Vec2 heading{std::cos(car_.theta_rad), std::sin(car_.theta_rad)};
-  const double range = sdl_->params().oncoming_clear_m;
   for (const auto & [id, known] : picture_.vehicles()) {
-    if (id == trip_.vehicle_id || !known.on_road() ||
-        known.received_s < last_step_s_ - kOncomingMemoryS) {
+    if (id == trip_.vehicle_id || !known.on_road()) {
       continue;
     }
-    const core::Vec2 d = core::Vec2{known.state->x_m, known.state->y_m} - me;
+    // Where it is now if it kept going (a car that fell silent stays where it would be: the
+    // picture forgets it only after kForgetAfterS).
+    const double age = std::max(0.0, last_step_s_ - known.received_s);
+    const double travel = known.state->v_mps * age;
+    const core::Vec2 at{known.state->x_m + travel * std::cos(known.state->theta_rad),
+                        known.state->y_m + travel * std::sin(known.state->theta_rad)};
+    const core::Vec2 d = at - me;
     const double dist = d.norm();
+    const double ahead = d.dot(heading);
+    const double aside = std::abs(heading.x() * d.y() - heading.y() * d.x());
     const double turn = std::abs(core::angle_diff(known.state->theta_rad, car_.theta_rad));
-    // Cars heading our way are followers or leaders (the leader bounds the escape's end);
-    // a car coming the other way ahead of us is in the lane the escape borrows; anything else
+    // Cars heading our way in our lane are followers or the leader (which bounds the escape's
+    // end); one heading our way but beside our lane ahead is dodging itself, in the lane the
+    // escape borrows; a car coming the other way ahead is in that lane too; anything else
     // (crossing, turning) must not be close.
     const bool same_way = turn < kFollowerHeadingRad;
-    const bool oncoming = !same_way && turn > core::kPi - kFollowerHeadingRad && d.dot(heading) > 0.0;
-    if ((oncoming && dist <= range) || (!same_way && dist <= kCloseByM)) {
+    const bool oncoming = !same_way && turn > core::kPi - kFollowerHeadingRad && ahead > 0.0;
+    const bool dodging_ahead = same_way && ahead > 0.0 && aside > kSameLaneLateralM;
+    if (((oncoming || dodging_ahead) && dist <= range_m) || (!same_way && dist <= kCloseByM)) {
       return false;
     }
   }
   return true;
 }
 
-bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead)
+bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead, bool check_window)
 {
   const SensorLayerParams & p = sdl_->params();
   next_escape_s_ = now_s + p.retry_s;
@@ -932,14 +953,22 @@ bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead)
   if (lead) {
     limit_cs = std::min(limit_cs, rear_cs_for_front(lead->rear_s - params_.min_gap_m));
   }
-  const double stretch = std::min(p.goal_stretch_m, limit_cs - goal_cs);
-  if (stretch < 0.0 || !dodge_window_clear()) {
+  const double stretch =
+    std::min(p.goal_stretch_m, limit_cs - goal_cs - p.escape.goal_position_tolerance_m);
+  if (stretch < 0.0 || (check_window && !dodge_window_clear(p.oncoming_clear_m))) {
     ++counters_.dodges_deferred;
     return false;
   }
   escape::EscapeResult r = sdl_->plan_escape(car_, setup_.corridor(), cs_, goal_cs, stretch);
   if (!r.success || r.trajectory.size() < 2) {
     ++counters_.escape_failures;
+    return false;
+  }
+  // The window must hold for the whole escape: a car coming the other way at top speed covers
+  // its duration times that speed on top of the margin.
+  if (check_window &&
+      !dodge_window_clear(p.oncoming_clear_m + r.trajectory.back().t_s * trip_.v_max_mps)) {
+    ++counters_.dodges_deferred;
     return false;
   }
   install_plan(std::move(r.trajectory), now_s, true, false);
@@ -952,9 +981,10 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
 {
   sdl_->sense(car_, now_s);
   if (dodging_) {
-    const double tau = now_s - plan_.t0_s;
+    // The escape is followed by distance along its path (the speed laws may slow the car).
     const auto & tr = plan_.trajectory;
-    const bool driven = plan_.travelled_m >= plan_.distance_m.back() - 0.1 || tau >= tr.back().t_s;
+    const auto & dist = plan_.distance_m;
+    const bool driven = plan_.travelled_m >= dist.back() - 0.1;
     if (driven && !dodge_stalled_) {
       // Hand back: the interrupted layer (MDL / CDL) plans on from where the escape ended.
       dodging_ = false;
@@ -963,9 +993,8 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
       next_plan_s_ = now_s;
       return;
     }
-    const auto next = std::upper_bound(tr.begin(), tr.end(), tau,
-      [](double t, const kinematics::TrajectorySample & x) { return t < x.t_s; });
-    const auto from = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (next - tr.begin()) - 1));
+    const auto next = std::upper_bound(dist.begin(), dist.end(), plan_.travelled_m);
+    const auto from = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (next - dist.begin()) - 1));
     if (!dodge_stalled_ && !sdl_->blocked(tr, from, sdl_->params().abort_margin_m)) {
       return;
     }
@@ -988,7 +1017,9 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
       next_plan_s_ = now_s;
       return;
     }
-    if (!block_->open_ended && try_dodge(now_s, lead)) {
+    // Already in the opposite lane: waiting for it to clear would wait for the cars that
+    // stopped for us (they see STATE_DODGE in their lane). The new escape leads out of it.
+    if (!block_->open_ended && try_dodge(now_s, lead, false)) {
       dodge_stalled_ = false;
     }
     next_escape_s_ = now_s + sdl_->params().retry_s;
@@ -1008,7 +1039,7 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
   }
   if (!block_->open_ended && block_->begin_cs_m - cs_ <= sdl_->params().dodge_range_m &&
       now_s >= next_escape_s_) {
-    try_dodge(now_s, lead);
+    try_dodge(now_s, lead, true);
   }
 }
 
@@ -1022,8 +1053,9 @@ void Onboard::drive(double now_s, double dt_s, double v_target)
   // a crossroad, the car drives at the laws' pace: the slot was sized, and the commitment
   // checked, for the fastest approach and crossing the laws allow.
   const Pass * pass = next_pass();
+  // Not while dodging: the escape's speed profile is what its path was checked with.
   const bool max_effort =
-    pass && ((pass->committed && front() > pass->where.entry_s_m - kMaxEffortBeforeEntryM) ||
+    !dodging_ && pass && ((pass->committed && front() > pass->where.entry_s_m - kMaxEffortBeforeEntryM) ||
              (pass->slot && !pass->committed && !(plan_.fixed && plan_.success)));
   if (!max_effort && !tr.empty() && tau < tr.back().t_s) {
     // The plan's acceleration at this time, never above the laws'. A failed plan (the best

@@ -79,8 +79,9 @@ std::vector<Collision> CollisionMonitor::check(double t_s)
     for (std::size_t k = 0; k < obstacles_.size(); ++k) {
       const auto & o = obstacles_[k];
       const core::Vec2 oc = o.body.centre(o.x_m, o.y_m, o.theta_rad);
-      const double reach = 0.5 * std::hypot(a.fp.body.length_m, a.fp.body.width_m) +
-                           0.5 * std::hypot(o.body.length_m, o.body.width_m) + 2.0 * margin_m_;
+      const double m2 = 2.0 * margin_m_;  // bounding circles of the grown rectangles
+      const double reach = 0.5 * std::hypot(a.fp.body.length_m + m2, a.fp.body.width_m + m2) +
+                           0.5 * std::hypot(o.body.length_m + m2, o.body.width_m + m2);
       if (std::hypot(a.fp.x_m - oc.x(), a.fp.y_m - oc.y()) > reach ||
           !kinematics::footprints_overlap(a.fp, o, margin_m_)) {
         continue;

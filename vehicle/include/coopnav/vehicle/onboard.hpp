@@ -117,7 +117,7 @@ struct OnboardCounters
   int blockages{0};                ///< blocked stretches of the lane ahead found by the grid
   int dodges{0};                   ///< escapes started (state Dodge)
   int dodges_completed{0};         ///< escapes driven to their end (control handed back)
-  int dodges_aborted{0};           ///< escapes whose rest the grid blocked (replaced by a new one)
+  int dodges_aborted{0};           ///< escapes whose rest the grid blocked (the car brakes, plans anew)
   int escape_failures{0};          ///< escape solves without an exact solution
   int dodges_deferred{0};          ///< attempts put off: oncoming traffic, or no room before a stop
   int lane_blocked{0};             ///< blockages still blocked 40 m on (no escape is tried)
@@ -327,10 +327,12 @@ private:
   double rear_cs_for_front(double s_front_m) const;
   /// SDL, once per step: sense, find the blockage ahead, start, watch and end a dodge.
   void sensor_layer_step(double now_s, const std::optional<Leader> & lead);
-  /// Starts a dodge around block_ if there is room and nobody is coming; false otherwise.
-  bool try_dodge(double now_s, const std::optional<Leader> & lead);
-  /// No vehicle heard within oncoming_clear_m, other than cars behind us on our heading.
-  bool dodge_window_clear() const;
+  /// Starts a dodge around block_ if there is room and (check_window) nobody is coming; false
+  /// otherwise.
+  bool try_dodge(double now_s, const std::optional<Leader> & lead, bool check_window);
+  /// Nobody coming the other way (or dodging ahead of us) within range_m, and nobody crossing
+  /// or turning close by: the escape may borrow the opposite lane.
+  bool dodge_window_clear(double range_m) const;
   /// Makes `trajectory` (starting now) the plan the car executes.
   void install_plan(kinematics::Trajectory trajectory, double now_s, bool success, bool fixed);
   bool others_inside_or_coming(const Pass & pass, double now_s, double my_clear_s,

@@ -42,7 +42,7 @@ struct EscapeProblem
   /// The goal region reaches this far beyond `goal` along the goal's heading [m]: an escape
   /// back onto a lane may end anywhere on that stretch of it (0 = around `goal` only). A
   /// stretch rather than a point is what makes the RRT find escapes within its budget
-  /// (bench_escape: the same cases go from 75 % to ...; see docs/PERFORMANCE.md).
+  /// (bench_escape, 200 cases, 200 ms: 27.5 % -> 99 %; docs/PERFORMANCE.md).
   double goal_along_m{0.0};
   double x_min_m{-50.0};
   double x_max_m{50.0};
