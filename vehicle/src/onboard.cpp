@@ -736,7 +736,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   Pass * open = next_open_pass();
   if (open) {
     Pass * pass = open;
-    const double stop_s = stop_line_s(*pass);
+    const double stop_s = pass->where.entry_s_m - params_.stop_margin_m;
     const double brake_m = v_ * v_ / (2.0 * params_.plan_brake_fraction * params_.a_max_mps2);
     const bool deciding = stop_s - front() <= brake_m + v_ * dt_s + 2.0;
     if (deciding && may_enter(*pass, now_s, lead)) {
@@ -826,7 +826,7 @@ void Onboard::replan(double now_s, double v_target)
     // slot opens: there the car commits and drives on at the laws' pace.
     const double v_g = pass->v_limit_mps;
     const double b = params_.plan_brake_fraction * params_.a_max_mps2;
-    const double stop_s = stop_line_s(*pass);
+    const double stop_s = pass->where.entry_s_m - params_.stop_margin_m;
     const double decide_s = stop_s - (v_g * v_g / (2.0 * b) + 1.0);
     const double to_target = decide_s - front();
     const double t_last = priority::fastest_travel(pass->where.entry_s_m - decide_s, v_g,
@@ -891,15 +891,6 @@ void Onboard::enable_sensor_layer(std::vector<sensing::Shape> world, const Senso
   sdl_.emplace(car_params_, params, std::move(world), seed);
 }
 
-double Onboard::stop_line_s(const Pass & pass) const
-{
-  // The map's stop line keeps a standing car clear of every turn that starts on another
-  // in-lane (the sweep of a turning car reaches over the lane's last metres); NaN where the
-  // itinerary has none.
-  const double margin = pass.where.entry_s_m - params_.stop_margin_m;
-  return std::isnan(pass.where.stop_s_m) ? margin : std::min(margin, pass.where.stop_s_m);
-}
-
 double Onboard::rear_cs_for_front(double s_front_m) const
 {
   return corridor_s_of(s_front_m - 0.5 * params_.length_m) -
@@ -948,7 +939,7 @@ bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead, bool c
   const double goal_cs = block_->end_cs_m + p.goal_clear_m;
   double limit_cs = setup_.corridor().length_m();
   if (const Pass * open = next_open_pass()) {
-    limit_cs = std::min(limit_cs, rear_cs_for_front(stop_line_s(*open)) - 1.0);
+    limit_cs = std::min(limit_cs, rear_cs_for_front(open->where.entry_s_m - params_.stop_margin_m) - 1.0);
   }
   if (lead) {
     limit_cs = std::min(limit_cs, rear_cs_for_front(lead->rear_s - params_.min_gap_m));
