@@ -921,8 +921,13 @@ bool Onboard::dodge_window_clear(double range_m) const
     // escape borrows; a car coming the other way ahead is in that lane too; anything else
     // (crossing, turning) must not be close.
     const bool same_way = turn < kFollowerHeadingRad;
-    const bool oncoming = !same_way && turn > core::kPi - kFollowerHeadingRad && ahead > 0.0;
-    const bool dodging_ahead = same_way && ahead > 0.0 && aside > kSameLaneLateralM;
+    // Only on our street: within the escape's reach to the left (a car on a parallel street
+    // is no conflict, and counting it let two cars on neighbouring streets wait for each other
+    // for ever).
+    const bool on_our_street = aside <= sdl_->params().left_m + kSameLaneLateralM;
+    const bool oncoming =
+      !same_way && turn > core::kPi - kFollowerHeadingRad && ahead > 0.0 && on_our_street;
+    const bool dodging_ahead = same_way && ahead > 0.0 && aside > kSameLaneLateralM && on_our_street;
     if (((oncoming || dodging_ahead) && dist <= range_m) || (!same_way && dist <= kCloseByM)) {
       return false;
     }
