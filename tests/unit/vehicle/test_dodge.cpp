@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -53,13 +54,43 @@ std::vector<sensing::Shape> shapes(const std::vector<scenario::StaticObstacle> &
   return out;
 }
 
+bool on_route(const scenario::Trip & trip, const scenario::StaticObstacle & o)
+{
+  return std::find(trip.route.edges.begin(), trip.route.edges.end(), o.tg_edge) !=
+         trip.route.edges.end();
+}
+
 int obstacles_on_route(const scenario::Trip & trip,
                        const std::vector<scenario::StaticObstacle> & obstacles)
 {
-  return static_cast<int>(std::count_if(obstacles.begin(), obstacles.end(), [&](const auto & o) {
-    return std::find(trip.route.edges.begin(), trip.route.edges.end(), o.tg_edge) !=
-           trip.route.edges.end();
-  }));
+  return static_cast<int>(std::count_if(obstacles.begin(), obstacles.end(),
+                                        [&](const auto & o) { return on_route(trip, o); }));
+}
+
+// The first agent of the default fleet (15 vehicles) whose route meets exactly one obstacle,
+// and that obstacle.
+struct OneObstacleTrip
+{
+  scenario::Trip trip;
+  scenario::StaticObstacle obstacle;
+};
+
+std::optional<OneObstacleTrip> one_obstacle_trip(
+  const map::CityMap & city, const std::vector<scenario::StaticObstacle> & obstacles)
+{
+  scenario::ScenarioParams p;
+  p.vehicles = 15;
+  for (const auto & t : scenario::make_trips(city, p)) {
+    if (t.dynamic_obstacle || obstacles_on_route(t, obstacles) != 1) {
+      continue;
+    }
+    for (const auto & o : obstacles) {
+      if (on_route(t, o)) {
+        return OneObstacleTrip{t, o};
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 struct DodgeRun
@@ -170,17 +201,10 @@ TEST(Dodge, WaitsWhileSomebodyComesTheOtherWay)
   const map::CityMap & city = grid4();
   const auto obstacles = all_obstacles(city);
   const auto world = shapes(obstacles);
-  scenario::ScenarioParams p;
-  p.vehicles = 15;
-  const auto fleet = scenario::make_trips(city, p);
-  const auto trip = std::find_if(fleet.begin(), fleet.end(), [&](const auto & t) {
-    return obstacles_on_route(t, obstacles) == 1 && !t.dynamic_obstacle;
-  });
-  ASSERT_NE(trip, fleet.end());
-  const auto obstacle = std::find_if(obstacles.begin(), obstacles.end(), [&](const auto & o) {
-    return std::find(trip->route.edges.begin(), trip->route.edges.end(), o.tg_edge) !=
-           trip->route.edges.end();
-  });
+  const auto scene = one_obstacle_trip(city, obstacles);
+  ASSERT_TRUE(scene);
+  const scenario::Trip * trip = &scene->trip;
+  const scenario::StaticObstacle * obstacle = &scene->obstacle;
   wire::VehicleState other;
   other.vehicle_id = 999;
   other.kind = wire::VehicleKind::KIND_AGENT;
@@ -232,17 +256,10 @@ TEST(Dodge, LetsAnOncomingCarPassFirst)
   const map::CityMap & city = grid4();
   const auto obstacles = all_obstacles(city);
   const auto world = shapes(obstacles);
-  scenario::ScenarioParams p;
-  p.vehicles = 15;
-  const auto fleet = scenario::make_trips(city, p);
-  const auto trip = std::find_if(fleet.begin(), fleet.end(), [&](const auto & t) {
-    return obstacles_on_route(t, obstacles) == 1 && !t.dynamic_obstacle;
-  });
-  ASSERT_NE(trip, fleet.end());
-  const auto obstacle = std::find_if(obstacles.begin(), obstacles.end(), [&](const auto & o) {
-    return std::find(trip->route.edges.begin(), trip->route.edges.end(), o.tg_edge) !=
-           trip->route.edges.end();
-  });
+  const auto scene = one_obstacle_trip(city, obstacles);
+  ASSERT_TRUE(scene);
+  const scenario::Trip * trip = &scene->trip;
+  const scenario::StaticObstacle * obstacle = &scene->obstacle;
   const core::Vec2 along{std::cos(obstacle->heading_rad), std::sin(obstacle->heading_rad)};
   const core::Vec2 left{-along.y(), along.x()};
   double near_s = -1.0;
