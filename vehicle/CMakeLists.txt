@@ -4,7 +4,7 @@ add_library(coopnav_vehicle src/onboard.cpp src/platooning.cpp src/sensor_layer.
 add_library(coopnav::vehicle ALIAS coopnav_vehicle)
 target_include_directories(coopnav_vehicle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_vehicle
-  PUBLIC coopnav::map coopnav::scenario coopnav::traffic coopnav::priority coopnav::platoon
+  PUBLIC coopnav::map coopnav::routing coopnav::scenario coopnav::traffic coopnav::priority coopnav::platoon
          coopnav::kinematics coopnav::tiji coopnav::sensing coopnav::occupancy coopnav::escape
          coopnav_wire)
 

@@ -111,9 +111,11 @@ obstacles:
   width_m: 1.8
   lateral_offset_m: 1.2
   clear_of_crossroads_m: 25.0
+  closures: 0
+  closure_inset_m: 2.0
 
 sensor:
-  range_m: 30.0
+  range_m: 50.0
   rays: 121
   fov_rad: 2.0944
   noise_sd_m: 0.02
@@ -122,6 +124,7 @@ sensor:
 occupancy:
   resolution_m: 0.2
   shadow_depth_m: 5.0
+  clear_range_m: 30.0
   keep_radius_m: 60.0
 
 escape:

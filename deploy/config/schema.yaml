@@ -105,10 +105,12 @@ infrastructure.gamma1: {type: double, min: 0.0, max: 1000.0, description: "Weigh
 infrastructure.gamma2: {type: double, min: 0.0, max: 1000.0, unit: s, description: "Weight of |chi| (the number of vehicles slowed down) in the crossing-order cost (eq 5.35)."}
 infrastructure.republish_s: {type: double, min: 0.1, max: 60.0, unit: "s (sim)", description: "Slot assignments are sent again this often while they hold slots, so that a lost one is repaired."}
 
-obstacles.count: {type: int, min: 0, max: 1000, description: "Static obstacles (parked cars, boxes) placed on lanes of two-way streets, at most one per street, seeded by fleet.seed. Every process derives the same list; the observer checks collisions against it and the vehicles' range sensors see it. 0 = none, and the vehicles' sensor-driven layer is off."}
+obstacles.count: {type: int, min: 0, max: 1000, description: "Static obstacles (parked cars, boxes) placed on lanes of two-way streets, at most one per street, seeded by fleet.seed. Every process derives the same list; the observer checks collisions against it and the vehicles' range sensors see it. 0 = none; with obstacles.closures 0 too, the vehicles' sensor-driven layer is off."}
 obstacles.length_m: {type: double, min: 0.5, max: 30.0, unit: m, description: "Length of each static obstacle (along its lane)."}
 obstacles.width_m: {type: double, min: 0.2, max: 10.0, unit: m, description: "Width of each static obstacle (across its lane)."}
 obstacles.lateral_offset_m: {type: double, min: -5.0, max: 5.0, unit: m, description: "An obstacle's centre lies this far right of its lane's centre line (1.2 m with a 1.8 m width: a parked car from 0.3 m to 2.1 m right of the lane centre, sticking out of a 3.5 m lane's kerb by 0.35 m; a 1.8 m car cannot pass inside its lane and must dodge into the opposite one)."}
+obstacles.closures: {type: int, min: 0, max: 1000, description: "Lanes closed at their mouth (road works): a barrier across the whole lane, obstacles.closure_inset_m past the clearing point of the crossroad it leaves, each on a street of its own without a parked car, on no trip's first or last lane, with a way around it, and where every car coming to that crossroad sees it (sensor.range_m) before it must decide to enter. A car that sees one takes another way (D* Lite, counted as replans). Seeded by fleet.seed."}
+obstacles.closure_inset_m: {type: double, min: 0.0, max: 100.0, unit: m, description: "A closure's barrier stands this far past its lane's clearing point (clear of every turn through the crossroad)."}
 obstacles.clear_of_crossroads_m: {type: double, min: 0.0, max: 500.0, unit: m, description: "Clear road between an obstacle and the stop line and clearing point at either end of its lane, so a car that dodges is back in its lane before it has to stop for the crossroad."}
 
 sensor.range_m: {type: double, min: 1.0, max: 200.0, unit: m, description: "Onboard range sensor (a planar scan from the front bumper): longest measured distance."}
@@ -119,6 +121,7 @@ sensor.rate_hz: {type: double, min: 0.5, max: 100.0, unit: "Hz (sim)", descripti
 
 occupancy.resolution_m: {type: double, min: 0.05, max: 2.0, unit: m, description: "Side of an OctoMap cell of the onboard occupancy grid."}
 occupancy.shadow_depth_m: {type: double, min: 0.0, max: 20.0, unit: m, description: "Unknown cells up to this far behind a return count as occupied (the unseen back of a parked car)."}
+occupancy.clear_range_m: {type: double, min: 0.0, max: 200.0, unit: m, description: "A ray without a return clears the grid cells it passes up to this distance only (0 = sensor.range_m); a ray with one clears up to its return. Clearing is what an insertion costs (bench_escape: 8 ms a scan to 30 m, 25 ms to 50 m)."}
 occupancy.keep_radius_m: {type: double, min: 10.0, max: 1000.0, unit: m, description: "Cells further than this from the car are forgotten (bounded memory)."}
 
 escape.planner: {type: enum, values: [rrt, sst], description: "OMPL control planner of the sensor-driven escape (Dodge): rrt (ompl::control::RRT, fastest to a first solution) or sst."}

@@ -411,6 +411,12 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "collisions_involving_agents": sum(1 for c in obs.get("collision_list", []) if c["involves_agent"]),
         # The sensor-driven layer (W5): ground-truth obstacles and what the cars did about them.
         "static_obstacles": cfg["obstacles.count"],
+        "closed_lanes": cfg["obstacles.closures"],
+        # Route layer: D* Lite replans around closed lanes, and trips whose goal they cut off
+        # (with the reason each vehicle gave).
+        "replans": sum(x.get("replans", 0) for x in sdl),
+        "goals_cut_off": {str(v["vehicle_id"]): v["outcome"] for v in vehicles
+                          if str(v.get("outcome", "")).startswith("goal cut off")},
         "static_collisions": obs.get("static_collisions", None),
         "dodges": sum(x.get("dodges", 0) for x in sdl),
         "dodges_completed": sum(x.get("dodges_completed", 0) for x in sdl),
@@ -487,6 +493,8 @@ def print_table(s, out):
         ("collisions", s["collisions"]),
         ("static obstacles / collisions with them",
          f"{s['static_obstacles']} / {s['static_collisions']}"),
+        ("closed lanes / replans / goals cut off",
+         f"{s['closed_lanes']} / {s['replans']} / {len(s['goals_cut_off'])}"),
         ("dodges: started / done / dropped / put off",
          f"{s['dodges']} / {s['dodges_completed']} / {s['dodges_aborted']} / {s['dodges_deferred']}"),
         ("escape solves failed / median / p99 ms",

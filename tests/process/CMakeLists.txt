@@ -11,24 +11,24 @@ foreach(vendor fastdds cyclonedds mixed)
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")
 endforeach()
 
-# The real OSM city (skipped where ../shared/maps is absent): 20 vehicles, 2 owners.
-add_test(NAME Fleet.Krems.mixed
-         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor mixed
-                 --map ${COOPNAV_SHARED_MAPS_DIR}/krems.osm
-                 --set fleet.infrastructure=2 --set fleet.max_route_m=800
-                 --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-mixed)
-set_tests_properties(Fleet.Krems.mixed PROPERTIES
-  ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
-
-# The sensor-driven layer in the fleet: parked cars on the built-in city. The W5 Krems fleet
-# (50 vehicles, 20 obstacles) is deploy/fleet run with obstacles.count=20 on krems.osm; it is not
-# a test yet: a hairpin turn loop at Krems crossroad 9 sweeps over another lane's stop position
-# (a W4 corridor fault, docs/ARCHITECTURE.md), which makes it fail.
+# The sensor-driven layer in the fleet: parked cars and closed lanes on the built-in city; and
+# the W5 fleet on the real city (skipped where ../shared/maps is absent): 50 vehicles, 20 parked
+# cars, 3 closed lanes, 2 owners, mixed vendors. It replaces the Krems fleet without obstacles
+# (20 vehicles, the same owners and vendors), which it covers, to keep CI's time.
 add_test(NAME Fleet.Obstacles.cyclonedds
          COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor cyclonedds --obstacles 8
+                 --closures 3
                  --out ${CMAKE_BINARY_DIR}/test-output/fleet-obstacles)
 set_tests_properties(Fleet.Obstacles.cyclonedds PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")
+add_test(NAME Fleet.KremsObstacles.mixed
+         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor mixed
+                 --map ${COOPNAV_SHARED_MAPS_DIR}/krems.osm --obstacles 20 --closures 3
+                 --set fleet.vehicles=50 --set fleet.infrastructure=2 --set fleet.max_route_m=800
+                 --set fleet.timeout_s=480 --timeout 560
+                 --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-obstacles-mixed)
+set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
 
 # Protocol: an agent that never hears orders is treated as a dynamic obstacle (mixed vendors).
 add_test(NAME Protocol.SilentAgentIsTreatedAsDynamicObstacle

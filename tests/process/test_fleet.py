@@ -2,7 +2,8 @@
 """deploy/fleet run on one vendor (default: the default fleet, 20 vehicles on the built-in
 city; --set changes it): every agent arrives, no collision (with each other or a static
 obstacle), the summary is complete, and no process is left behind. With --obstacles the cars
-must have dodged. A --map that does not exist makes the test report SKIPPED (exit 77)."""
+must have dodged; with --closures some car must have replanned around a closed lane (D* Lite),
+and no goal may be cut off. A --map that does not exist makes the test report SKIPPED (exit 77)."""
 import argparse
 import json
 import shutil
@@ -19,6 +20,8 @@ parser.add_argument("--map", help="map file; the test is skipped when it is abse
 parser.add_argument("--timeout", type=float, default=400.0)
 parser.add_argument("--obstacles", type=int, default=0,
                     help="static obstacles (obstacles.count): then the cars must dodge them")
+parser.add_argument("--closures", type=int, default=0,
+                    help="closed lanes (obstacles.closures): then some car must replan around one")
 args = parser.parse_args()
 if args.map:
     if not Path(args.map).exists():
@@ -27,6 +30,8 @@ if args.map:
     args.sets.append(f"map={args.map}")
 if args.obstacles:
     args.sets.append(f"obstacles.count={args.obstacles}")
+if args.closures:
+    args.sets.append(f"obstacles.closures={args.closures}")
 out = Path(args.out)
 shutil.rmtree(out, ignore_errors=True)
 
@@ -67,6 +72,10 @@ if summary:
         f.check(summary["dodges"] > 0 and summary["dodges_completed"] > 0,
                 f"cars dodged them (started {summary['dodges']}, completed {summary['dodges_completed']}, "
                 f"escape median {summary['escape_plan_ms_median']} ms, p99 {summary['escape_plan_ms_p99']} ms)")
+    if args.closures:
+        f.check(summary["closed_lanes"] == args.closures, f"{args.closures} lanes closed")
+        f.check(summary["replans"] > 0, f"cars replanned around them ({summary['replans']} replans)")
+        f.check(summary["goals_cut_off"] == {}, f"no goal cut off ({summary['goals_cut_off']})")
     f.check(summary["vehicles_unobserved"] == [],
             f"the observer heard every vehicle that departed (never heard: {summary['vehicles_unobserved']})")
     f.check(summary["sim_time_s"] > 10.0, f"the run lasted {summary['sim_time_s']} s of sim time")

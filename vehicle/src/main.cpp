@@ -2,6 +2,9 @@
 // Wires the onboard stack (coopnav::vehicle::Onboard) to the middleware; all logic is there.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <optional>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -27,6 +30,7 @@ vehicle::SensorLayerParams sensor_layer_params(const config::Config & cfg)
   p.sensor.rate_hz = cfg.get_double("sensor.rate_hz");
   p.grid.resolution_m = cfg.get_double("occupancy.resolution_m");
   p.grid.shadow_depth_m = cfg.get_double("occupancy.shadow_depth_m");
+  p.grid.clear_range_m = cfg.get_double("occupancy.clear_range_m");
   p.keep_radius_m = cfg.get_double("occupancy.keep_radius_m");
   p.escape.planner = cfg.get_string("escape.planner") == "sst" ? escape::PlannerType::kSst
                                                                  : escape::PlannerType::kRrt;
@@ -108,8 +112,10 @@ int run_vehicle(const config::Config & cfg)
   // route and platoon messages into every tile of the itinerary; the car reads the tiles near
   // it. Orders, slots, ACKs and releases stay in the default partition (few writers or few
   // readers: the owners).
+  // The itinerary changes when the route layer replans (onboard.route_seq()); the object
+  // stays the same.
   const auto & itinerary = onboard.itinerary();
-  const auto itinerary_tiles =
+  auto itinerary_tiles =
     loc ? loc->tiling.tiles_along(itinerary.points(), 0.0) : std::set<locality::Tile>{};
   const mw::EndpointOptions on_itinerary{runtime::partitions_of(loc, itinerary_tiles)};
   std::optional<locality::Neighbourhood> hood;
@@ -119,10 +125,13 @@ int run_vehicle(const config::Config & cfg)
   }
   const auto heard = [&] { return hood ? hood->partitions() : std::vector<std::string>{}; };
   mw::PartitionedPublisher<wire::VehicleState> state_pub(*participant);
-  mw::Publisher<wire::RouteAnnouncement> route_pub(*participant, on_itinerary);
+  // Route and platoon writers are made anew for the tiles of a new route (optional for that).
+  std::optional<mw::Publisher<wire::RouteAnnouncement>> route_pub;
+  route_pub.emplace(*participant, on_itinerary);
   mw::Publisher<wire::CoordinationAck> ack_pub(*participant);
   mw::Publisher<wire::Release> release_pub(*participant);
-  mw::Publisher<wire::PlatoonMessage> platoon_pub(*participant, on_itinerary);
+  std::optional<mw::Publisher<wire::PlatoonMessage>> platoon_pub;
+  platoon_pub.emplace(*participant, on_itinerary);
   mw::MovingSubscription<wire::PlatoonMessage> platoon_msgs(*participant, heard());
   mw::MovingSubscription<wire::VehicleState> states(*participant, heard());
   mw::MovingSubscription<wire::RouteAnnouncement> routes(*participant, heard());
@@ -158,7 +167,7 @@ int run_vehicle(const config::Config & cfg)
   const double state_period = 1.0 / cfg.get_double("fleet.state_rate_hz");
   const double max_trip_s = cfg.get_double("vehicle.max_trip_s");
   const double route_period = cfg.get_double("vehicle.route_period_s");
-  route_pub.publish(onboard.route_message(clock.now_s()));
+  route_pub->publish(onboard.route_message(clock.now_s()));
   double next_route_s = clock.now_s() + route_period;
 
   double next_state_s = -1e300;
@@ -166,6 +175,7 @@ int run_vehicle(const config::Config & cfg)
   double last_s = ticker.next();
   bool announced_departure = false;
   bool dodging = false;
+  std::uint32_t route_seq = onboard.route_seq();
   int result = runtime::kExitFailure;
   std::string outcome = "stopped";
   while (!runtime::stop_requested()) {
@@ -207,6 +217,28 @@ int run_vehicle(const config::Config & cfg)
     for (const auto & r : onboard.take_releases()) {
       release_pub.publish(r);
     }
+    if (onboard.route_seq() != route_seq) {
+      route_seq = onboard.route_seq();
+      spdlog::info("t={:.1f} s: lane {} closed ahead (seen by the range sensor): new route {} by "
+                   "D* Lite, {:.0f} m, {} crossroads to pass", now, *onboard.closed_lanes().rbegin(),
+                   route_seq, itinerary.length_m(), itinerary.crossroads().size());
+      if (loc) {
+        const auto tiles = loc->tiling.tiles_along(itinerary.points(), 0.0);
+        if (!std::includes(itinerary_tiles.begin(), itinerary_tiles.end(), tiles.begin(), tiles.end())) {
+          itinerary_tiles.insert(tiles.begin(), tiles.end());
+          const mw::EndpointOptions on_new{runtime::partitions_of(loc, itinerary_tiles)};
+          route_pub.emplace(*participant, on_new);
+          platoon_pub.emplace(*participant, on_new);
+        }
+      }
+      route_pub->publish(onboard.route_message(now));
+      next_route_s = now + route_period;
+    }
+    if (!onboard.cut_off().empty()) {
+      outcome = "goal cut off: " + onboard.cut_off();
+      spdlog::error("t={:.1f} s: {}; the trip ends here (s={:.1f} m)", now, outcome, onboard.s_m());
+      break;
+    }
     if (onboard.platooning().leader_id() != platoon_leader) {
       platoon_leader = onboard.platooning().leader_id();
       if (platoon_leader != wire::kNone) {
@@ -217,7 +249,7 @@ int run_vehicle(const config::Config & cfg)
       }
     }
     for (const auto & m : onboard.take_platoon_messages()) {
-      platoon_pub.publish(m);
+      platoon_pub->publish(m);
       spdlog::debug("platoon event {} to {} (platoon {})", static_cast<int>(m.event), m.target_id,
                     m.platoon_id);
     }
@@ -241,7 +273,7 @@ int run_vehicle(const config::Config & cfg)
     // Routes are latched, but a reader can still lose one (fault injection, a reader made
     // after the writer's last sample was replaced): announced again every route_period_s.
     if (now >= next_route_s) {
-      route_pub.publish(onboard.route_message(now));
+      route_pub->publish(onboard.route_message(now));
       next_route_s = now + route_period;
     }
     if (onboard.departed() && now >= next_state_s) {
@@ -321,6 +353,8 @@ int run_vehicle(const config::Config & cfg)
                                         {"dodges_deferred", c.dodges_deferred},
                                         {"escape_failures", c.escape_failures},
                                         {"lane_blocked", c.lane_blocked},
+                                        {"replans", c.replans},
+                                        {"closed_lanes", onboard.closed_lanes()},
                                         {"escape_plan_median_ms", c.escape_plan_median_ms},
                                         {"escape_plan_p99_ms", c.escape_plan_p99_ms},
                                         {"escape_plan_ms", onboard.sensor_layer()

@@ -185,37 +185,14 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
   plain_solver_(tiji::Solver(car_params_, without_splits(onboard_budget(tiji, params)))),
   platooning_(trip.vehicle_id, !trip.dynamic_obstacle, params.platoon)
 {
+  tiji_params_ = onboard_budget(tiji, params);
   picture_.set_self(trip.vehicle_id);
+  build_route_tables();
   const tiji::Corridor & corridor = setup_.corridor();
-  // Corridor -> itinerary: the itinerary point nearest each corridor point, searched forward
-  // from the previous one (monotone). The corridor is built from the itinerary and stays
-  // within a few metres of it, except on U-turn loops, whose points map near the corner.
-  const auto m = static_cast<std::size_t>(corridor.length_m() / kTableStepM) + 2;
-  itinerary_s_table_.reserve(m);
-  double hint = 0.0;
-  for (std::size_t j = 0; j < m; ++j) {
-    const double cs = std::min(static_cast<double>(j) * kTableStepM, corridor.length_m());
-    hint = std::max(hint, itinerary_.project(corridor.position(cs), hint - 1.0, hint + 25.0));
-    itinerary_s_table_.push_back(hint);
-  }
-  // The speed bound of the lateral-acceleration limit along the itinerary, from the curvature
-  // of the corridor (the path the car drives) and of the itinerary (kept: the bound of the
-  // 1-D laws before the car model, never raised).
-  const auto n = static_cast<std::size_t>(itinerary_.length_m() / kTableStepM) + 2;
-  turn_speed_table_.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double s = std::min(static_cast<double>(i) * kTableStepM, itinerary_.length_m());
-    const double cs = corridor_s_of(s);
-    const double kappa = std::max(std::abs(itinerary_.curvature(s)),
-                                  corridor.max_abs_curvature_1pm(cs - 1.0, cs + 1.0));
-    turn_speed_table_.push_back(kappa > 1e-6 ? std::sqrt(params_.lateral_accel_mps2 / kappa)
-                                             : std::numeric_limits<double>::infinity());
-  }
   const auto & lanes = itinerary_.lanes();
   const double first_lane_start = lanes.empty() ? 0.0 : lanes.front().begin_s_m;
-  const double last_lane_end = lanes.empty() ? itinerary_.length_m() : lanes.back().end_s_m;
   s_start_ = std::min(first_lane_start + 0.5 * params_.length_m + 0.5, itinerary_.length_m());
-  s_goal_ = std::max(s_start_, last_lane_end - 0.5 * params_.length_m);
+  s_goal_ = goal_s();
   // The car stands on the corridor with its body centre at s_start_, steering as the lane.
   const double centre_ahead = 0.5 * params_.length_m - params_.rear_axle_offset_m;
   cs_ = std::max(0.0, corridor_s_of(s_start_) - centre_ahead);
@@ -227,6 +204,50 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
                             -car_params_.phi_max_rad, car_params_.phi_max_rad);
   car_.v_mps = 0.0;
   s_ = itinerary_.project(body_centre(), s_start_ - kProgressAheadM, s_start_ + kProgressAheadM);
+  passes_ = make_passes();
+}
+
+double Onboard::goal_s() const
+{
+  const auto & lanes = itinerary_.lanes();
+  const double last_lane_end = lanes.empty() ? itinerary_.length_m() : lanes.back().end_s_m;
+  return std::max(s_start_, last_lane_end - 0.5 * params_.length_m);
+}
+
+void Onboard::build_route_tables()
+{
+  const tiji::Corridor & corridor = setup_.corridor();
+  // Corridor -> itinerary: the itinerary point nearest each corridor point, searched forward
+  // from the previous one (monotone). The corridor is built from the itinerary and stays
+  // within a few metres of it, except on U-turn loops, whose points map near the corner.
+  const auto m = static_cast<std::size_t>(corridor.length_m() / kTableStepM) + 2;
+  itinerary_s_table_.clear();
+  itinerary_s_table_.reserve(m);
+  double hint = 0.0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double cs = std::min(static_cast<double>(j) * kTableStepM, corridor.length_m());
+    hint = std::max(hint, itinerary_.project(corridor.position(cs), hint - 1.0, hint + 25.0));
+    itinerary_s_table_.push_back(hint);
+  }
+  // The speed bound of the lateral-acceleration limit along the itinerary, from the curvature
+  // of the corridor (the path the car drives) and of the itinerary (kept: the bound of the
+  // 1-D laws before the car model, never raised).
+  const auto n = static_cast<std::size_t>(itinerary_.length_m() / kTableStepM) + 2;
+  turn_speed_table_.clear();
+  turn_speed_table_.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = std::min(static_cast<double>(i) * kTableStepM, itinerary_.length_m());
+    const double cs = corridor_s_of(s);
+    const double kappa = std::max(std::abs(itinerary_.curvature(s)),
+                                  corridor.max_abs_curvature_1pm(cs - 1.0, cs + 1.0));
+    turn_speed_table_.push_back(kappa > 1e-6 ? std::sqrt(params_.lateral_accel_mps2 / kappa)
+                                             : std::numeric_limits<double>::infinity());
+  }
+}
+
+std::vector<Onboard::Pass> Onboard::make_passes() const
+{
+  std::vector<Pass> passes;
   for (const auto & c : itinerary_.crossroads()) {
     if (city_.tg().node(c.node).is_crossroad()) {
       Pass pass;
@@ -236,9 +257,10 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
       for (double s = c.entry_s_m; s <= c.exit_s_m + params_.length_m; s += 0.5) {
         pass.v_limit_mps = std::min(pass.v_limit_mps, turn_speed_mps(s));
       }
-      passes_.push_back(pass);
+      passes.push_back(pass);
     }
   }
+  return passes;
 }
 
 double Onboard::turn_speed_mps(double s_m) const
@@ -935,6 +957,103 @@ bool Onboard::dodge_window_clear(double range_m) const
   return true;
 }
 
+std::optional<std::size_t> Onboard::closed_route_lane(const Blockage & block) const
+{
+  // Where the body's front would touch the block.
+  const double s_block = itinerary_s_of(block.begin_cs_m) + params_.length_m -
+                         params_.rear_axle_offset_m;
+  const auto & lanes = itinerary_.lanes();
+  for (std::size_t i = 1; i < lanes.size(); ++i) {
+    if (s_block < lanes[i].begin_s_m || s_block > lanes[i].end_s_m) {
+      continue;
+    }
+    // Waiting for an escape, the car would stand standoff + a body length before the block:
+    // inside the crossroad before this lane if the block is at the lane's mouth.
+    const double into_lane = s_block - lanes[i].begin_s_m;
+    const bool at_mouth = into_lane < sdl_->params().standoff_m + params_.length_m;
+    if (!at_mouth && !block.open_ended) {
+      return std::nullopt;
+    }
+    const std::uint32_t node = trip_.route.nodes[i];
+    for (const auto & p : passes_) {
+      if (p.where.node == node && p.where.out_edge == lanes[i].tg_edge && !p.committed && !p.done) {
+        return i;
+      }
+    }
+    return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+void Onboard::reroute_around(std::size_t index, double now_s)
+{
+  const auto & tg = city_.tg();
+  const map::Route & old = trip_.route;
+  const std::uint32_t closed = old.edges[index];
+  const std::uint32_t from = old.nodes[index];  // the crossroad before the closed lane
+  const std::uint32_t goal_lane = old.edges.back();
+  closed_lanes_.insert(closed);
+  block_.reset();
+  if (closed_lanes_.count(goal_lane) != 0) {
+    cut_off_ = "the goal lane " + std::to_string(goal_lane) + " is closed";
+    return;
+  }
+  if (!router_) {
+    router_.emplace(tg, from, tg.edge(goal_lane).from);
+  } else {
+    router_->move_start(from);
+  }
+  for (const auto e : closed_lanes_) {
+    router_->set_edge_blocked(e, true);
+  }
+  const auto way = router_->plan();
+  if (!way) {
+    cut_off_ = "no way from crossroad " + std::to_string(from) + " to the goal lane " +
+               std::to_string(goal_lane) + " around the closed lanes";
+    return;
+  }
+  map::Route route;
+  route.nodes.assign(old.nodes.begin(), old.nodes.begin() + static_cast<std::ptrdiff_t>(index) + 1);
+  route.edges.assign(old.edges.begin(), old.edges.begin() + static_cast<std::ptrdiff_t>(index));
+  route.nodes.insert(route.nodes.end(), way->nodes.begin() + 1, way->nodes.end());
+  route.edges.insert(route.edges.end(), way->edges.begin(), way->edges.end());
+  route.edges.push_back(goal_lane);
+  route.nodes.push_back(tg.edge(goal_lane).to);
+  route.cost_m = 0.0;
+  for (const auto e : route.edges) {
+    route.cost_m += tg.edge(e).length_m;
+  }
+  // The passes before `from` are the same on both routes and keep their state; from there on
+  // the slots are for the old route: given back (the owners order the new one afresh).
+  std::vector<Pass> kept;
+  for (auto & p : passes_) {
+    if (p.where.node == from && p.where.out_edge == closed) {
+      break;
+    }
+    kept.push_back(p);
+  }
+  for (std::size_t i = kept.size(); i < passes_.size(); ++i) {
+    release(passes_[i], now_s);
+  }
+  trip_.route = std::move(route);
+  itinerary_ = map::Itinerary(city_, trip_.route);
+  setup_ = tiji::Setup(vehicle_corridor(itinerary_, params_, car_params_), car_params_, tiji_params_);
+  build_route_tables();
+  passes_ = make_passes();
+  for (std::size_t i = 0; i < kept.size() && i < passes_.size(); ++i) {
+    passes_[i] = kept[i];
+  }
+  s_goal_ = goal_s();
+  const auto q = setup_.corridor().project(car_.position(), cs_ - kProgressBackM, cs_ + kProgressAheadM);
+  cs_ = q.s_m;
+  lateral_m_ = q.lateral_m;
+  s_ = itinerary_.project(body_centre(), s_ - kProgressBackM, s_ + kProgressAheadM);
+  split_blocked_until_cs_ = -1e300;
+  next_plan_s_ = now_s;
+  ++route_seq_;
+  ++counters_.replans;
+}
+
 bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead, bool check_window)
 {
   const SensorLayerParams & p = sdl_->params();
@@ -1025,6 +1144,13 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
   const bool had_block = block_.has_value();
   block_ = sdl_->blockage(setup_.corridor(), cs_, cs_ + brake_m + kBlockWatchM);
   if (!block_) {
+    return;
+  }
+  // A lane no dodge gets past, ahead of a crossroad we may still turn elsewhere at: the route
+  // layer takes another way (SDL -> MDL), and the grid is tested again along the new route.
+  if (const auto lane = closed_route_lane(*block_)) {
+    ++counters_.blockages;
+    reroute_around(*lane, now_s);
     return;
   }
   if (!had_block) {
@@ -1299,7 +1425,7 @@ wire::VehicleState Onboard::state_message(double now_s)
   }
   st.s_m = s_;
   st.itinerary_length_m = itinerary_.length_m();
-  st.route_seq = 1;
+  st.route_seq = route_seq_;
   st.platoon_id = platooning_.platoon_id();
   st.leader_id = platooning_.leader_id();
   st.length_m = params_.length_m;
@@ -1311,7 +1437,7 @@ wire::RouteAnnouncement Onboard::route_message(double now_s) const
 {
   wire::RouteAnnouncement r;
   r.vehicle_id = trip_.vehicle_id;
-  r.route_seq = 1;
+  r.route_seq = route_seq_;
   r.stamp_s = now_s;
   r.kind = trip_.dynamic_obstacle ? wire::VehicleKind::KIND_DYNAMIC_OBSTACLE
                                   : wire::VehicleKind::KIND_AGENT;

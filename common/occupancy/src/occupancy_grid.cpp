@@ -37,19 +37,24 @@ OccupancyGrid & OccupancyGrid::operator=(OccupancyGrid &&) noexcept = default;
 void OccupancyGrid::insert(const sensing::Scan & scan)
 {
   const double z = layer_z(params_.resolution_m);
-  octomap::Pointcloud cloud;
-  // Rays without a return end just beyond the range: with maxrange = range OctoMap clears
-  // them up to the range and marks nothing occupied.
+  const double clear_m = params_.clear_range_m > 0.0 ? std::min(params_.clear_range_m, scan.range_m)
+                                                      : scan.range_m;
+  octomap::Pointcloud returns;
+  octomap::Pointcloud misses;
+  // Rays without a return end just beyond clear_m: with maxrange = clear_m OctoMap clears
+  // them up to there and marks nothing occupied.
   for (std::size_t k = 0; k < scan.ranges_m.size(); ++k) {
     const double a = scan.heading_rad + scan.angles_rad[k];
-    const double r = scan.hit[k] ? scan.ranges_m[k] : scan.range_m + 2.0 * params_.resolution_m;
-    cloud.push_back(static_cast<float>(scan.origin.x() + r * std::cos(a)),
-                    static_cast<float>(scan.origin.y() + r * std::sin(a)), static_cast<float>(z));
+    const double r = scan.hit[k] ? scan.ranges_m[k] : clear_m + 2.0 * params_.resolution_m;
+    (scan.hit[k] ? returns : misses)
+      .push_back(static_cast<float>(scan.origin.x() + r * std::cos(a)),
+                 static_cast<float>(scan.origin.y() + r * std::sin(a)), static_cast<float>(z));
   }
   const octomap::point3d origin(static_cast<float>(scan.origin.x()),
                                 static_cast<float>(scan.origin.y()), static_cast<float>(z));
   auto & tree = impl_->tree;
-  tree.insertPointCloud(cloud, origin, scan.range_m, /*lazy_eval=*/false, /*discretize=*/true);
+  tree.insertPointCloud(misses, origin, clear_m, /*lazy_eval=*/false, /*discretize=*/true);
+  tree.insertPointCloud(returns, origin, scan.range_m, /*lazy_eval=*/false, /*discretize=*/true);
   if (params_.shadow_depth_m <= 0.0) {
     return;
   }

@@ -9,6 +9,14 @@
 
 namespace coopnav::runtime
 {
+namespace
+{
+
+// vehicle::OnboardParams::plan_brake_fraction's default (runtime cannot see the vehicle
+// library; test Executables checks nothing here, keep the two equal).
+constexpr double kPlanBrakeFraction = 0.8;
+
+}  // namespace
 
 Fleet load_fleet(const config::Config & cfg)
 {
@@ -57,8 +65,18 @@ Fleet load_fleet(const config::Config & cfg)
   o.width_m = cfg.get_double("obstacles.width_m");
   o.lateral_offset_m = cfg.get_double("obstacles.lateral_offset_m");
   o.clear_of_crossroads_m = cfg.get_double("obstacles.clear_of_crossroads_m");
+  o.closures = static_cast<int>(cfg.get_int("obstacles.closures"));
+  o.closure_inset_m = cfg.get_double("obstacles.closure_inset_m");
+  // A car decides whether it may enter a crossroad when its front (where the sensor is) is
+  // its braking distance before the stop line (at the stop laws' share of a_max,
+  // vehicle::OnboardParams::plan_brake_fraction, plus Onboard's 2 m margin); a barrier past
+  // the crossroad must be in sensor range from a scan period's travel before that.
+  const double v = cfg.get_double("vehicle.v_max_mps");
+  const double decide_m = v * v / (2.0 * kPlanBrakeFraction * cfg.get_double("vehicle.a_max_mps2")) +
+                          2.0 + v / cfg.get_double("sensor.rate_hz");
+  o.closure_sight_m = cfg.get_double("sensor.range_m") - decide_m;
   try {
-    fleet.obstacles = scenario::place_obstacles(*fleet.city, o);
+    fleet.obstacles = scenario::place_obstacles(*fleet.city, o, fleet.trips);
   } catch (const scenario::ScenarioError & e) {
     throw config::ConfigError(e.what());
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -52,23 +53,87 @@ std::pair<core::Vec2, double> polyline_pose(const std::vector<core::Vec2> & pts,
   return {pts.empty() ? core::Vec2::Zero() : pts.front(), 0.0};
 }
 
-}  // namespace
-
-std::vector<StaticObstacle> place_obstacles(const map::CityMap & city, const ObstacleParams & params)
+// True if `to` is reachable from `from` over lanes that are not closed (breadth first).
+bool reachable(const map::TopologicalGraph & tg, std::uint32_t from, std::uint32_t to,
+               const std::set<std::uint32_t> & closed)
 {
-  std::vector<StaticObstacle> out;
-  if (params.count <= 0) {
-    return out;
+  std::vector<char> seen(tg.num_nodes(), 0);
+  std::vector<std::uint32_t> frontier{from};
+  seen[from] = 1;
+  while (!frontier.empty()) {
+    const std::uint32_t n = frontier.back();
+    frontier.pop_back();
+    if (n == to) {
+      return true;
+    }
+    for (const auto e : tg.node(n).out_edges) {
+      const auto next = tg.edge(e).to;
+      if (closed.count(e) == 0 && !seen[next]) {
+        seen[next] = 1;
+        frontier.push_back(next);
+      }
+    }
   }
-  const auto & tg = city.tg();
-  // Candidate lanes in id order, then shuffled by the seed (Fisher-Yates with Draw, which is
-  // the same on every standard library).
+  return false;
+}
+
+// Lane ids in a seeded order (Fisher-Yates with Draw, which is the same on every standard
+// library).
+std::vector<std::uint32_t> shuffled_lanes(const map::TopologicalGraph & tg, Draw & draw)
+{
   std::vector<std::uint32_t> lanes(tg.num_edges());
   std::iota(lanes.begin(), lanes.end(), 0U);
-  Draw draw(params.seed ^ 0x0b57ac1e5eedULL);
   for (std::size_t i = lanes.size(); i > 1; --i) {
     std::swap(lanes[i - 1], lanes[draw.index(i)]);
   }
+  return lanes;
+}
+
+// The barrier that closes lane e at its mouth, or nothing if some car coming to its crossroad
+// could not see it from where it decides (params.closure_sight_m).
+std::optional<StaticObstacle> closure_of(const map::CityMap & city, std::uint32_t e,
+                                         const ObstacleParams & params)
+{
+  const auto & tg = city.tg();
+  const map::TgEdge & lane = tg.edge(e);
+  const auto pts = lane_polyline(city, lane);
+  const double s = city.crossroad_limits(e).clear_advance_m + params.closure_inset_m +
+                   0.5 * params.closure_depth_m;
+  if (s + 0.5 * params.closure_depth_m >= polyline_length(pts)) {
+    return std::nullopt;
+  }
+  const auto [p, heading] = polyline_pose(pts, s);
+  for (const auto in : tg.node(lane.from).in_edges) {
+    const auto in_pts = lane_polyline(city, tg.edge(in));
+    const double stop_s = polyline_length(in_pts) - city.crossroad_limits(in).stop_setback_m;
+    if ((polyline_pose(in_pts, stop_s).first - p).norm() > params.closure_sight_m) {
+      return std::nullopt;
+    }
+  }
+  StaticObstacle o;
+  o.tg_edge = e;
+  o.lane_s_m = s;
+  o.centre = p;
+  o.heading_rad = heading;
+  o.length_m = params.closure_depth_m;
+  // The whole lane, less a little, so that a car in the opposite lane passes it with room.
+  o.width_m = lane.width_m - 0.3;
+  o.closure = true;
+  return o;
+}
+
+}  // namespace
+
+std::vector<StaticObstacle> place_obstacles(const map::CityMap & city, const ObstacleParams & params,
+                                            const std::vector<Trip> & trips)
+{
+  std::vector<StaticObstacle> out;
+  if (params.count <= 0 && params.closures <= 0) {
+    return out;
+  }
+  const auto & tg = city.tg();
+  Draw draw(params.seed ^ 0x0b57ac1e5eedULL);
+  const std::vector<std::uint32_t> lanes = shuffled_lanes(tg, draw);
   std::set<std::uint32_t> streets_used;
   for (const auto e : lanes) {
     if (static_cast<int>(out.size()) == params.count) {
@@ -107,6 +172,50 @@ std::vector<StaticObstacle> place_obstacles(const map::CityMap & city, const Obs
                         " two-way streets of this map have a lane long enough (" +
                         std::to_string(2.0 * params.clear_of_crossroads_m + params.length_m) +
                         " m between its crossroad limits)");
+  }
+  // Closures, on their own draw so that adding some keeps the parked cars where they were.
+  Draw closure_draw(params.seed ^ 0xc105ed1a9e5ULL);
+  std::set<std::uint32_t> trip_lanes;
+  for (const auto & t : trips) {
+    trip_lanes.insert(t.route.edges.front());
+    trip_lanes.insert(t.route.edges.back());
+  }
+  std::set<std::uint32_t> closed;
+  int closures = 0;
+  for (const auto e : shuffled_lanes(tg, closure_draw)) {
+    if (closures == params.closures) {
+      break;
+    }
+    const map::TgEdge & lane = tg.edge(e);
+    if (streets_used.count(lane.street) != 0 || trip_lanes.count(e) != 0 ||
+        !tg.node(lane.from).is_crossroad()) {
+      continue;
+    }
+    auto barrier = closure_of(city, e, params);
+    if (!barrier) {
+      continue;
+    }
+    // A way around every closed lane, this one included, with all of them closed.
+    closed.insert(e);
+    const bool around = std::all_of(closed.begin(), closed.end(), [&](std::uint32_t c) {
+      return reachable(tg, tg.edge(c).from, tg.edge(c).to, closed);
+    });
+    if (!around) {
+      closed.erase(e);
+      continue;
+    }
+    barrier->id = static_cast<std::uint32_t>(out.size());
+    out.push_back(*barrier);
+    streets_used.insert(lane.street);
+    ++closures;
+  }
+  if (closures < params.closures) {
+    throw ScenarioError("obstacles.closures: " + std::to_string(params.closures) +
+                        " closed lanes asked for, but only " + std::to_string(closures) +
+                        " lanes of this map can be closed (a street without a parked car, no trip "
+                        "starting or ending on it, a way around it, and its barrier within " +
+                        std::to_string(static_cast<int>(params.closure_sight_m)) +
+                        " m of every stop line of its crossroad: see sensor.range_m)");
   }
   return out;
 }

@@ -84,7 +84,7 @@ int run_observer(const config::Config & cfg)
     for (const auto & o : fleet.obstacles) {
       boxes.push_back({{"id", o.id}, {"x", o.centre.x()}, {"y", o.centre.y()},
                        {"theta", o.heading_rad}, {"length_m", o.length_m}, {"width_m", o.width_m},
-                       {"tg_edge", o.tg_edge}});
+                       {"tg_edge", o.tg_edge}, {"kind", o.closure ? "closure" : "parked"}});
     }
     if (!fleet.obstacles.empty()) {
       runtime::write_output(cfg, "static_obstacles.json", boxes);

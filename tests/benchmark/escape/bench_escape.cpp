@@ -91,6 +91,8 @@ int main(int argc, char ** argv)
   app.add_option("--range", sensor_params.range_m, "sensor range [m]");
   app.add_option("--resolution", grid_params.resolution_m, "grid cell [m]");
   app.add_option("--shadow", grid_params.shadow_depth_m, "unknown depth behind a return taken as occupied [m]");
+  app.add_option("--clear-range", grid_params.clear_range_m,
+                 "rays without a return clear cells up to this distance [m] (0 = the range)");
   app.add_option("--goal-tolerance", escape_params.goal_position_tolerance_m, "goal position tolerance [m]");
   app.add_option("--heading-tolerance", escape_params.goal_heading_tolerance_rad, "goal heading tolerance [rad]");
   app.add_option("--goal-bias", escape_params.goal_bias, "probability of sampling the goal");

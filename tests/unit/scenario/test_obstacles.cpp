@@ -1,6 +1,8 @@
 // Static obstacle placement: deterministic for (map, params), at most one per street, only on
 // two-way streets, clear of both crossroad limits of the lane, right of the lane centre line;
-// a count the map cannot hold is refused naming obstacles.count.
+// a count the map cannot hold is refused naming obstacles.count. Closures: a barrier across a
+// lane just past its crossroad, on no trip's first or last lane, within sight of every stop line
+// there, each with a way around it; more than the map allows is refused naming the key.
 #include <cmath>
 #include <set>
 
@@ -77,6 +79,93 @@ TEST(Obstacles, MoreThanTheMapHoldsIsRefusedNamingTheKey)
   } catch (const ScenarioError & e) {
     EXPECT_EQ(std::string(e.what()).rfind("obstacles.count: 1000", 0), 0U) << e.what();
   }
+}
+
+// The sight bound of the default fleet on a 50 m sensor (runtime::load_fleet's formula).
+constexpr double kSight = 14.75;
+
+bool reaches(const map::TopologicalGraph & tg, std::uint32_t from, std::uint32_t to,
+             const std::set<std::uint32_t> & closed)
+{
+  std::set<std::uint32_t> seen{from};
+  std::vector<std::uint32_t> todo{from};
+  while (!todo.empty()) {
+    const auto n = todo.back();
+    todo.pop_back();
+    for (const auto e : tg.node(n).out_edges) {
+      if (closed.count(e) == 0 && seen.insert(tg.edge(e).to).second) {
+        todo.push_back(tg.edge(e).to);
+      }
+    }
+  }
+  return seen.count(to) != 0;
+}
+
+TEST(Obstacles, ClosuresBlockTheLaneMouthInSightWithAWayAroundAndNoTripOnThem)
+{
+  const auto & city = grid4();
+  ScenarioParams sp;
+  sp.vehicles = 20;
+  const auto trips = make_trips(city, sp);
+  ObstacleParams p;
+  p.count = 4;
+  p.closures = 3;
+  p.closure_sight_m = kSight;
+  const auto all = place_obstacles(city, p, trips);
+  ASSERT_EQ(all.size(), 7U);
+  std::set<std::uint32_t> streets;
+  std::set<std::uint32_t> closed;
+  for (const auto & o : all) {
+    EXPECT_TRUE(streets.insert(city.tg().edge(o.tg_edge).street).second) << "one per street";
+    if (o.closure) {
+      closed.insert(o.tg_edge);
+    }
+  }
+  ASSERT_EQ(closed.size(), 3U);
+  for (const auto & o : all) {
+    if (!o.closure) {
+      continue;
+    }
+    const auto & lane = city.tg().edge(o.tg_edge);
+    const auto & limits = city.crossroad_limits(o.tg_edge);
+    EXPECT_NEAR(o.lane_s_m, limits.clear_advance_m + p.closure_inset_m + 0.5 * p.closure_depth_m, 1e-9);
+    EXPECT_GT(o.width_m, lane.width_m - 0.5) << "across the whole lane";
+    for (const auto & t : trips) {
+      EXPECT_NE(t.route.edges.front(), o.tg_edge);
+      EXPECT_NE(t.route.edges.back(), o.tg_edge);
+    }
+    EXPECT_TRUE(reaches(city.tg(), lane.from, lane.to, closed)) << "a way around lane " << o.tg_edge;
+    for (const auto in : city.tg().node(lane.from).in_edges) {
+      const auto & in_lane = city.tg().edge(in);
+      const core::Vec2 end = city.gg().node(in_lane.gg_nodes.back()).position;
+      // The stop line is set back from the lane's end: the end is at least as close.
+      EXPECT_LE((end - o.centre).norm(), kSight + 1e-6) << "in sight from lane " << in;
+    }
+  }
+  // The parked cars are where they are without closures.
+  ObstacleParams parked = p;
+  parked.closures = 0;
+  const auto only_parked = place_obstacles(city, parked, trips);
+  ASSERT_EQ(only_parked.size(), 4U);
+  for (std::size_t i = 0; i < only_parked.size(); ++i) {
+    EXPECT_EQ(only_parked[i].centre, all[i].centre);
+  }
+}
+
+TEST(Obstacles, MoreClosuresThanTheMapAllowsAreRefusedNamingTheKey)
+{
+  ObstacleParams p;
+  p.closures = 1000;
+  p.closure_sight_m = kSight;
+  try {
+    place_obstacles(grid4(), p);
+    FAIL() << "expected ScenarioError";
+  } catch (const ScenarioError & e) {
+    EXPECT_EQ(std::string(e.what()).rfind("obstacles.closures: 1000", 0), 0U) << e.what();
+  }
+  p.closures = 1;
+  p.closure_sight_m = 0.0;  // a sensor too short to see any barrier in time
+  EXPECT_THROW(place_obstacles(grid4(), p), ScenarioError);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "coopnav/map/city_map.hpp"
 #include "coopnav/priority/travel_time.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 #include "wire_samples.hpp"
@@ -20,6 +21,18 @@ inline void own_all(Onboard & car, std::uint32_t owner = 0)
   std::vector<std::uint32_t> crossroads;
   for (const auto & pass : car.itinerary().crossroads()) {
     crossroads.push_back(pass.node);
+  }
+  car.on_ownership(coopnav::testing::heartbeat(owner, 1, 0.0, crossroads, 1e9));
+}
+
+// Owner 0 owns every crossroad of the city: for a car that may change its route.
+inline void own_city(Onboard & car, const map::CityMap & city, std::uint32_t owner = 0)
+{
+  std::vector<std::uint32_t> crossroads;
+  for (std::uint32_t n = 0; n < city.tg().num_nodes(); ++n) {
+    if (city.tg().node(n).is_crossroad()) {
+      crossroads.push_back(n);
+    }
   }
   car.on_ownership(coopnav::testing::heartbeat(owner, 1, 0.0, crossroads, 1e9));
 }

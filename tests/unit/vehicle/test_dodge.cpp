@@ -2,11 +2,13 @@
 // blocked by a parked car sees it with its range sensor, stops before it, dodges around it
 // through the opposite lane on an OMPL escape checked against its occupancy grid, hands
 // control back and arrives; its footprint never touches the obstacle and every bound of the
-// car model holds at every step. It waits while somebody comes the other way.
+// car model holds at every step. It waits while somebody comes the other way. A lane closed at
+// its mouth is no dodge: the car sees it before its crossroad and takes another way (D* Lite).
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -122,7 +124,7 @@ DodgeRun drive(const map::CityMap & city, scenario::Trip trip,
   sdl.escape.solve_time_s = 0.2;
   escape::KinodynamicPlanner::set_seed(1);
   car.enable_sensor_layer(world, sdl, trip.vehicle_id);
-  own_all(car);
+  own_city(car, city);  // a car that replans needs the owners of its new crossroads
   SlotGranter owner;
   DodgeRun run;
   const kinematics::CarParams & bounds = car.car_params();
@@ -305,6 +307,69 @@ TEST(Dodge, LetsAnOncomingCarPassFirst)
   EXPECT_GT(run.counters.dodges_deferred, 0);
   ASSERT_GE(dodge_start_s, 0.0);
   EXPECT_LT(offset(dodge_start_s), 0.0) << "the oncoming car had passed the parked car";
+}
+
+// Three lanes closed on the built-in city (50 m sensor: 14.75 m of sight), and the default
+// fleet's trips that run through one: each such car sees a barrier before it commits to the
+// crossroad, replans around it with D* Lite (a new route version without that lane), never
+// touches a barrier, keeps every bound and arrives on a route without closed lanes.
+TEST(Reroute, AroundLanesClosedAtTheirMouth)
+{
+  const map::CityMap & city = grid4();
+  scenario::ScenarioParams p;
+  p.vehicles = 15;
+  const auto trips = scenario::make_trips(city, p);
+  scenario::ObstacleParams op;
+  op.closure_sight_m = 14.75;
+  op.closures = 3;
+  const auto closures = scenario::place_obstacles(city, op, trips);
+  std::set<std::uint32_t> closure_lanes;
+  for (const auto & o : closures) {
+    closure_lanes.insert(o.tg_edge);
+  }
+  const auto world = shapes(closures);
+  int met = 0;
+  for (const auto & trip : trips) {
+    const int closed_on_route = obstacles_on_route(trip, closures);
+    if (closed_on_route == 0) {
+      continue;
+    }
+    SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
+    std::uint32_t route_seq = 0;
+    std::vector<std::uint32_t> final_route;
+    std::set<std::uint32_t> closed;
+    std::string cut_off;
+    double last_s = 0.0;
+    double last_v = 0.0;
+    const auto watch = [&](const Onboard & car, double) {
+      route_seq = car.route_seq();
+      final_route = car.route_message(0.0).edges;
+      closed = car.closed_lanes();
+      cut_off = car.cut_off();
+      last_s = car.s_m();
+      last_v = car.v_mps();
+    };
+    const DodgeRun run = drive(city, trip, world, 600.0, {}, watch);
+    EXPECT_TRUE(run.arrived) << "at s = " << last_s << " m, " << last_v << " m/s; cut off: '"
+                             << cut_off << "'";
+    EXPECT_EQ(run.bound_violations, 0);
+    EXPECT_EQ(run.obstacle_contacts, 0);
+    EXPECT_EQ(run.counters.dodges, 0) << "a closed lane is no dodge";
+    EXPECT_GE(run.counters.replans, 1);
+    EXPECT_EQ(route_seq, 1U + static_cast<std::uint32_t>(run.counters.replans));
+    EXPECT_FALSE(closed.empty());
+    for (const auto e : closed) {
+      EXPECT_EQ(closure_lanes.count(e), 1U) << "lane " << e << " seen closed is closed";
+    }
+    for (const auto e : final_route) {
+      EXPECT_EQ(closure_lanes.count(e), 0U) << "the final route avoids closed lane " << e;
+    }
+    ++met;
+    std::printf("vehicle %u: %d closed lanes on its route, %d replans, trip %.1f s (free flow "
+                "%.1f s)\n", trip.vehicle_id, closed_on_route, run.counters.replans, run.trip_s,
+                run.free_flow_s);
+  }
+  EXPECT_GE(met, 2);
 }
 
 }  // namespace

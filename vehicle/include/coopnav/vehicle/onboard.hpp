@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "coopnav/kinematics/car_model.hpp"
@@ -11,6 +12,7 @@
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/map/itinerary.hpp"
 #include "coopnav/priority/travel_time.hpp"
+#include "coopnav/routing/dstar_lite.hpp"
 #include "coopnav/scenario/scenario.hpp"
 #include "coopnav/tiji/params.hpp"
 #include "coopnav/tiji/setup.hpp"
@@ -121,6 +123,9 @@ struct OnboardCounters
   int escape_failures{0};          ///< escape solves without an exact solution
   int dodges_deferred{0};          ///< attempts put off: oncoming traffic, or no room before a stop
   int lane_blocked{0};             ///< blockages still blocked 40 m on (no escape is tried)
+  /// Routes replanned (D* Lite) around a lane the grid shows closed: blocked at its mouth,
+  /// past a crossroad not yet committed to, or all the way (40 m on).
+  int replans{0};
   double escape_plan_median_ms{0.0};  ///< wall time of one escape solve [ms]
   double escape_plan_p99_ms{0.0};
 };
@@ -182,6 +187,14 @@ public:
   void enable_sensor_layer(std::vector<sensing::Shape> world, const SensorLayerParams & params,
                            std::uint64_t seed);
   bool dodging() const { return dodging_; }
+  /// Non-empty once the goal is cut off: the grid shows a lane of the route closed and D* Lite
+  /// finds no way around it (the trip cannot be completed; the process ends it).
+  const std::string & cut_off() const { return cut_off_; }
+  /// The route's version (1, then one more per replan), as sent in VehicleState and
+  /// RouteAnnouncement: the owners match the two.
+  std::uint32_t route_seq() const { return route_seq_; }
+  /// Lanes of the TG found closed so far (never routed through again).
+  const std::set<std::uint32_t> & closed_lanes() const { return closed_lanes_; }
   /// The sensor-driven layer, nullptr while it is off.
   const SensorLayer * sensor_layer() const { return sdl_ ? &*sdl_ : nullptr; }
 
@@ -269,6 +282,20 @@ private:
     bool fixed{false};               ///< a CDL plan with fixed t_g
   };
 
+  /// The tables derived from the itinerary and its corridor (itinerary_s_of, turn_speed_mps).
+  void build_route_tables();
+  /// The passes of the itinerary's crossroads, none crossed yet.
+  std::vector<Pass> make_passes() const;
+  /// Body-centre arc length at which the trip ends.
+  double goal_s() const;
+  /// The TG lane of our route that `block` closes, if a dodge cannot get past it and a
+  /// crossroad not yet committed to lies before it: blocked at its mouth (a car would have
+  /// to wait for it in the crossroad), or open-ended.
+  std::optional<std::size_t> closed_route_lane(const Blockage & block) const;
+  /// Route layer: D* Lite from the crossroad before route lane `index` to the goal lane with
+  /// every closed lane blocked; the car drives on from where it is on the new route. Sets
+  /// cut_off() if there is none.
+  void reroute_around(std::size_t index, double now_s);
   double front() const { return s_ + 0.5 * params_.length_m; }
   double rear() const { return s_ - 0.5 * params_.length_m; }
   Pass * next_pass();
@@ -340,6 +367,7 @@ private:
   scenario::Trip trip_;
   OnboardParams params_;
   kinematics::CarParams car_params_;
+  tiji::Params tiji_params_;
   map::Itinerary itinerary_;
   tiji::Setup setup_;
   tiji::DlSolver plain_solver_;  ///< the same Tiji without splits (split_max = 1)
@@ -370,6 +398,10 @@ private:
   std::optional<Blockage> block_;  ///< the blocked stretch ahead, from the last grid test
   bool dodging_{false};
   bool dodge_stalled_{false};  ///< dodging, but the rest of the escape is blocked: braking
+  std::set<std::uint32_t> closed_lanes_;
+  std::optional<routing::DStarLite> router_;  ///< made at the first replan (goal: the goal lane)
+  std::uint32_t route_seq_{1};
+  std::string cut_off_;
   double last_step_s_{0.0};
   double next_escape_s_{-1e300};
   bool departed_{false};

@@ -24,6 +24,11 @@ struct GridParams
   /// the near face of a parked car or box, and a plan through its unseen back would be a
   /// collision. Later scans from elsewhere clear them if they are free. 0 = off.
   double shadow_depth_m{5.0};
+  /// A ray without a return clears the cells it passes up to this distance only [m] (0 = the
+  /// sensor's range); rays with a return clear up to it whatever their length. Clearing is
+  /// what the insertion costs (measured, bench_escape: 8 ms a scan to 30 m, 25 ms to 50 m),
+  /// and far cells matter only where something was seen.
+  double clear_range_m{30.0};
 };
 
 /// \brief What the car knows of its surroundings: an OctoMap OcTree used as a planar grid

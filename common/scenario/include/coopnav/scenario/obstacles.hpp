@@ -6,6 +6,7 @@
 
 #include "coopnav/core/types.hpp"
 #include "coopnav/map/city_map.hpp"
+#include "coopnav/scenario/scenario.hpp"
 
 namespace coopnav::scenario
 {
@@ -25,6 +26,17 @@ struct ObstacleParams
   /// of its lane [m]: a car that dodges is back in its lane before it has to stop for the
   /// crossroad, and one that spawns at the lane start has room to brake.
   double clear_of_crossroads_m{25.0};
+  /// Lanes closed at their mouth (road works): a barrier across the whole lane just past the
+  /// clearing point of the crossroad it leaves. No car gets past it; one whose route enters
+  /// that lane must see it before it commits to the crossroad and take another way (D* Lite).
+  int closures{0};
+  double closure_inset_m{2.0};      ///< barrier this far past the lane's clearing point [m]
+  double closure_depth_m{1.0};      ///< its extent along the lane [m]
+  /// A lane is closed only where every car coming to its crossroad sees the barrier from the
+  /// point where it must decide whether to enter (its braking distance before the stop line):
+  /// the straight line from each stop line of that crossroad to the barrier is at most this
+  /// long [m]. runtime::load_fleet derives it from the sensor range and the braking distance.
+  double closure_sight_m{0.0};
 };
 
 /// One static obstacle: a box on a lane. The ground truth that the observer checks collisions
@@ -38,13 +50,20 @@ struct StaticObstacle
   double heading_rad{0.0};                 ///< the lane's heading there
   double length_m{0.0};
   double width_m{0.0};
+  bool closure{false};                     ///< a barrier across the lane (else a parked car)
 };
 
-/// Places params.count obstacles on lanes of two-way streets (the opposite lane is where a
+/// Places params.count parked cars on lanes of two-way streets (the opposite lane is where a
 /// car dodges), one per street, each clear_of_crossroads_m from both crossroad limits of its
-/// lane. Deterministic for (map, params): every process computes the same list.
-/// \throws ScenarioError (naming obstacles.count) when fewer streets can hold one.
-std::vector<StaticObstacle> place_obstacles(const map::CityMap & city, const ObstacleParams & params);
+/// lane; then params.closures barriers, each on a street of its own, on lanes that no trip
+/// starts or ends on (`trips`: a car cannot spawn in a barrier, and a goal behind one is no
+/// goal), whose crossroad is a real one, that closure_sight_m allows, and whose closing
+/// leaves a way around it (every closed lane's end is still reachable from its start).
+/// Deterministic for (map, params, trips): every process computes the same list.
+/// \throws ScenarioError (naming obstacles.count or obstacles.closures) when the map cannot
+/// hold that many.
+std::vector<StaticObstacle> place_obstacles(const map::CityMap & city, const ObstacleParams & params,
+                                            const std::vector<Trip> & trips = {});
 
 }  // namespace coopnav::scenario
 
