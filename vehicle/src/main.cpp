@@ -219,8 +219,12 @@ int run_vehicle(const config::Config & cfg)
     }
     if (onboard.route_seq() != route_seq) {
       route_seq = onboard.route_seq();
-      spdlog::info("t={:.1f} s: lane {} closed ahead (seen by the range sensor): new route {} by "
-                   "D* Lite, {:.0f} m, {} crossroads to pass", now, *onboard.closed_lanes().rbegin(),
+      std::string closed;
+      for (const auto e : onboard.closed_lanes()) {
+        closed += (closed.empty() ? "" : ", ") + std::to_string(e);
+      }
+      spdlog::info("t={:.1f} s: a lane of the route is closed (range sensor; closed lanes seen: {}): "
+                   "new route {} by D* Lite, {:.0f} m, {} crossroads to pass", now, closed,
                    route_seq, itinerary.length_m(), itinerary.crossroads().size());
       if (loc) {
         const auto tiles = loc->tiling.tiles_along(itinerary.points(), 0.0);
@@ -233,6 +237,7 @@ int run_vehicle(const config::Config & cfg)
       }
       route_pub->publish(onboard.route_message(now));
       next_route_s = now + route_period;
+      next_state_s = now;  // the state with the new version follows at once (owners match the two)
     }
     if (!onboard.cut_off().empty()) {
       outcome = "goal cut off: " + onboard.cut_off();

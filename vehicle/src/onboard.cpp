@@ -440,7 +440,8 @@ void Onboard::on_slots(const wire::SlotAssignment & slots, double now_s)
     }
     // Owners stamp their tables in increasing sim time: a table not newer than the one we
     // took from the same owner is a late, reordered or repeated copy.
-    const bool stale = pass.slots_owner == slots.owner_id && slots.stamp_s <= pass.slots_stamp_s;
+    const bool stale = (pass.slots_owner == slots.owner_id && slots.stamp_s <= pass.slots_stamp_s) ||
+                       slots.order_seq <= pass.min_order_seq;
     if (stale || !ownership_.owns(slots.owner_id, slots.crossroad_id, now_s)) {
       counters_.slot_tables_rejected += stale && slots.stamp_s == pass.slots_stamp_s ? 0 : 1;
       return;
@@ -964,13 +965,20 @@ std::optional<std::size_t> Onboard::closed_route_lane(const Blockage & block) co
                          params_.rear_axle_offset_m;
   const auto & lanes = itinerary_.lanes();
   for (std::size_t i = 1; i < lanes.size(); ++i) {
-    if (s_block < lanes[i].begin_s_m || s_block > lanes[i].end_s_m) {
+    // A block in the crossroad before lane i (its connector) counts as at lane i's mouth.
+    if (s_block > lanes[i].end_s_m) {
       continue;
     }
-    // Waiting for an escape, the car would stand standoff + a body length before the block:
-    // inside the crossroad before this lane if the block is at the lane's mouth.
-    const double into_lane = s_block - lanes[i].begin_s_m;
-    const bool at_mouth = into_lane < sdl_->params().standoff_m + params_.length_m;
+    if (s_block < lanes[i - 1].end_s_m) {
+      return std::nullopt;  // in the lane before: a dodge there, or a wait
+    }
+    // Waiting for an escape, the car's rear would stand standoff + a body length (+ the stop
+    // margin) before the block: not yet clear of the crossroad's turns (the lane's clearing
+    // point) if the block is at the lane's mouth.
+    const double clear_s =
+      lanes[i].begin_s_m + city_.crossroad_limits(lanes[i].tg_edge).clear_advance_m;
+    const bool at_mouth = s_block - sdl_->params().standoff_m - params_.length_m -
+                            kBlockStopMarginM < clear_s;
     if (!at_mouth && !block.open_ended) {
       return std::nullopt;
     }
@@ -993,7 +1001,6 @@ void Onboard::reroute_around(std::size_t index, double now_s)
   const std::uint32_t from = old.nodes[index];  // the crossroad before the closed lane
   const std::uint32_t goal_lane = old.edges.back();
   closed_lanes_.insert(closed);
-  block_.reset();
   if (closed_lanes_.count(goal_lane) != 0) {
     cut_off_ = "the goal lane " + std::to_string(goal_lane) + " is closed";
     return;
@@ -1032,6 +1039,10 @@ void Onboard::reroute_around(std::size_t index, double now_s)
     }
     kept.push_back(p);
   }
+  // The owner of `from` may still send tables of the round that gave the old slot (before it
+  // has our release): the new pass there takes only tables of a later round.
+  const Pass turned_off = kept.size() < passes_.size() ? passes_[kept.size()] : Pass{};
+  const std::uint64_t old_round = turned_off.slot ? turned_off.slot->order_seq : turned_off.last_order_seq;
   for (std::size_t i = kept.size(); i < passes_.size(); ++i) {
     release(passes_[i], now_s);
   }
@@ -1043,12 +1054,24 @@ void Onboard::reroute_around(std::size_t index, double now_s)
   for (std::size_t i = 0; i < kept.size() && i < passes_.size(); ++i) {
     passes_[i] = kept[i];
   }
+  if (kept.size() < passes_.size() && passes_[kept.size()].where.node == from) {
+    Pass & pass = passes_[kept.size()];
+    pass.slots_owner = turned_off.slots_owner;
+    pass.slots_stamp_s = turned_off.slots_stamp_s;
+    pass.order_owner = turned_off.order_owner;
+    pass.last_order_seq = turned_off.last_order_seq;
+    pass.min_order_seq = std::max(turned_off.min_order_seq, old_round);
+  }
+  block_.reset();
   s_goal_ = goal_s();
+  // The lanes up to `from` are the same: the car stands where it stood on both.
   const auto q = setup_.corridor().project(car_.position(), cs_ - kProgressBackM, cs_ + kProgressAheadM);
-  cs_ = q.s_m;
+  cs_ = std::max(cs_, q.s_m);
   lateral_m_ = q.lateral_m;
-  s_ = itinerary_.project(body_centre(), s_ - kProgressBackM, s_ + kProgressAheadM);
+  s_ = std::max(s_, itinerary_.project(body_centre(), s_ - kProgressBackM, s_ + kProgressAheadM));
   split_blocked_until_cs_ = -1e300;
+  // The plan is for the old turn: never kept for a failed first plan on the new route.
+  plan_.success = false;
   next_plan_s_ = now_s;
   ++route_seq_;
   ++counters_.replans;
@@ -1094,7 +1117,14 @@ bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead, bool c
 
 void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead)
 {
-  sdl_->sense(car_, now_s);
+  // The grid changes only when a scan goes in: the blocked tests (the step's largest SDL cost,
+  // ~130 footprint queries) run then, and at least once per scan period (the window ahead
+  // moves with the car), and at once after a hand-back or a new route.
+  const bool scanned = sdl_->sense(car_, now_s);
+  const bool retest = scanned || now_s >= next_block_test_s_;
+  if (retest) {
+    next_block_test_s_ = now_s + 1.0 / sdl_->params().sensor.rate_hz;
+  }
   if (dodging_) {
     // The escape is followed by distance along its path (the speed laws may slow the car).
     const auto & tr = plan_.trajectory;
@@ -1104,13 +1134,14 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
       // Hand back: the interrupted layer (MDL / CDL) plans on from where the escape ended.
       dodging_ = false;
       block_.reset();
+      next_block_test_s_ = -1e300;
       ++counters_.dodges_completed;
       next_plan_s_ = now_s;
       return;
     }
     const auto next = std::upper_bound(dist.begin(), dist.end(), plan_.travelled_m);
     const auto from = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (next - dist.begin()) - 1));
-    if (!dodge_stalled_ && !sdl_->blocked(tr, from, sdl_->params().abort_margin_m)) {
+    if (!dodge_stalled_ && (!scanned || !sdl_->blocked(tr, from, sdl_->params().abort_margin_m))) {
       return;
     }
     if (!dodge_stalled_) {
@@ -1140,24 +1171,30 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
     next_escape_s_ = now_s + sdl_->params().retry_s;
     return;
   }
-  const double brake_m = v_ * v_ / (2.0 * params_.a_max_mps2);
-  const bool had_block = block_.has_value();
-  block_ = sdl_->blockage(setup_.corridor(), cs_, cs_ + brake_m + kBlockWatchM);
+  if (retest) {
+    const double brake_m = v_ * v_ / (2.0 * params_.a_max_mps2);
+    const bool had_block = block_.has_value();
+    block_ = sdl_->blockage(setup_.corridor(), cs_, cs_ + brake_m + kBlockWatchM);
+    if (!block_) {
+      return;
+    }
+    // A lane no dodge gets past, ahead of a crossroad we may still turn elsewhere at: the
+    // route layer takes another way (SDL -> MDL), and the grid is tested along the new route.
+    if (const auto lane = closed_route_lane(*block_)) {
+      ++counters_.blockages;
+      reroute_around(*lane, now_s);
+      next_block_test_s_ = -1e300;
+      return;
+    }
+    if (!had_block) {
+      ++counters_.blockages;
+      if (block_->open_ended) {
+        ++counters_.lane_blocked;
+      }
+    }
+  }
   if (!block_) {
     return;
-  }
-  // A lane no dodge gets past, ahead of a crossroad we may still turn elsewhere at: the route
-  // layer takes another way (SDL -> MDL), and the grid is tested again along the new route.
-  if (const auto lane = closed_route_lane(*block_)) {
-    ++counters_.blockages;
-    reroute_around(*lane, now_s);
-    return;
-  }
-  if (!had_block) {
-    ++counters_.blockages;
-    if (block_->open_ended) {
-      ++counters_.lane_blocked;
-    }
   }
   if (!block_->open_ended && block_->begin_cs_m - cs_ <= sdl_->params().dodge_range_m &&
       now_s >= next_escape_s_) {

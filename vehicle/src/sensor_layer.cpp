@@ -28,10 +28,10 @@ SensorLayer::SensorLayer(const kinematics::CarParams & car, const SensorLayerPar
 {
 }
 
-void SensorLayer::sense(const kinematics::State & car, double now_s)
+bool SensorLayer::sense(const kinematics::State & car, double now_s)
 {
   if (now_s < next_scan_s_) {
-    return;
+    return false;
   }
   next_scan_s_ = now_s + 1.0 / params_.sensor.rate_hz;
   const double ahead = car_.length_m - car_.rear_axle_offset_m;
@@ -45,11 +45,12 @@ void SensorLayer::sense(const kinematics::State & car, double now_s)
     }
   }
   if (near.empty()) {
-    return;
+    return false;
   }
   grid_.insert(sensor_.scan(eye, car.theta_rad, near, rng_));
   ++scans_;
   grid_.prune_far(car.position(), params_.keep_radius_m);
+  return true;
 }
 
 bool SensorLayer::pose_blocked(double x_m, double y_m, double theta_rad, double margin_m) const

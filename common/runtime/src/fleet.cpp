@@ -12,9 +12,10 @@ namespace coopnav::runtime
 namespace
 {
 
-// vehicle::OnboardParams::plan_brake_fraction's default (runtime cannot see the vehicle
-// library; test Executables checks nothing here, keep the two equal).
+// Defaults of vehicle::OnboardParams (runtime cannot see the vehicle library: keep them equal).
 constexpr double kPlanBrakeFraction = 0.8;
+constexpr double kStopMarginM = 1.0;   // vehicle::OnboardParams::stop_margin_m
+constexpr double kLongestStepS = 0.2;  // the vehicle process's longest control step
 
 }  // namespace
 
@@ -68,12 +69,13 @@ Fleet load_fleet(const config::Config & cfg)
   o.closures = static_cast<int>(cfg.get_int("obstacles.closures"));
   o.closure_inset_m = cfg.get_double("obstacles.closure_inset_m");
   // A car decides whether it may enter a crossroad when its front (where the sensor is) is
-  // its braking distance before the stop line (at the stop laws' share of a_max,
-  // vehicle::OnboardParams::plan_brake_fraction, plus Onboard's 2 m margin); a barrier past
+  // its braking distance before its stop point (at the stop laws' share of a_max,
+  // vehicle::OnboardParams::plan_brake_fraction, plus Onboard's 2 m margin and a control
+  // step of up to 0.2 s), which is stop_margin_m (1 m) before the stop line; a barrier past
   // the crossroad must be in sensor range from a scan period's travel before that.
   const double v = cfg.get_double("vehicle.v_max_mps");
   const double decide_m = v * v / (2.0 * kPlanBrakeFraction * cfg.get_double("vehicle.a_max_mps2")) +
-                          2.0 + v / cfg.get_double("sensor.rate_hz");
+                          2.0 + kLongestStepS * v + kStopMarginM + v / cfg.get_double("sensor.rate_hz");
   o.closure_sight_m = cfg.get_double("sensor.range_m") - decide_m;
   try {
     fleet.obstacles = scenario::place_obstacles(*fleet.city, o, fleet.trips);

@@ -103,10 +103,11 @@ std::optional<StaticObstacle> closure_of(const map::CityMap & city, std::uint32_
     return std::nullopt;
   }
   const auto [p, heading] = polyline_pose(pts, s);
+  // From each in-lane's end: the region entry, from which a car's laws place its stop point
+  // and so its deciding point (the geometric stop line is set back from it, or at it).
   for (const auto in : tg.node(lane.from).in_edges) {
     const auto in_pts = lane_polyline(city, tg.edge(in));
-    const double stop_s = polyline_length(in_pts) - city.crossroad_limits(in).stop_setback_m;
-    if ((polyline_pose(in_pts, stop_s).first - p).norm() > params.closure_sight_m) {
+    if ((in_pts.back() - p).norm() > params.closure_sight_m) {
       return std::nullopt;
     }
   }
@@ -189,6 +190,14 @@ std::vector<StaticObstacle> place_obstacles(const map::CityMap & city, const Obs
     const map::TgEdge & lane = tg.edge(e);
     if (streets_used.count(lane.street) != 0 || trip_lanes.count(e) != 0 ||
         !tg.node(lane.from).is_crossroad()) {
+      continue;
+    }
+    // No parked car on a lane into its crossroad: a car dodging one there tests only its
+    // escape against the grid, and could reach the crossroad before it sees the barrier.
+    const auto & ins = tg.node(lane.from).in_edges;
+    if (std::any_of(out.begin(), out.end(), [&](const StaticObstacle & o) {
+          return std::find(ins.begin(), ins.end(), o.tg_edge) != ins.end();
+        })) {
       continue;
     }
     auto barrier = closure_of(city, e, params);

@@ -49,6 +49,9 @@ bool TrafficPicture::update(const wire::RouteAnnouncement & route)
   if (known.route && route.route_seq < known.route->route_seq) {
     return false;
   }
+  if (known.route && route.route_seq > known.route->route_seq) {
+    known.previous_route = std::move(known.route);
+  }
   known.route = route;
   return true;
 }
@@ -76,12 +79,13 @@ const KnownVehicle * TrafficPicture::find(std::uint32_t id) const
 std::optional<Approach> TrafficPicture::approach(const KnownVehicle & v, std::uint32_t crossroad,
                                                  double now_s) const
 {
-  if (!v.on_road() || !v.route || v.route->route_seq != v.state->route_seq) {
+  const wire::RouteAnnouncement * route = v.route_of_state();
+  if (!v.on_road() || route == nullptr) {
     return std::nullopt;
   }
   const double s = v.s_at(now_s);
   const double half = 0.5 * v.state->length_m;
-  for (const auto & stretch : v.route->stretches) {
+  for (const auto & stretch : route->stretches) {
     if (stretch.crossroad_id != crossroad || s - half > stretch.s_exit_m) {
       continue;
     }

@@ -81,8 +81,9 @@ TEST(Obstacles, MoreThanTheMapHoldsIsRefusedNamingTheKey)
   }
 }
 
-// The sight bound of the default fleet on a 50 m sensor (runtime::load_fleet's formula).
-constexpr double kSight = 14.75;
+// The sight bound of the default fleet on a 50 m sensor (runtime::load_fleet's formula:
+// 50 - 31.25 braking - 2 - 2 control step - 1 stop margin - 2 scan period).
+constexpr double kSight = 11.75;
 
 bool reaches(const map::TopologicalGraph & tg, std::uint32_t from, std::uint32_t to,
              const std::set<std::uint32_t> & closed)
@@ -138,7 +139,6 @@ TEST(Obstacles, ClosuresBlockTheLaneMouthInSightWithAWayAroundAndNoTripOnThem)
     for (const auto in : city.tg().node(lane.from).in_edges) {
       const auto & in_lane = city.tg().edge(in);
       const core::Vec2 end = city.gg().node(in_lane.gg_nodes.back()).position;
-      // The stop line is set back from the lane's end: the end is at least as close.
       EXPECT_LE((end - o.centre).norm(), kSight + 1e-6) << "in sight from lane " << in;
     }
   }

@@ -218,6 +218,30 @@ TEST(TrafficPicture, ApproachNeedsMatchingRouteAndARunningVehicle)
   EXPECT_FALSE(pic.approach(*pic.find(3), kCrossroad, 0.0));
 }
 
+// A replan: route 2 arrives before the state of version 2; until then the state's version is
+// the previous route's, which still places the car (the two agree up to the replan point).
+TEST(TrafficPicture, AReplannedCarStaysPlacedWhileItsRouteAndStateVersionsCatchUp)
+{
+  TrafficPicture pic;
+  pic.update(route(3, 1));
+  pic.update(state(3, 1, 0.0, 80.0, 5.0), 0.0);
+  ASSERT_TRUE(pic.approach(*pic.find(3), 9, 0.0));
+  auto replanned = route(3, 2);
+  replanned.stretches.erase(replanned.stretches.begin() + 1);  // no longer through crossroad 9
+  pic.update(replanned);
+  EXPECT_TRUE(pic.approach(*pic.find(3), 9, 0.0)) << "state version 1: the route before";
+  auto st = state(3, 2, 0.0, 80.0, 5.0);
+  st.route_seq = 2;
+  pic.update(st, 0.0);
+  EXPECT_FALSE(pic.approach(*pic.find(3), 9, 0.0)) << "state version 2: the new route";
+  EXPECT_TRUE(pic.approach(*pic.find(3), kCrossroad, 0.0));
+  // A version neither route has: not placed.
+  st.seq = 3;
+  st.route_seq = 3;
+  pic.update(st, 0.0);
+  EXPECT_FALSE(pic.approach(*pic.find(3), kCrossroad, 0.0));
+}
+
 TEST(TrafficPicture, ApproachingFiltersByRange)
 {
   TrafficPicture pic;

@@ -309,7 +309,7 @@ TEST(Dodge, LetsAnOncomingCarPassFirst)
   EXPECT_LT(offset(dodge_start_s), 0.0) << "the oncoming car had passed the parked car";
 }
 
-// Three lanes closed on the built-in city (50 m sensor: 14.75 m of sight), and the default
+// Three lanes closed on the built-in city (50 m sensor: 11.75 m of sight), and the default
 // fleet's trips that run through one: each such car sees a barrier before it commits to the
 // crossroad, replans around it with D* Lite (a new route version without that lane), never
 // touches a barrier, keeps every bound and arrives on a route without closed lanes.
@@ -320,7 +320,7 @@ TEST(Reroute, AroundLanesClosedAtTheirMouth)
   p.vehicles = 15;
   const auto trips = scenario::make_trips(city, p);
   scenario::ObstacleParams op;
-  op.closure_sight_m = 14.75;
+  op.closure_sight_m = 11.75;  // runtime::load_fleet's bound for a 50 m sensor
   op.closures = 3;
   const auto closures = scenario::place_obstacles(city, op, trips);
   std::set<std::uint32_t> closure_lanes;

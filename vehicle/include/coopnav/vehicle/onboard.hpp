@@ -263,6 +263,9 @@ private:
     std::uint32_t order_owner{wire::kNone};
     std::uint32_t slots_owner{wire::kNone};  ///< sender of the last slot table taken
     double slots_stamp_s{0.0};               ///< and its stamp (tables older are stale)
+    /// Tables of this round or older are not for this pass: it was rebuilt by a replan, and
+    /// they were computed for the route before.
+    std::uint64_t min_order_seq{0};
     bool coordinated{false};  ///< an order reached us for this pass
     bool conflict{false};     ///< others were coordinated with us here
     double order_s{0.0};      ///< when the first order for this pass arrived
@@ -404,6 +407,7 @@ private:
   std::string cut_off_;
   double last_step_s_{0.0};
   double next_escape_s_{-1e300};
+  double next_block_test_s_{-1e300};  ///< blocked tests between scans: at most one per scan period
   bool departed_{false};
   bool ended_{false};
   double departure_s_{0.0};

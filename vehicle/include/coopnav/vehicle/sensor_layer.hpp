@@ -67,7 +67,8 @@ public:
   /// Scans from the front bumper if a scan is due. Skipped while no obstacle of the world is
   /// within sensor range: a scan without a return only marks free cells, and free and unknown
   /// cells block nothing, so no blocked test could tell the difference.
-  void sense(const kinematics::State & car, double now_s);
+  /// \return true if a scan went into the grid (only then can a blocked test change).
+  bool sense(const kinematics::State & car, double now_s);
 
   /// The first blockage of the corridor between cs_from_m and cs_to_m (rear-axle arc lengths).
   std::optional<Blockage> blockage(const tiji::Corridor & corridor, double cs_from_m,

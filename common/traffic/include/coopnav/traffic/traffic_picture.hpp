@@ -17,7 +17,26 @@ struct KnownVehicle
 {
   std::optional<wire::VehicleState> state;
   std::optional<wire::RouteAnnouncement> route;
+  /// The version before `route`: a vehicle that replanned announces its new route and its
+  /// state with the new version one after the other, and until both have arrived its state
+  /// still matches this one (the two agree on the lanes up to the replan point).
+  std::optional<wire::RouteAnnouncement> previous_route;
   double received_s{0.0};  ///< local simulation time the state arrived
+
+  /// The route of the state's version (route or previous_route), nullptr if neither.
+  const wire::RouteAnnouncement * route_of_state() const
+  {
+    if (!state) {
+      return nullptr;
+    }
+    if (route && route->route_seq == state->route_seq) {
+      return &*route;
+    }
+    if (previous_route && previous_route->route_seq == state->route_seq) {
+      return &*previous_route;
+    }
+    return nullptr;
+  }
 
   bool on_road() const { return state && state->state != wire::LayerState::STATE_END; }
   bool dynamic_obstacle() const
