@@ -115,7 +115,7 @@ obstacles:
   closure_inset_m: 2.0
 
 sensor:
-  range_m: 50.0
+  range_m: 30.0
   rays: 121
   fov_rad: 2.0944
   noise_sd_m: 0.02

@@ -11,19 +11,21 @@ foreach(vendor fastdds cyclonedds mixed)
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")
 endforeach()
 
-# The sensor-driven layer in the fleet: parked cars and closed lanes on the built-in city; and
-# the W5 fleet on the real city (skipped where ../shared/maps is absent): 50 vehicles, 20 parked
-# cars, 3 closed lanes, 2 owners, mixed vendors. It replaces the Krems fleet without obstacles
-# (20 vehicles, the same owners and vendors), which it covers, to keep CI's time.
+# The sensor-driven layer in the fleet: parked cars and closed lanes (a 50 m sensor, which
+# closures need) on the built-in city; and the W5 fleet on the real city (skipped where
+# ../shared/maps is absent): 50 vehicles, 20 parked cars, 2 owners, mixed vendors. It replaces
+# the Krems fleet without obstacles (20 vehicles, the same owners and vendors), which it covers,
+# to keep CI's time. Not with closures: a 50 m sensor on 50 Krems cars tripled the scans and the
+# missed control deadlines (real-time factor 0.84-0.87 against 0.94; docs/PERFORMANCE.md).
 add_test(NAME Fleet.Obstacles.cyclonedds
          COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor cyclonedds --obstacles 8
-                 --closures 3
+                 --closures 3 --set sensor.range_m=50
                  --out ${CMAKE_BINARY_DIR}/test-output/fleet-obstacles)
 set_tests_properties(Fleet.Obstacles.cyclonedds PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")
 add_test(NAME Fleet.KremsObstacles.mixed
          COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor mixed
-                 --map ${COOPNAV_SHARED_MAPS_DIR}/krems.osm --obstacles 20 --closures 3
+                 --map ${COOPNAV_SHARED_MAPS_DIR}/krems.osm --obstacles 20
                  --set fleet.vehicles=50 --set fleet.infrastructure=2 --set fleet.max_route_m=800
                  --set fleet.timeout_s=480 --timeout 560
                  --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-obstacles-mixed)

@@ -58,6 +58,7 @@ def case_bad_input(f):
         (["--set", "fleet.trips=[0-1-x]"], {}, "fleet.trips[0]", PROCESSES),
         (["--set", "fleet.trips=[0-1-2, 0-5-10]"], {}, "fleet.trips[1]", PROCESSES),
         (["--set", "obstacles.count=1000"], {}, "obstacles.count", PROCESSES),
+        (["--set", "obstacles.closures=1"], {}, "obstacles.closures", PROCESSES),  # 30 m sensor: too short
         (["--set", "vehicle.id=20"], {}, "vehicle.id", ["coopnav-vehicle"]),
         (["--set", "infrastructure.id=1"], {}, "infrastructure.id", ["coopnav-infrastructure"]),
         (["--no-such-option"], {}, "--no-such-option", PROCESSES),

@@ -77,6 +77,13 @@ Fleet load_fleet(const config::Config & cfg)
   const double decide_m = v * v / (2.0 * kPlanBrakeFraction * cfg.get_double("vehicle.a_max_mps2")) +
                           2.0 + kLongestStepS * v + kStopMarginM + v / cfg.get_double("sensor.rate_hz");
   o.closure_sight_m = cfg.get_double("sensor.range_m") - decide_m;
+  if (o.closures > 0 && o.closure_sight_m <= 0.0) {
+    throw config::ConfigError(
+      "obstacles.closures: a car must see a barrier past a crossroad before it decides to enter, " +
+      std::to_string(static_cast<int>(std::ceil(decide_m))) + " m before it at top speed; sensor.range_m " +
+      std::to_string(static_cast<int>(cfg.get_double("sensor.range_m"))) +
+      " sees no further (a 50 m sensor leaves 11.75 m for the crossroad with the default car)");
+  }
   try {
     fleet.obstacles = scenario::place_obstacles(*fleet.city, o, fleet.trips);
   } catch (const scenario::ScenarioError & e) {

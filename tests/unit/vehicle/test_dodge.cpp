@@ -114,11 +114,12 @@ using Watch = std::function<void(const Onboard & car, double now_s)>;
 
 DodgeRun drive(const map::CityMap & city, scenario::Trip trip,
                const std::vector<sensing::Shape> & world, double max_s, const Others & others = {},
-               const Watch & watch = {})
+               const Watch & watch = {}, double sensor_range_m = 30.0)
 {
   trip.depart_s = 0.0;
   Onboard car(city, trip, OnboardParams{});
   SensorLayerParams sdl;
+  sdl.sensor.range_m = sensor_range_m;
   sdl.escape.goal_heading_tolerance_rad = 0.2;
   sdl.escape.goal_speed_tolerance_mps = 6.0;
   sdl.escape.solve_time_s = 0.2;
@@ -349,7 +350,7 @@ TEST(Reroute, AroundLanesClosedAtTheirMouth)
       last_s = car.s_m();
       last_v = car.v_mps();
     };
-    const DodgeRun run = drive(city, trip, world, 600.0, {}, watch);
+    const DodgeRun run = drive(city, trip, world, 600.0, {}, watch, 50.0);
     EXPECT_TRUE(run.arrived) << "at s = " << last_s << " m, " << last_v << " m/s; cut off: '"
                              << cut_off << "'";
     EXPECT_EQ(run.bound_violations, 0);

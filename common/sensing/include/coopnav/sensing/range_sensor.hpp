@@ -20,7 +20,7 @@ Shape box(const core::Vec2 & centre, double heading_rad, double length_m, double
 /// Tuning of the simulated sensor. YAML keys `sensor.*` (same names).
 struct RangeSensorParams
 {
-  double range_m{50.0};         ///< longest measured distance; beyond: no return
+  double range_m{30.0};         ///< longest measured distance; beyond: no return
   int rays{121};                ///< evenly spread over the field of view, both ends included
   double fov_rad{2.0944};       ///< field of view centred on the heading (120 deg)
   double noise_sd_m{0.02};      ///< Gaussian range noise of a return
