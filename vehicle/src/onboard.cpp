@@ -759,7 +759,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   Pass * open = next_open_pass();
   if (open) {
     Pass * pass = open;
-    const double stop_s = pass->where.entry_s_m - params_.stop_margin_m;
+    const double stop_s = stop_point_s(*pass);
     const double brake_m = v_ * v_ / (2.0 * params_.plan_brake_fraction * params_.a_max_mps2);
     const bool deciding = stop_s - front() <= brake_m + v_ * dt_s + 2.0;
     if (deciding && may_enter(*pass, now_s, lead)) {
@@ -849,7 +849,7 @@ void Onboard::replan(double now_s, double v_target)
     // slot opens: there the car commits and drives on at the laws' pace.
     const double v_g = pass->v_limit_mps;
     const double b = params_.plan_brake_fraction * params_.a_max_mps2;
-    const double stop_s = pass->where.entry_s_m - params_.stop_margin_m;
+    const double stop_s = stop_point_s(*pass);
     const double decide_s = stop_s - (v_g * v_g / (2.0 * b) + 1.0);
     const double to_target = decide_s - front();
     const double t_last = priority::fastest_travel(pass->where.entry_s_m - decide_s, v_g,
@@ -912,6 +912,11 @@ void Onboard::enable_sensor_layer(std::vector<sensing::Shape> world, const Senso
                                   std::uint64_t seed)
 {
   sdl_.emplace(car_params_, params, std::move(world), seed);
+}
+
+double Onboard::stop_point_s(const Pass & pass) const
+{
+  return pass.where.entry_s_m - params_.stop_margin_m;
 }
 
 double Onboard::rear_cs_for_front(double s_front_m) const
@@ -1063,6 +1068,7 @@ void Onboard::reroute_around(std::size_t index, double now_s)
     pass.min_order_seq = std::max(turned_off.min_order_seq, old_round);
   }
   block_.reset();
+  next_block_test_s_ = -1e300;  // the grid is tested along the new route at once
   s_goal_ = goal_s();
   // The lanes up to `from` are the same: the car stands where it stood on both.
   const auto q = setup_.corridor().project(car_.position(), cs_ - kProgressBackM, cs_ + kProgressAheadM);
@@ -1086,7 +1092,7 @@ bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead, bool c
   const double goal_cs = block_->end_cs_m + p.goal_clear_m;
   double limit_cs = setup_.corridor().length_m();
   if (const Pass * open = next_open_pass()) {
-    limit_cs = std::min(limit_cs, rear_cs_for_front(open->where.entry_s_m - params_.stop_margin_m) - 1.0);
+    limit_cs = std::min(limit_cs, rear_cs_for_front(stop_point_s(*open)) - 1.0);
   }
   if (lead) {
     limit_cs = std::min(limit_cs, rear_cs_for_front(lead->rear_s - params_.min_gap_m));
@@ -1183,7 +1189,6 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
     if (const auto lane = closed_route_lane(*block_)) {
       ++counters_.blockages;
       reroute_around(*lane, now_s);
-      next_block_test_s_ = -1e300;
       return;
     }
     if (!had_block) {

@@ -350,6 +350,9 @@ private:
   /// Its inverse: the corridor arc length where the corridor reaches itinerary arc length s.
   double corridor_s_of(double s_m) const;
   bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const;
+  /// Where the front bumper stops for a pass's crossroad without a slot (stop_margin_m before
+  /// the region entry) [m of itinerary arc length].
+  double stop_point_s(const Pass & pass) const;
   /// Rear-axle corridor arc length of the car whose front bumper is at itinerary arc length s.
   double rear_cs_for_front(double s_front_m) const;
   /// SDL, once per step: sense, find the blockage ahead, start, watch and end a dodge.
