@@ -63,7 +63,11 @@ void Platooning::update(const std::optional<CarAhead> & ahead, double now_s)
     }
     return;
   }
-  if (eligible && ahead->gap_m < params_.join_gap_m &&
+  // Never behind a car of our own platoon: a follower of ours that got ahead (the cars were
+  // seen swapped, or one overtook on a dodge) would close a cycle, each following the other.
+  const bool ours = eligible && (followers_.count(ahead->id) != 0 ||
+                                 (ahead->platoon_id != wire::kNone && ahead->platoon_id == self_));
+  if (eligible && !ours && ahead->gap_m < params_.join_gap_m &&
       (requested_ != ahead->id || now_s - requested_s_ >= params_.retry_s)) {
     requested_ = ahead->id;
     requested_s_ = now_s;
@@ -78,7 +82,9 @@ void Platooning::on_message(const wire::PlatoonMessage & msg, double now_s)
   }
   switch (msg.event) {
     case wire::PlatoonEvent::PLATOON_JOIN_REQUEST:
-      if (msg.target_id == self_ && !ended_) {
+      // Not from the car we follow, nor from the one we have just asked to follow: a cycle.
+      if (msg.target_id == self_ && !ended_ && msg.sender_id != leader_id_ &&
+          !(msg.sender_id == requested_ && now_s - requested_s_ < params_.retry_s)) {
         followers_.insert(msg.sender_id);
         outgoing_.push_back(message(wire::PlatoonEvent::PLATOON_JOIN_ACCEPT, msg.sender_id, now_s));
       }

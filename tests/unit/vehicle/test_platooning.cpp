@@ -132,3 +132,35 @@ TEST(Platooning, ALeaderThatJoinsMergesItsPlatoon)
   EXPECT_EQ(back.platoon_id(), 1u);
   EXPECT_EQ(back.leader_id(), 2u);
 }
+
+TEST(Platooning, NoCycleWhenALeaderAndItsFollowerSeeEachOtherAhead)
+{
+  v::Platooning a(1, true);
+  v::Platooning b(2, true);
+  b.update(ahead_of(1, 10.0), 0.0);
+  deliver(b, a, 0.05);
+  deliver(a, b, 0.1);
+  ASSERT_TRUE(b.following());
+  ASSERT_EQ(b.leader_id(), 1u);
+  // The leader now sees its follower ahead of it (positions seen swapped): it does not ask it.
+  a.update(ahead_of(2, 10.0, 1), 0.2);
+  EXPECT_TRUE(a.take_outgoing().empty());
+  EXPECT_FALSE(a.following());
+  // A join request from the car we follow, or from the car we have asked, is not accepted.
+  v::Platooning c(3, true);
+  c.update(ahead_of(4, 10.0), 0.3);  // c asks 4
+  c.take_outgoing();
+  v::Platooning d(4, true);
+  d.update(ahead_of(3, 10.0), 0.3);  // and 4 asks c at the same time
+  deliver(d, c, 0.35);
+  EXPECT_TRUE(c.take_outgoing().empty()) << "c accepted the car it asked to follow";
+  b.on_message([] {
+    wire::PlatoonMessage m;
+    m.sender_id = 1;
+    m.target_id = 2;
+    m.event = wire::PlatoonEvent::PLATOON_JOIN_REQUEST;
+    return m;
+  }(), 0.4);
+  EXPECT_TRUE(b.take_outgoing().empty()) << "b accepted its own leader as a follower";
+  EXPECT_TRUE(b.following());
+}
