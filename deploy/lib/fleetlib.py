@@ -408,6 +408,8 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         # never heard (discovery not complete, a starved observer) makes "0 collisions" moot.
         "vehicles_unobserved": sorted({v["vehicle_id"] for v in vehicles if v.get("departed", True)} -
                                       set(obs.get("vehicle_ids_seen", []))) if obs else None,
+        # Cars ahead first found inside the follower's stopping distance (heard late or cut in).
+        "leaders_found_late": sum(v.get("leaders_found_late", 0) for v in vehicles),
         "collisions_involving_agents": sum(1 for c in obs.get("collision_list", []) if c["involves_agent"]),
         # The sensor-driven layer (W5): ground-truth obstacles and what the cars did about them.
         "static_obstacles": cfg["obstacles.count"],
@@ -491,6 +493,7 @@ def print_table(s, out):
         ("agents arrived", f"{s['arrived']}/{s['agents']}"),
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),
         ("collisions", s["collisions"]),
+        ("cars ahead found inside the stopping distance", s["leaders_found_late"]),
         ("static obstacles / collisions with them",
          f"{s['static_obstacles']} / {s['static_collisions']}"),
         ("closed lanes / replans / goals cut off",

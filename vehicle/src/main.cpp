@@ -172,6 +172,7 @@ int run_vehicle(const config::Config & cfg)
 
   double next_state_s = -1e300;
   std::uint32_t platoon_leader = wire::kNone;
+  double late_leader_logged_s = -1e300;
   double last_s = ticker.next();
   bool announced_departure = false;
   bool dodging = false;
@@ -243,6 +244,13 @@ int run_vehicle(const config::Config & cfg)
       outcome = "goal cut off: " + onboard.cut_off();
       spdlog::error("t={:.1f} s: {}; the trip ends here (s={:.1f} m)", now, outcome, onboard.s_m());
       break;
+    }
+    if (onboard.late_leader() && onboard.late_leader()->t_s != late_leader_logged_s) {
+      const auto & l = *onboard.late_leader();
+      late_leader_logged_s = l.t_s;
+      spdlog::warn("t={:.1f} s: vehicle {} found {:.1f} m ahead in our lane, inside our stopping "
+                   "distance {:.1f} m at {:.1f} m/s (its states heard for {:.1f} s)", l.t_s, l.id,
+                   l.gap_m, l.stop_m, l.v_mps, l.heard_for_s);
     }
     if (onboard.platooning().leader_id() != platoon_leader) {
       platoon_leader = onboard.platooning().leader_id();
@@ -338,6 +346,7 @@ int run_vehicle(const config::Config & cfg)
                       {"coordination_max_s", c.coordination_max_s},
                       {"platoon_coordinations", c.platoon_coordinations},
                       {"platoon_merges", c.platoon_merges},
+                      {"leaders_found_late", c.leaders_found_late},
                       {"platoon_time_s", c.platoon_time_s},
                       {"stopped_time_s", c.stopped_time_s},
                       {"planning", {{"plans", c.plans},

@@ -380,6 +380,10 @@ double Onboard::free_flow_s() const
 void Onboard::on_state(const wire::VehicleState & state, double now_s)
 {
   heard_.insert(state.vehicle_id);
+  const auto * known = picture_.find(state.vehicle_id);
+  if (!known || !known->state) {
+    appeared_s_[state.vehicle_id] = now_s;
+  }
   picture_.update(state, now_s);
 }
 
@@ -1294,6 +1298,17 @@ void Onboard::step(double now_s, double dt_s)
 
   last_step_s_ = now_s;
   const auto lead = leader(now_s);
+  if (lead && lead->id != last_leader_id_) {
+    const double gap = lead->rear_s - front();
+    const double stop = v_ * v_ / (2.0 * params_.a_max_mps2) + params_.min_gap_m;
+    if (gap < stop) {
+      ++counters_.leaders_found_late;
+      const auto it = appeared_s_.find(lead->id);
+      late_leader_ = LateLeader{lead->id, now_s, gap, stop, v_,
+                                it == appeared_s_.end() ? 0.0 : now_s - it->second};
+    }
+  }
+  last_leader_id_ = lead ? lead->id : wire::kNone;
   if (sdl_) {
     sensor_layer_step(now_s, lead);
   }

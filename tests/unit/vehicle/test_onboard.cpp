@@ -426,6 +426,65 @@ TEST(Onboard, ASilentCarAheadStaysAnObstacleWhereItWouldHaveStopped)
   EXPECT_GT(checked, 0);
 }
 
+TEST(Onboard, ACarAheadFirstHeardInsideTheStoppingDistanceIsCountedOnce)
+{
+  const OnboardParams params;
+  int checked = 0;
+  for (const auto & trip : trips(1, 0.0)) {
+    const auto standing = [&](const Onboard & car, double s, double now) {
+      wire::VehicleState st;
+      st.vehicle_id = 99;
+      st.kind = wire::VehicleKind::KIND_AGENT;
+      st.state = wire::LayerState::STATE_FREE;
+      st.length_m = params.length_m;
+      st.width_m = params.width_m;
+      st.seq = static_cast<std::uint64_t>(now * 100.0) + 1;
+      st.stamp_s = now;
+      st.x_m = car.itinerary().position(s).x();
+      st.y_m = car.itinerary().position(s).y();
+      st.theta_rad = car.itinerary().heading_rad(s);
+      st.s_m = s;
+      return st;
+    };
+    // Heard from the start, 60 m ahead: followed, never found late.
+    Onboard early(grid3(), trip, params);
+    own_all(early);
+    if (early.itinerary().crossroads().front().entry_s_m < 90.0) {
+      continue;  // room to get up to speed before the first stop line
+    }
+    SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
+    const double far_s = early.s_m() + 60.0;
+    // Heard only once the follower is going and close: found late, once.
+    Onboard late(grid3(), trip, params);
+    own_all(late);
+    std::optional<double> late_s;  // where the late one stands, once the follower is going
+    for (int k = 0; k < static_cast<int>(12.0 / kDt); ++k) {
+      const double now = k * kDt;
+      if (k % 2 == 0) {
+        early.on_state(standing(early, far_s, now), now);
+      }
+      if (!late_s && late.v_mps() > 5.0) {
+        late_s = late.s_m() + 10.0;
+      }
+      if (late_s && k % 2 == 0) {
+        late.on_state(standing(late, *late_s, now), now);
+      }
+      early.step(now, kDt);
+      late.step(now, kDt);
+    }
+    ASSERT_TRUE(late_s.has_value()) << "the car never got going";
+    EXPECT_EQ(early.counters().leaders_found_late, 0);
+    EXPECT_FALSE(early.late_leader().has_value());
+    EXPECT_EQ(late.counters().leaders_found_late, 1);
+    ASSERT_TRUE(late.late_leader().has_value());
+    EXPECT_EQ(late.late_leader()->id, 99u);
+    EXPECT_LT(late.late_leader()->gap_m, late.late_leader()->stop_m);
+    EXPECT_LT(late.late_leader()->heard_for_s, 0.2);
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
 TEST(Onboard, WaitsForSpawnPredecessorsAndAClearSpawnPoint)
 {
   const OnboardParams params;

@@ -2,6 +2,7 @@
 #define COOPNAV__VEHICLE__ONBOARD_HPP_
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -96,6 +97,10 @@ struct OnboardCounters
   double coordination_time_s{0.0}; ///< total time in Coordination-crossing at counted crossroads
   double coordination_max_s{0.0};  ///< longest single crossroad coordination (order -> release)
   double stopped_time_s{0.0};      ///< time at standstill after departure
+  /// Cars ahead in our lane first found (or found again) closer than our stopping distance
+  /// at full braking plus the minimum gap: heard too late (a state writer or reader not yet
+  /// matched after a tile change, lost states) or cut in at a crossroad. Each is logged.
+  int leaders_found_late{0};
   int platoon_coordinations{0};    ///< platoons joined as a follower (accepted joins)
   int platoon_merges{0};           ///< joins that brought our own followers along
   double platoon_time_s{0.0};      ///< total time as a platoon follower
@@ -228,6 +233,17 @@ public:
 
   /// The counters, with the plan time statistics computed from the plans so far.
   OnboardCounters counters() const;
+  /// The latest car ahead found inside our stopping distance (counted in leaders_found_late).
+  struct LateLeader
+  {
+    std::uint32_t id{0};
+    double t_s{0.0};
+    double gap_m{0.0};       ///< bumper to bumper when found
+    double stop_m{0.0};      ///< our stopping distance then (full braking + min gap)
+    double v_mps{0.0};       ///< our speed then
+    double heard_for_s{0.0}; ///< since its states (re)appeared in our traffic picture
+  };
+  const std::optional<LateLeader> & late_leader() const { return late_leader_; }
   const Platooning & platooning() const { return platooning_; }
   const map::Itinerary & itinerary() const { return itinerary_; }
   double departure_s() const { return departure_s_; }
@@ -384,6 +400,9 @@ private:
   std::vector<Pass> passes_;
   std::vector<std::uint32_t> spawn_after_;
   std::set<std::uint32_t> heard_;
+  std::map<std::uint32_t, double> appeared_s_;  ///< when each car's state (re)appeared
+  std::uint32_t last_leader_id_{wire::kNone};
+  std::optional<LateLeader> late_leader_;
   std::vector<wire::Release> releases_;
   OnboardCounters counters_;
   Platooning platooning_;
