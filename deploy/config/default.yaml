@@ -66,6 +66,7 @@ vehicle:
   lateral_accel_mps2: 2.0
   entry_slack_s: 1.5
   max_trip_s: 600.0
+  discovery_settle_s: 5.0
 
 # Tiji / DL-Tiji / MDL goal selection (common/tiji/include/coopnav/tiji/params.hpp).
 tiji:

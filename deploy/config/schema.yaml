@@ -70,6 +70,7 @@ vehicle.headway_s: {type: double, min: 0.0, max: 10.0, unit: s, description: "Ex
 vehicle.lateral_accel_mps2: {type: double, min: 0.5, max: 10.0, unit: m/s^2, description: "Speed in turns is limited so that v^2 * curvature stays below this."}
 vehicle.entry_slack_s: {type: double, min: 0.1, max: 30.0, unit: "s (sim)", description: "A crossing slot not started this long after its entry time is given back (Release) and asked for again."}
 vehicle.max_trip_s: {type: double, min: 10.0, max: 86400.0, unit: "s (sim)", description: "A vehicle that has not arrived this long after its departure gives up (exit code 1)."}
+vehicle.discovery_settle_s: {type: double, min: 0.0, max: 120.0, unit: "s (wall)", description: "A vehicle departs no sooner than this after its process made its DDS readers and writers: endpoint discovery among ~50 processes takes seconds, and a car that departs before it hears the cars around it drives blind (on a loaded host a process that came up 2 s after its departure time drove off at once and ran into a car it first heard 38 s later). A process started in time waits for its departure time anyway; one started late departs up to this much later than planned."}
 
 tiji.epsilon: {type: double, min: 0.001, max: 100.0, description: "Tiji succeeds when J <= epsilon (eq 5.11, not squared). With the default weights, J <= 1 means |dx|, |dy| <= 0.1 m, |dtheta| <= 0.02 rad, |dphi| <= 0.05 rad, |dv| <= 0.1 m/s."}
 tiji.i_max: {type: int, min: 1, max: 1000, description: "Most correction iterations of one Tiji run (Alg. 1)."}

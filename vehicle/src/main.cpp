@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <optional>
 
 #include <CLI/CLI.hpp>
@@ -138,6 +139,12 @@ int run_vehicle(const config::Config & cfg)
   mw::Subscription<wire::CoordinationOrder> orders(*participant);
   mw::Subscription<wire::SlotAssignment> slots(*participant);
   mw::Subscription<wire::CrossroadOwnership> ownership(*participant);
+  // Discovery runs from here on; the car may depart only once it has had time to hear the
+  // cars around it (vehicle.discovery_settle_s).
+  const auto endpoints_made = std::chrono::steady_clock::now();
+  const auto settle = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+    std::chrono::duration<double>(cfg.get_double("vehicle.discovery_settle_s")));
+  bool settled = false;
   // The state writer of the tile the car is in, made `lookahead_m` before it gets there.
   const auto state_partition = [&](double s_m) -> std::string {
     if (!loc) {
@@ -204,6 +211,14 @@ int run_vehicle(const config::Config & cfg)
     for (const auto & m : platoon_msgs.take()) {
       onboard.on_platoon(m, now);
     }
+    if (!settled && std::chrono::steady_clock::now() - endpoints_made >= settle) {
+      settled = true;
+      if (!onboard.departed() && now > trip.depart_s) {
+        spdlog::warn("t={:.1f} s: departure held {:.1f} s past its time for DDS discovery (process "
+                     "started late)", now, now - trip.depart_s);
+      }
+    }
+    onboard.hold_departure(!settled);
     // The step takes the car from now to now + dt: its state is stamped with that instant.
     const double dt = std::min(now - last_s, 0.2);
     onboard.step(now, dt);

@@ -1289,7 +1289,7 @@ void Onboard::step(double now_s, double dt_s)
   }
   picture_.forget_stale(now_s, kForgetAfterS);
   if (!departed_) {
-    if (now_s < trip_.depart_s || !spawn_clear()) {
+    if (now_s < trip_.depart_s || hold_departure_ || !spawn_clear()) {
       return;
     }
     departed_ = true;

@@ -485,6 +485,26 @@ TEST(Onboard, ACarAheadFirstHeardInsideTheStoppingDistanceIsCountedOnce)
   EXPECT_GT(checked, 0);
 }
 
+TEST(Onboard, AHeldCarDoesNotDepartUntilReleased)
+{
+  const auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, OnboardParams{});
+  own_all(car);
+  car.hold_departure(true);  // its process still discovering the others
+  const double t0 = trip.depart_s;
+  const double s0 = car.s_m();
+  for (int k = 0; k < 40; ++k) {
+    car.step(t0 + k * kDt, kDt);
+  }
+  EXPECT_FALSE(car.departed());
+  EXPECT_EQ(car.s_m(), s0);
+  EXPECT_EQ(car.v_mps(), 0.0);
+  car.hold_departure(false);
+  car.step(t0 + 40 * kDt, kDt);
+  EXPECT_TRUE(car.departed());
+  EXPECT_NEAR(car.departure_s(), t0 + 40 * kDt, 1e-9);
+}
+
 TEST(Onboard, WaitsForSpawnPredecessorsAndAClearSpawnPoint)
 {
   const OnboardParams params;

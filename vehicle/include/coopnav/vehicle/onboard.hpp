@@ -231,6 +231,9 @@ public:
   /// Platoon handshake messages due since the last call.
   std::vector<wire::PlatoonMessage> take_platoon_messages() { return platooning_.take_outgoing(); }
 
+  /// While held, the car does not depart even at its departure time (its process is not yet
+  /// ready to hear the traffic: endpoint discovery still running).
+  void hold_departure(bool hold) { hold_departure_ = hold; }
   /// The counters, with the plan time statistics computed from the plans so far.
   OnboardCounters counters() const;
   /// The latest car ahead found inside our stopping distance (counted in leaders_found_late).
@@ -402,6 +405,7 @@ private:
   std::set<std::uint32_t> heard_;
   std::map<std::uint32_t, double> appeared_s_;  ///< when each car's state (re)appeared
   std::uint32_t last_leader_id_{wire::kNone};
+  bool hold_departure_{false};
   std::optional<LateLeader> late_leader_;
   std::vector<wire::Release> releases_;
   OnboardCounters counters_;
