@@ -139,8 +139,10 @@ int run_vehicle(const config::Config & cfg)
   mw::Subscription<wire::CoordinationOrder> orders(*participant);
   mw::Subscription<wire::SlotAssignment> slots(*participant);
   mw::Subscription<wire::CrossroadOwnership> ownership(*participant);
-  // Discovery runs from here on; the car may depart only once it has had time to hear the
-  // cars around it (vehicle.discovery_settle_s).
+  // Discovery runs from here on. The deploy script sets sim time 0 once every process has had
+  // time to start and discover the others; a process that made its endpoints only after that
+  // (started late on a loaded host) may depart only once it has had time to hear the cars
+  // around it (vehicle.discovery_settle_s).
   const auto endpoints_made = std::chrono::steady_clock::now();
   const auto settle = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
     std::chrono::duration<double>(cfg.get_double("vehicle.discovery_settle_s")));
@@ -170,6 +172,7 @@ int run_vehicle(const config::Config & cfg)
   }
 
   const core::SimClock clock = runtime::make_clock(cfg);
+  settled = clock.now_s() < 0.0;  // (made them within the start-up allowance)
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
   const double state_period = 1.0 / cfg.get_double("fleet.state_rate_hz");
   const double max_trip_s = cfg.get_double("vehicle.max_trip_s");
