@@ -146,7 +146,6 @@ int run_vehicle(const config::Config & cfg)
   const auto endpoints_made = std::chrono::steady_clock::now();
   const auto settle = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
     std::chrono::duration<double>(cfg.get_double("vehicle.discovery_settle_s")));
-  bool settled = false;
   // The state writer of the tile the car is in, made `lookahead_m` before it gets there.
   const auto state_partition = [&](double s_m) -> std::string {
     if (!loc) {
@@ -172,7 +171,7 @@ int run_vehicle(const config::Config & cfg)
   }
 
   const core::SimClock clock = runtime::make_clock(cfg);
-  settled = clock.now_s() < 0.0;  // (made them within the start-up allowance)
+  bool settled = clock.now_s() < 0.0;  // made the endpoints within the start-up allowance
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
   const double state_period = 1.0 / cfg.get_double("fleet.state_rate_hz");
   const double max_trip_s = cfg.get_double("vehicle.max_trip_s");

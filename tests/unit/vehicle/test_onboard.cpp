@@ -86,6 +86,27 @@ wire::SlotAssignment assignment(std::uint32_t crossroad, std::uint32_t vehicle, 
   return a;
 }
 
+// The state of vehicle 99 (an agent of the default size) at arc length s of `it`, at speed v.
+wire::VehicleState agent_99_at(const map::Itinerary & it, double s, double v, double now,
+                               std::uint64_t seq)
+{
+  const OnboardParams params;
+  wire::VehicleState st;
+  st.vehicle_id = 99;
+  st.kind = wire::VehicleKind::KIND_AGENT;
+  st.state = wire::LayerState::STATE_FREE;
+  st.length_m = params.length_m;
+  st.width_m = params.width_m;
+  st.v_mps = v;
+  st.seq = seq;
+  st.stamp_s = now;
+  st.x_m = it.position(s).x();
+  st.y_m = it.position(s).y();
+  st.theta_rad = it.heading_rad(s);
+  st.s_m = s;
+  return st;
+}
+
 wire::CoordinationOrder order(std::uint32_t crossroad, std::uint64_t seq,
                               std::vector<std::uint32_t> vehicles, std::uint32_t owner = 0)
 {
@@ -393,13 +414,6 @@ TEST(Onboard, ASilentCarAheadStaysAnObstacleWhereItWouldHaveStopped)
     constexpr double kV = 8.0;
     constexpr double kSilentAtS = 2.0;
     const double s0 = car.s_m() + 25.0;
-    wire::VehicleState st;
-    st.vehicle_id = 99;
-    st.kind = wire::VehicleKind::KIND_AGENT;
-    st.state = wire::LayerState::STATE_FREE;
-    st.length_m = params.length_m;
-    st.width_m = params.width_m;
-    st.v_mps = kV;
     const double last_s = s0 + kV * kSilentAtS;
     const double rest_s = last_s + kV * kV / (2.0 * params.a_max_mps2);
     ASSERT_LT(rest_s, it.crossroads().front().entry_s_m - 5.0);
@@ -407,14 +421,7 @@ TEST(Onboard, ASilentCarAheadStaysAnObstacleWhereItWouldHaveStopped)
     for (int k = 0; k < static_cast<int>(25.0 / kDt); ++k) {
       const double now = k * kDt;
       if (now <= kSilentAtS && k % 2 == 0) {
-        const double s_other = s0 + kV * now;
-        st.seq = static_cast<std::uint64_t>(k + 1);
-        st.stamp_s = now;
-        st.x_m = it.position(s_other).x();
-        st.y_m = it.position(s_other).y();
-        st.theta_rad = it.heading_rad(s_other);
-        st.s_m = s_other;
-        car.on_state(st, now);
+        car.on_state(agent_99_at(it, s0 + kV * now, kV, now, static_cast<std::uint64_t>(k + 1)), now);
       }
       car.step(now, kDt);
       closest = std::min(closest, (rest_s - 0.5 * params.length_m) - (car.s_m() + 0.5 * params.length_m));
@@ -431,20 +438,8 @@ TEST(Onboard, ACarAheadFirstHeardInsideTheStoppingDistanceIsCountedOnce)
   const OnboardParams params;
   int checked = 0;
   for (const auto & trip : trips(1, 0.0)) {
-    const auto standing = [&](const Onboard & car, double s, double now) {
-      wire::VehicleState st;
-      st.vehicle_id = 99;
-      st.kind = wire::VehicleKind::KIND_AGENT;
-      st.state = wire::LayerState::STATE_FREE;
-      st.length_m = params.length_m;
-      st.width_m = params.width_m;
-      st.seq = static_cast<std::uint64_t>(now * 100.0) + 1;
-      st.stamp_s = now;
-      st.x_m = car.itinerary().position(s).x();
-      st.y_m = car.itinerary().position(s).y();
-      st.theta_rad = car.itinerary().heading_rad(s);
-      st.s_m = s;
-      return st;
+    const auto standing = [](const Onboard & car, double s, double now) {
+      return agent_99_at(car.itinerary(), s, 0.0, now, static_cast<std::uint64_t>(now * 100.0) + 1);
     };
     // Heard from the start, 60 m ahead: followed, never found late.
     Onboard early(grid3(), trip, params);
