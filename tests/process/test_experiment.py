@@ -27,7 +27,7 @@ ns = [int(x) for x in args.n.split(",")]
 t0 = time.time()
 cmd = [str(REPO / "deploy" / "experiment"), "--no-build", "--out", str(out), "--runs", str(args.runs),
        "--n", args.n, "--map", args.map, "--seed", "3",
-       "--set", f"dds.domain_id={test_domain()}", "--set", "fleet.max_route_m=300"]
+       "--set", f"dds.domain_id={test_domain()}", "--set", "fleet.max_route_m=200"]
 try:
     p = run(cmd, timeout=args.timeout)
     code, stdout, stderr = p.returncode, p.stdout, p.stderr

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -25,6 +26,71 @@ bool has_u_turn(const map::TopologicalGraph & tg, const map::Route & route)
     }
   }
   return false;
+}
+
+bool too_long(const ScenarioParams & params, const map::Route & route)
+{
+  return params.max_route_m > 0.0 && route.cost_m > params.max_route_m;
+}
+
+// Preference: a route in [min_route_m, max_route_m]; else the longest one below the minimum;
+// else (everything is too long) the shortest one found; a route with a U-turn at a crossroad
+// only if nothing else starts here.
+double route_rank(const map::TopologicalGraph & tg, const ScenarioParams & params,
+                  const map::Route & r)
+{
+  if (has_u_turn(tg, r)) {
+    return -1e13 - r.cost_m;  // last resort: some lanes only lead on through a U-turn
+  }
+  if (too_long(params, r)) {
+    return -r.cost_m;  // below every acceptable route, shorter is better
+  }
+  return r.cost_m >= params.min_route_m ? 1e12 : r.cost_m;
+}
+
+struct DrawnRoute
+{
+  map::Route route;
+  std::uint32_t goal{map::kInvalidId};
+  double rank{0.0};
+};
+
+// The best of up to kAttempts routes from `start` to drawn goal lanes (route_rank); stops at
+// the first acceptable one. Empty when no goal drawn is reachable.
+std::optional<DrawnRoute> best_route_from(const map::TopologicalGraph & tg,
+                                          const ScenarioParams & params, Draw & draw,
+                                          std::uint32_t start)
+{
+  constexpr int kAttempts = 200;
+  const auto & first = tg.edge(start);
+  std::optional<DrawnRoute> best;
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
+    const auto goal = static_cast<std::uint32_t>(draw.index(tg.num_edges()));
+    const auto & last = tg.edge(goal);
+    if (goal == start || last.street == first.street) {
+      continue;
+    }
+    auto middle = routing::astar(tg, first.to, last.from);
+    if (!middle) {
+      continue;
+    }
+    map::Route route;
+    route.nodes.push_back(first.from);
+    route.edges.push_back(start);
+    route.nodes.insert(route.nodes.end(), middle->nodes.begin(), middle->nodes.end());
+    route.edges.insert(route.edges.end(), middle->edges.begin(), middle->edges.end());
+    route.edges.push_back(goal);
+    route.nodes.push_back(last.to);
+    route.cost_m = first.length_m + middle->cost_m + last.length_m;
+    const double rank = route_rank(tg, params, route);
+    if (!best || rank > best->rank) {
+      best = DrawnRoute{std::move(route), goal, rank};
+    }
+    if (best->rank >= 1e12) {
+      break;
+    }
+  }
+  return best;
 }
 
 std::string path_text(const std::vector<std::uint32_t> & nodes)
@@ -134,65 +200,39 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
   for (std::size_t k = 0; k < dynamic && k < n; ++k) {
     trips[order[k]].dynamic_obstacle = true;
   }
-  constexpr int kAttempts = 200;
+  constexpr int kStartLaneTries = 8;
+  std::size_t next_lane = 0;
   for (std::size_t i = 0; i < n; ++i) {
     Trip & trip = trips[i];
     trip.vehicle_id = static_cast<std::uint32_t>(i);
-    trip.start_edge = lanes[i % lanes.size()];
     trip.depart_s = params.first_departure_s + static_cast<double>(i) * params.start_spacing_s;
     trip.v_max_mps = params.v_max_mps;
     if (trip.dynamic_obstacle) {
       const double f = params.dynamic_speed_fraction;
       trip.v_max_mps *= f + (1.0 - f) * draw.unit();
     }
-    const auto & first = tg.edge(trip.start_edge);
-    // Preference: a route in [min_route_m, max_route_m]; else the longest one below the
-    // minimum; else (everything is too long) the shortest one found; a route with a U-turn at
-    // a crossroad only if nothing else starts here.
-    std::optional<map::Route> best;
-    std::uint32_t best_goal = map::kInvalidId;
-    auto rank = [&](const map::Route & r) {
-      if (has_u_turn(tg, r)) {
-        return -1e13 - r.cost_m;  // last resort: some lanes only lead on through a U-turn
+    // Start lanes come from the shuffled cycle. A lane from which every route drawn is longer
+    // than max_route_m (a long lane onto a one-way arterial, say) gives way to the next lane of
+    // the cycle, up to kStartLaneTries lanes; the best route of all of them is kept.
+    std::optional<DrawnRoute> chosen;
+    for (int tries = 0; tries < kStartLaneTries; ++tries) {
+      const std::uint32_t start = lanes[next_lane++ % lanes.size()];
+      auto drawn = best_route_from(tg, params, draw, start);
+      if (drawn && (!chosen || drawn->rank > chosen->rank)) {
+        chosen = std::move(drawn);
       }
-      const bool too_long = params.max_route_m > 0.0 && r.cost_m > params.max_route_m;
-      if (too_long) {
-        return -r.cost_m;  // below every acceptable route, shorter is better
-      }
-      return r.cost_m >= params.min_route_m ? 1e12 : r.cost_m;
-    };
-    for (int attempt = 0; attempt < kAttempts; ++attempt) {
-      const auto goal = static_cast<std::uint32_t>(draw.index(tg.num_edges()));
-      const auto & last = tg.edge(goal);
-      if (goal == trip.start_edge || last.street == first.street) {
-        continue;
-      }
-      auto middle = routing::astar(tg, first.to, last.from);
-      if (!middle) {
-        continue;
-      }
-      map::Route route;
-      route.nodes.push_back(first.from);
-      route.edges.push_back(trip.start_edge);
-      route.nodes.insert(route.nodes.end(), middle->nodes.begin(), middle->nodes.end());
-      route.edges.insert(route.edges.end(), middle->edges.begin(), middle->edges.end());
-      route.edges.push_back(goal);
-      route.nodes.push_back(last.to);
-      route.cost_m = first.length_m + middle->cost_m + last.length_m;
-      if (!best || rank(route) > rank(*best)) {
-        best = route;
-        best_goal = goal;
-      }
-      if (rank(*best) >= 1e12) {
-        break;
+      if (!chosen || !too_long(params, chosen->route)) {
+        break;  // no route at all is reported below; only "too long" looks further
       }
     }
-    if (!best) {
+    if (!chosen) {
       throw ScenarioError("no route starts on lane " +
-                          std::to_string(trip.start_edge) + " of " + city.source());
+                          std::to_string(lanes[(next_lane - 1) % lanes.size()]) + " of " +
+                          city.source());
     }
-    trip.goal_edge = best_goal;
-    trip.route = std::move(*best);
+    trip.start_edge = chosen->route.edges.front();
+    trip.goal_edge = chosen->goal;
+    trip.route = std::move(chosen->route);
   }
   // Pins replace the draws only now, so that the vehicles without one keep theirs.
   for (std::size_t i = 0; i < pinned.size(); ++i) {

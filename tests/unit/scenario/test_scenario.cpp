@@ -10,6 +10,7 @@
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/routing/routing.hpp"
 #include "coopnav/scenario/scenario.hpp"
+#include "shared_maps.hpp"
 
 namespace coopnav::scenario::test
 {
@@ -247,6 +248,31 @@ TEST(Scenario, RoutesRespectAnUpperBound)
   for (const auto & t : make_trips(grid4(), p)) {
     expect_valid_trip(grid4(), t);
     EXPECT_LE(t.route.cost_m, 300.0 + 1e-6) << "vehicle " << t.vehicle_id;
+  }
+}
+
+TEST(Scenario, AStartLaneWithOnlyTooLongRoutesGivesWayToAnother)
+{
+  // Krems has lanes from which every route is longer than 800 m (a 2289 m dynamic obstacle
+  // kept a 50-car fleet on the road for 320 s); their vehicles start on another lane instead.
+  const std::string path = coopnav::testing::shared_map("krems.osm");
+  if (path.empty()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const map::CityMap city = map::load_city(path);
+  ScenarioParams p;
+  p.vehicles = 50;
+  p.max_route_m = 800.0;
+  std::set<std::uint32_t> starts;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    p.seed = seed;
+    starts.clear();
+    for (const auto & t : make_trips(city, p)) {
+      EXPECT_EQ(t.route.edges.front(), t.start_edge);
+      EXPECT_LE(t.route.cost_m, p.max_route_m) << "seed " << seed << " vehicle " << t.vehicle_id;
+      starts.insert(t.start_edge);
+    }
+    EXPECT_EQ(starts.size(), 50u) << "start lanes still all different, seed " << seed;
   }
 }
 

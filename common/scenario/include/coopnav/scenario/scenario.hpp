@@ -54,7 +54,9 @@ struct Trip
 /// process computes the same list. Start lanes are all different while there are at least
 /// as many lanes as vehicles; routes U-turn at a crossroad only where the start lane leads
 /// nowhere else (at a dead end they must).
-/// Route lengths are kept in [min_route_m, max_route_m] where a draw allows it.
+/// Route lengths are kept in [min_route_m, max_route_m] where a draw allows it; a start lane
+/// from which every route drawn is longer than max_route_m gives way to the next lanes of the
+/// cycle (up to 8), and the best route of those is kept.
 /// Pinned routes replace the drawn ones of their vehicles (see ScenarioParams::pinned_routes).
 /// \throws ScenarioError, for a pinned route naming its entry as `fleet.trips[i] (a-b-c)`:
 /// more pins than vehicles, fewer than 3 nodes, an unknown node, two nodes no lane joins.
