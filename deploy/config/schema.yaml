@@ -127,7 +127,7 @@ occupancy.keep_radius_m: {type: double, min: 10.0, max: 1000.0, unit: m, descrip
 
 escape.planner: {type: enum, values: [rrt, sst], description: "OMPL control planner of the sensor-driven escape (Dodge): rrt (ompl::control::RRT, fastest to a first solution) or sst."}
 escape.solve_time_s: {type: double, min: 0.005, max: 5.0, unit: "wall s", description: "Budget of one escape solve (OMPL's timed termination)."}
-escape.goal_heading_tolerance_rad: {type: double, min: 0.01, max: 1.0, unit: rad, description: "An escape ends with the car's heading this close to its lane's."}
+escape.goal_heading_tolerance_rad: {type: double, min: 0.01, max: 1.0, unit: rad, description: "An escape ends with the car's heading this close to its lane's, now and once its steering is centred at full rate (the turn still made while the wheels straighten)."}
 escape.goal_position_tolerance_m: {type: double, min: 0.05, max: 5.0, unit: m, description: "An escape ends with the rear axle this close to its lane's centre line and to the goal stretch."}
 escape.goal_speed_tolerance_mps: {type: double, min: 0.1, max: 40.0, unit: m/s, description: "An escape ends with a speed this close to the goal speed (max(2, the car's speed at the start)); a wide tolerance lets it end at any speed, from which Tiji takes over."}
 escape.goal_stretch_m: {type: double, min: 0.0, max: 100.0, unit: m, description: "The escape may end anywhere on this stretch of the lane, beginning escape.goal_clear_m past the last blocked pose (a stretch, not a point, is what lets the RRT succeed within its budget: bench_escape)."}

@@ -55,15 +55,18 @@ class CarGoal : public ob::GoalSampleableRegion
 {
 public:
   CarGoal(const ob::SpaceInformationPtr & si, const kinematics::State & goal, double along_m,
-          const EscapeParams & p)
-  : ob::GoalSampleableRegion(si), goal_(goal), along_m_(std::max(0.0, along_m)), p_(p)
+          const EscapeParams & p, const kinematics::CarParams & car)
+  : ob::GoalSampleableRegion(si), goal_(goal), along_m_(std::max(0.0, along_m)), p_(p), car_(car)
   {
     setThreshold(1.0);
   }
 
   // The region is the stretch [0, along_m] ahead of the goal along its heading, widened by
   // the position tolerance; the distance is the largest of the normalised position, heading
-  // and speed errors (<= 1 inside).
+  // and speed errors (<= 1 inside). The heading must be within tolerance also once the
+  // steering is centred: the MDL takes over from the end state, and an escape that ended
+  // heading 0.16 rad off with 0.4 rad of steering at 7.5 m/s turned 0.4 rad further, into the
+  // opposite lane, before any plan could straighten it.
   double distanceGoal(const ob::State * st) const override
   {
     const kinematics::State s = to_state(st);
@@ -75,8 +78,10 @@ public:
     const double lat = -dx * n + dy * c;
     const double lon_error = lon < 0.0 ? -lon : std::max(0.0, lon - along_m_);
     const double dp = std::hypot(lon_error, lat) / p_.goal_position_tolerance_m;
-    const double dh =
-      std::abs(core::angle_diff(s.theta_rad, goal_.theta_rad)) / p_.goal_heading_tolerance_rad;
+    const double settled = s.theta_rad + kinematics::heading_change_to_centre_steering_rad(s, car_);
+    const double dh = std::max(std::abs(core::angle_diff(s.theta_rad, goal_.theta_rad)),
+                               std::abs(core::angle_diff(settled, goal_.theta_rad))) /
+                      p_.goal_heading_tolerance_rad;
     const double dv = std::abs(s.v_mps - goal_.v_mps) / p_.goal_speed_tolerance_mps;
     return std::max({dp, dh, dv});
   }
@@ -98,6 +103,7 @@ private:
   kinematics::State goal_;
   double along_m_;
   EscapeParams p_;
+  kinematics::CarParams car_;
   mutable ompl::RNG rng_;
 };
 
@@ -178,7 +184,7 @@ EscapeResult KinodynamicPlanner::solve(const EscapeProblem & problem) const
   ob::ScopedState<> start(space);
   from_state(problem.start, start.get());
   ss.setStartState(start);
-  ss.setGoal(std::make_shared<CarGoal>(si, goal, problem.goal_along_m, params_));
+  ss.setGoal(std::make_shared<CarGoal>(si, goal, problem.goal_along_m, params_, car_));
 
   if (params_.planner == PlannerType::kSst) {
     auto planner = std::make_shared<oc::SST>(si);

@@ -139,4 +139,13 @@ bool within_bounds(const State & s, const Control & u, const CarParams & car, do
          std::abs(u.zeta_radps) <= car.zeta_max_radps + tolerance;
 }
 
+double heading_change_to_centre_steering_rad(const State & s, const CarParams & car)
+{
+  // theta' = v tan(phi) / L with phi(t) = phi0 - sign(phi0) zeta_max t until phi = 0: the
+  // integral of tan from 0 to |phi0| is -ln cos |phi0|.
+  const double phi = std::min(std::abs(s.phi_rad), car.phi_max_rad);
+  const double turn = s.v_mps * -std::log(std::cos(phi)) / (car.wheelbase_m * car.zeta_max_radps);
+  return std::copysign(turn, s.phi_rad);
+}
+
 }  // namespace coopnav::kinematics

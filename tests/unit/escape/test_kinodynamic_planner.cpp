@@ -102,3 +102,42 @@ TEST(KinodynamicPlanner, ReportsFailureWhenBlocked)
   const esc::EscapeResult r = planner.solve(pb);
   EXPECT_FALSE(r.success);
 }
+
+// The hand-back state leaves the MDL a car it can keep in the lane: at the escape's end the
+// heading is within tolerance now and also once the steering is centred at full rate. The
+// fleet's goal (0.2 rad, 7.5 m/s +- 6) over 20 seeds; without the second condition some escapes
+// ended with the steering far over (in a fleet: 0.4 rad more turn, into the opposite lane).
+TEST(KinodynamicPlanner, EndsWithAHeadingThatHoldsOnceTheSteeringIsCentred)
+{
+  const kin::CarParams car;
+  esc::EscapeParams params;
+  params.solve_time_s = 1.0;
+  params.goal_heading_tolerance_rad = 0.2;
+  params.goal_speed_tolerance_mps = 6.0;
+  const esc::KinodynamicPlanner planner(car, params);
+  const Scene scene;
+  int solved = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    esc::KinodynamicPlanner::set_seed(seed);
+    esc::EscapeProblem pb;
+    pb.start = {5.0, -1.75, 0.0, 0.0, 7.5};
+    pb.goal = {34.0, -1.75, 0.0, 0.0, 7.5};
+    pb.goal_along_m = 10.0;
+    pb.x_min_m = 0.0;
+    pb.x_max_m = 60.0;
+    pb.y_min_m = -3.5;
+    pb.y_max_m = 3.5;
+    pb.is_valid = [&scene](double x, double y, double th) { return scene.valid(x, y, th); };
+    const esc::EscapeResult r = planner.solve(pb);
+    if (!r.success) {
+      continue;
+    }
+    ++solved;
+    const kin::State & end = r.trajectory.back().state;
+    const double settled = end.theta_rad + kin::heading_change_to_centre_steering_rad(end, car);
+    EXPECT_LE(std::abs(end.theta_rad), 0.2 + 1e-9) << "seed " << seed;
+    EXPECT_LE(std::abs(settled), 0.2 + 1e-9) << "seed " << seed << ": steering " << end.phi_rad
+                                             << " rad at " << end.v_mps << " m/s";
+  }
+  EXPECT_GE(solved, 15);
+}

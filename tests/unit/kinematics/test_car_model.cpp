@@ -129,3 +129,24 @@ TEST(CarModel, ResimulateReplaysHeldControls)
   EXPECT_NEAR(r.x_m, s.x_m, 1e-12);
   EXPECT_NEAR(r.theta_rad, s.theta_rad, 1e-12);
 }
+
+// The closed form equals centring the steering at full rate, simulated (constant speed).
+TEST(CarModel, HeadingChangeToCentreSteeringMatchesSimulation)
+{
+  const kin::CarParams car;
+  std::mt19937 rng(7);
+  for (int i = 0; i < 200; ++i) {
+    kin::State s = random_state(rng, car);
+    const double predicted = kin::heading_change_to_centre_steering_rad(s, car);
+    const double theta0 = s.theta_rad;
+    const double dt = 1e-3;
+    while (std::abs(s.phi_rad) > 1e-12) {
+      const double zeta = -std::copysign(car.zeta_max_radps, s.phi_rad);
+      const double step = std::min(dt, std::abs(s.phi_rad) / car.zeta_max_radps);
+      s = kin::step_rk4(s, {0.0, zeta}, step, car);
+    }
+    EXPECT_NEAR(s.theta_rad - theta0, predicted, 1e-6) << "sample " << i;
+  }
+  EXPECT_NEAR(kin::heading_change_to_centre_steering_rad({0, 0, 0, 0.4, 7.5}, car), 0.411, 1e-3);
+  EXPECT_NEAR(kin::heading_change_to_centre_steering_rad({0, 0, 0, -0.4, 7.5}, car), -0.411, 1e-3);
+}

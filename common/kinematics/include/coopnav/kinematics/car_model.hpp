@@ -83,6 +83,12 @@ State integrate(const State & s, const Control & u, double duration_s, int subst
 /// Used to check that a planned trajectory is what the vehicle would actually do.
 State resimulate(const Trajectory & trajectory, int substeps, const CarParams & car);
 
+/// \brief The turn the car still makes while its steering is centred at full rate, at constant
+/// speed: (v / (L zeta_max)) * -ln cos(phi), signed like phi [rad]. A state handed from one
+/// planner to another with its steering far over keeps turning this far whatever the next one
+/// does (7.5 m/s with 0.4 rad: 0.41 rad more).
+double heading_change_to_centre_steering_rad(const State & s, const CarParams & car);
+
 /// \brief True when s and u respect every bound of eq 5.15 up to `tolerance` (absolute).
 bool within_bounds(const State & s, const Control & u, const CarParams & car,
                    double tolerance = 1e-9);
