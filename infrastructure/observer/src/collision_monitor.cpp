@@ -3,10 +3,29 @@
 #include <algorithm>
 #include <cmath>
 
+#include "coopnav/core/angles.hpp"
 #include "coopnav/kinematics/footprint.hpp"
 
 namespace coopnav::observer
 {
+
+namespace
+{
+
+kinematics::PlacedFootprint footprint_of(const wire::VehicleState & st, double x_m, double y_m,
+                                         double theta_rad)
+{
+  // States give the footprint centre: a rear-axle offset of half the length centres it.
+  return {kinematics::Footprint{st.length_m, st.width_m, 0.5 * st.length_m}, x_m, y_m, theta_rad};
+}
+
+// Poses between two states of one car closer than this are interpolated [m].
+constexpr double kSweepStepM = 0.25;
+// ... when the states are at most this far apart in time: over a longer silence the car's way
+// is unknown [s].
+constexpr double kSweepMaxGapS = 2.0;
+
+}  // namespace
 
 bool CollisionMonitor::update(const wire::VehicleState & state)
 {
@@ -14,8 +33,67 @@ bool CollisionMonitor::update(const wire::VehicleState & state)
   if (it != latest_.end() && state.seq <= it->second.seq) {
     return false;
   }
+  if (!obstacles_.empty()) {
+    test_static(it != latest_.end() ? &it->second : nullptr, state);
+  }
   latest_[state.vehicle_id] = state;
   return true;
+}
+
+void CollisionMonitor::test_static(const wire::VehicleState * previous,
+                                   const wire::VehicleState & state)
+{
+  auto & touching = touching_[state.vehicle_id];
+  if (state.state == wire::LayerState::STATE_END) {
+    touching.clear();
+    return;
+  }
+  // Obstacles do not move: each pose is exact at its own stamp, and the way between two states
+  // of the car is swept, none of it extrapolated (a stale state moved on straight ahead puts a
+  // turning car where it never was).
+  const bool sweep = previous && previous->state != wire::LayerState::STATE_END &&
+                     state.stamp_s - previous->stamp_s <= kSweepMaxGapS;
+  const double dx = sweep ? state.x_m - previous->x_m : 0.0;
+  const double dy = sweep ? state.y_m - previous->y_m : 0.0;
+  const double dtheta = sweep ? core::angle_diff(state.theta_rad, previous->theta_rad) : 0.0;
+  const int steps = sweep ? std::max(1, static_cast<int>(std::ceil(std::hypot(dx, dy) / kSweepStepM))) : 1;
+  std::set<std::uint32_t> at_last_pose;
+  for (int k = 1; k <= steps; ++k) {
+    const double back = 1.0 - static_cast<double>(k) / steps;  // 0 at the state itself
+    const double x = state.x_m - back * dx;
+    const double y = state.y_m - back * dy;
+    const double theta = state.theta_rad - back * dtheta;
+    const double t = state.stamp_s - (sweep ? back * (state.stamp_s - previous->stamp_s) : 0.0);
+    const kinematics::PlacedFootprint fp = footprint_of(state, x, y, theta);
+    const double m2 = 2.0 * margin_m_;  // bounding circles of the grown rectangles
+    for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+      const auto & o = obstacles_[i];
+      const core::Vec2 oc = o.body.centre(o.x_m, o.y_m, o.theta_rad);
+      const double reach = 0.5 * std::hypot(fp.body.length_m + m2, fp.body.width_m + m2) +
+                           0.5 * std::hypot(o.body.length_m + m2, o.body.width_m + m2);
+      if (std::hypot(x - oc.x(), y - oc.y()) > reach || !kinematics::footprints_overlap(fp, o, margin_m_)) {
+        continue;
+      }
+      const auto id = static_cast<std::uint32_t>(i);
+      if (k == steps) {
+        at_last_pose.insert(id);
+      }
+      if (touching.insert(id).second) {  // one collision however long the contact lasts
+        const StaticCollision c{t, state.vehicle_id, id, x, y,
+                                state.kind == wire::VehicleKind::KIND_AGENT};
+        static_started_.push_back(c);
+        static_all_.push_back(c);
+      }
+    }
+  }
+  touching = std::move(at_last_pose);
+}
+
+std::vector<StaticCollision> CollisionMonitor::take_static_started()
+{
+  std::vector<StaticCollision> out;
+  out.swap(static_started_);
+  return out;
 }
 
 std::vector<Collision> CollisionMonitor::check(double t_s)
@@ -73,30 +151,6 @@ std::vector<Collision> CollisionMonitor::check(double t_s)
     }
   }
   overlapping_ = std::move(now_overlapping);
-  static_started_.clear();
-  std::set<std::pair<std::uint32_t, std::uint32_t>> now_touching;
-  for (const auto & a : bodies) {
-    for (std::size_t k = 0; k < obstacles_.size(); ++k) {
-      const auto & o = obstacles_[k];
-      const core::Vec2 oc = o.body.centre(o.x_m, o.y_m, o.theta_rad);
-      const double m2 = 2.0 * margin_m_;  // bounding circles of the grown rectangles
-      const double reach = 0.5 * std::hypot(a.fp.body.length_m + m2, a.fp.body.width_m + m2) +
-                           0.5 * std::hypot(o.body.length_m + m2, o.body.width_m + m2);
-      if (std::hypot(a.fp.x_m - oc.x(), a.fp.y_m - oc.y()) > reach ||
-          !kinematics::footprints_overlap(a.fp, o, margin_m_)) {
-        continue;
-      }
-      const auto key = std::make_pair(a.state->vehicle_id, static_cast<std::uint32_t>(k));
-      now_touching.insert(key);
-      if (touching_.count(key) == 0) {
-        StaticCollision c{t_s, key.first, key.second, a.fp.x_m, a.fp.y_m,
-                          a.state->kind == wire::VehicleKind::KIND_AGENT};
-        static_started_.push_back(c);
-        static_all_.push_back(c);
-      }
-    }
-  }
-  touching_ = std::move(now_touching);
   return started;
 }
 

@@ -194,7 +194,7 @@ int run_observer(const config::Config & cfg)
       spdlog::error("COLLISION at t={:.2f} s: vehicle {} at ({:.1f}, {:.1f}) and vehicle {} at ({:.1f}, {:.1f})",
                     c.t_s, c.a, c.ax_m, c.ay_m, c.b, c.bx_m, c.by_m);
     }
-    for (const auto & c : monitor.static_started()) {
+    for (const auto & c : monitor.take_static_started()) {
       spdlog::error("COLLISION with static obstacle {} at t={:.2f} s: vehicle {} at ({:.1f}, {:.1f})",
                     c.obstacle, c.t_s, c.vehicle, c.x_m, c.y_m);
     }

@@ -203,4 +203,69 @@ TEST(CollisionMonitor, MarginCountsCornerContacts)
   EXPECT_EQ(monitor.check(0.0).size(), 1u);
 }
 
+// A parked box 2 m long, 2 m wide, centred at (x, y), axis-aligned.
+kinematics::PlacedFootprint box(double x, double y)
+{
+  return {kinematics::Footprint{2.0, 2.0, 1.0}, x, y, 0.0};
+}
+
+// Static obstacles are tested on each state at its own stamp and along the way swept since
+// the car's previous state: a car that jumps over a box between two states (0.5 s at 20 m/s)
+// hit it, once, at the time it was there.
+TEST(CollisionMonitor, StaticObstaclesAreTestedAlongTheWayBetweenTwoStates)
+{
+  observer::CollisionMonitor monitor;
+  monitor.set_obstacles({box(5.0, 0.0)});
+  monitor.update(car(1, 1, 0.0, -5.0, 0.0, 0.0, 20.0));
+  EXPECT_TRUE(monitor.take_static_started().empty());
+  monitor.update(car(1, 2, 0.5, 15.0, 0.0, 0.0, 20.0));  // both poses clear of the box
+  const auto hits = monitor.take_static_started();
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_EQ(hits[0].vehicle, 1u);
+  EXPECT_EQ(hits[0].obstacle, 0u);
+  EXPECT_GT(hits[0].t_s, 0.0);
+  EXPECT_LT(hits[0].t_s, 0.5);
+  EXPECT_NEAR(hits[0].x_m, 2.0, 0.3);  // the front (x + 2 m) first touches the box at x = 4
+  EXPECT_TRUE(monitor.take_static_started().empty());
+  EXPECT_EQ(monitor.static_collisions().size(), 1u);
+}
+
+// One collision while the contact lasts; another once the car has left it and comes back.
+TEST(CollisionMonitor, OneStaticCollisionWhileTheContactLasts)
+{
+  observer::CollisionMonitor monitor;
+  monitor.set_obstacles({box(5.0, 0.0)});
+  monitor.update(car(1, 1, 0.0, 3.5, 0.0));
+  monitor.update(car(1, 2, 0.1, 3.6, 0.0));
+  monitor.update(car(1, 3, 0.2, 3.7, 0.0));
+  EXPECT_EQ(monitor.take_static_started().size(), 1u);
+  monitor.update(car(1, 4, 4.0, -10.0, 0.0));  // gone (after a silence: not swept)
+  monitor.update(car(1, 5, 4.1, 3.5, 0.0));    // and back: swept from -10, touching at 1
+  EXPECT_EQ(monitor.take_static_started().size(), 1u);
+  EXPECT_EQ(monitor.static_collisions().size(), 2u);
+}
+
+// A stale state is not moved on: a car turning away from a box beside its way, whose last
+// state (heading for the box at 8 m/s) is 0.4 s old, touches nothing (the straight-ahead
+// extrapolation of that state would put it on the box). After a long silence the way is not
+// swept (unknown), and an ended car touches nothing.
+TEST(CollisionMonitor, StaticObstaclesAreNotHitByExtrapolationsOrAcrossSilences)
+{
+  observer::CollisionMonitor monitor;
+  monitor.set_obstacles({box(5.0, -2.5)});
+  monitor.update(car(1, 1, 0.0, 0.0, 0.0, -0.45, 8.0));
+  monitor.check(0.4);
+  monitor.update(car(1, 2, 0.5, 3.0, 0.0, 0.0, 8.0));
+  monitor.check(0.5);
+  EXPECT_TRUE(monitor.take_static_started().empty());
+  monitor.update(car(2, 1, 0.0, -10.0, -2.5));
+  monitor.update(car(2, 2, 3.0, 20.0, -2.5));  // 3 s later, beyond the box: not swept
+  EXPECT_TRUE(monitor.take_static_started().empty());
+  wire::VehicleState ended = car(3, 1, 0.0, 5.0, -2.5);
+  ended.state = wire::LayerState::STATE_END;
+  monitor.update(ended);
+  EXPECT_TRUE(monitor.take_static_started().empty());
+  EXPECT_TRUE(monitor.static_collisions().empty());
+}
+
 }  // namespace coopnav::observer::test

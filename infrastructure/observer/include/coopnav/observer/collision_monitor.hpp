@@ -33,8 +33,10 @@ struct StaticCollision
   bool agent{false};
 };
 
-/// Ground-truth collision test over the broadcast states: every vehicle on the road is its
-/// footprint (centred on its state's x, y) moved on at its speed to the test time. A pair
+/// Ground-truth collision test over the broadcast states. Between vehicles: every vehicle on
+/// the road is its footprint (centred on its state's x, y) moved on at its speed to the test
+/// time (check()). With the static obstacles: each state as it comes in (update()), at its own
+/// stamp and along the way swept from the car's previous state, nothing extrapolated. A pair
 /// that starts to overlap is one collision, however long the overlap lasts.
 class CollisionMonitor
 {
@@ -50,27 +52,29 @@ public:
     obstacles_ = std::move(obstacles);
   }
 
+  /// Keeps the newest state of each vehicle and tests it against the static obstacles.
   /// \return false for a sample older than the one kept (reordered or duplicated).
   bool update(const wire::VehicleState & state);
-  /// Tests all pairs (and each footprint against each obstacle) at time t_s; returns the
-  /// collisions between vehicles that began now (static_collisions() collects the others).
+  /// Tests all pairs at time t_s; returns the collisions between vehicles that began now.
   std::vector<Collision> check(double t_s);
 
   const std::vector<Collision> & collisions() const { return all_; }
   const std::vector<StaticCollision> & static_collisions() const { return static_all_; }
-  /// Static collisions that began in the last check().
-  const std::vector<StaticCollision> & static_started() const { return static_started_; }
+  /// Static collisions that began since the last call.
+  std::vector<StaticCollision> take_static_started();
   std::size_t on_road() const { return on_road_; }
   std::size_t max_on_road() const { return max_on_road_; }
 
 private:
+  void test_static(const wire::VehicleState * previous, const wire::VehicleState & state);
+
   double margin_m_;
   double max_age_s_;
   std::map<std::uint32_t, wire::VehicleState> latest_;
   std::set<std::pair<std::uint32_t, std::uint32_t>> overlapping_;
   std::vector<Collision> all_;
   std::vector<kinematics::PlacedFootprint> obstacles_;
-  std::set<std::pair<std::uint32_t, std::uint32_t>> touching_;  ///< (vehicle, obstacle)
+  std::map<std::uint32_t, std::set<std::uint32_t>> touching_;  ///< vehicle -> obstacles
   std::vector<StaticCollision> static_all_;
   std::vector<StaticCollision> static_started_;
   std::size_t on_road_{0};
