@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include "coopnav/core/angles.hpp"
 #include "coopnav/scenario/scenario.hpp"
 #include "draw.hpp"
 
@@ -51,6 +52,18 @@ std::pair<core::Vec2, double> polyline_pose(const std::vector<core::Vec2> & pts,
     s_m -= len;
   }
   return {pts.empty() ? core::Vec2::Zero() : pts.front(), 0.0};
+}
+
+// The largest turn of the polyline's heading between arc lengths from_m and to_m, against its
+// heading at from_m [rad].
+double bend_between(const std::vector<core::Vec2> & pts, double from_m, double to_m)
+{
+  const double start = polyline_pose(pts, from_m).second;
+  double bend = 0.0;
+  for (double s = from_m; s <= to_m + 1e-9; s += 1.0) {
+    bend = std::max(bend, std::abs(core::angle_diff(polyline_pose(pts, std::min(s, to_m)).second, start)));
+  }
+  return bend;
 }
 
 // True if `to` is reachable from `from` over lanes that are not closed (breadth first).
@@ -153,7 +166,18 @@ std::vector<StaticObstacle> place_obstacles(const map::CityMap & city, const Obs
     if (hi < lo) {
       continue;
     }
-    const double s = lo + draw.unit() * (hi - lo);
+    // A few draws along the lane for a straight stretch (on a straight lane the first holds).
+    constexpr int kDraws = 8;
+    double s = 0.0;
+    bool straight = false;
+    for (int k = 0; k < kDraws && !straight; ++k) {
+      s = lo + draw.unit() * (hi - lo);
+      straight = bend_between(pts, s - params.straight_before_m, s + params.straight_after_m) <=
+                 params.max_bend_rad;
+    }
+    if (!straight) {
+      continue;
+    }
     const auto [p, heading] = polyline_pose(pts, s);
     const core::Vec2 right{std::sin(heading), -std::cos(heading)};
     StaticObstacle o;
@@ -172,7 +196,7 @@ std::vector<StaticObstacle> place_obstacles(const map::CityMap & city, const Obs
                         " static obstacles asked for, but only " + std::to_string(out.size()) +
                         " two-way streets of this map have a lane long enough (" +
                         std::to_string(2.0 * params.clear_of_crossroads_m + params.length_m) +
-                        " m between its crossroad limits)");
+                        " m between its crossroad limits) and straight where the car would stand");
   }
   // Closures, on their own draw so that adding some keeps the parked cars where they were.
   Draw closure_draw(params.seed ^ 0xc105ed1a9e5ULL);

@@ -1,8 +1,9 @@
 // Static obstacle placement: deterministic for (map, params), at most one per street, only on
-// two-way streets, clear of both crossroad limits of the lane, right of the lane centre line;
-// a count the map cannot hold is refused naming obstacles.count. Closures: a barrier across a
-// lane just past its crossroad, on no trip's first or last lane, within sight of every stop line
-// there, each with a way around it; more than the map allows is refused naming the key.
+// two-way streets, clear of both crossroad limits of the lane, where it runs straight, right of
+// the lane centre line; a count the map cannot hold is refused naming obstacles.count.
+// Closures: a barrier across a lane just past its crossroad, on no trip's first or last lane,
+// within sight of every stop line there, each with a way around it; more than the map allows
+// is refused naming the key.
 #include <cmath>
 #include <set>
 
@@ -10,7 +11,9 @@
 
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/scenario/obstacles.hpp"
+#include "coopnav/core/angles.hpp"
 #include "coopnav/scenario/scenario.hpp"
+#include "shared_maps.hpp"
 
 namespace coopnav::scenario::test
 {
@@ -166,6 +169,43 @@ TEST(Obstacles, MoreClosuresThanTheMapAllowsAreRefusedNamingTheKey)
   p.closures = 1;
   p.closure_sight_m = 0.0;  // a sensor too short to see any barrier in time
   EXPECT_THROW(place_obstacles(grid4(), p), ScenarioError);
+}
+
+// Parked cars stand where their lane runs straight (the lane's heading turns by at most
+// max_bend_rad from straight_before_m before to straight_after_m past the car): Krems has
+// lanes that bend sharply, and an escape into such a bend was rarely found.
+TEST(Obstacles, ParkedCarsStandWhereTheLaneRunsStraight)
+{
+  const std::string path = coopnav::testing::shared_map("krems.osm");
+  if (path.empty()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const map::CityMap city = map::load_city(path);
+  ObstacleParams p;
+  p.count = 40;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    p.seed = seed;
+    for (const auto & o : place_obstacles(city, p)) {
+      const auto & lane = city.tg().edge(o.tg_edge);
+      // The lane's heading at arc length s, from its GG polyline.
+      const auto heading_at = [&](double s) {
+        for (std::size_t i = 1; i < lane.gg_nodes.size(); ++i) {
+          const core::Vec2 d = city.gg().node(lane.gg_nodes[i]).position -
+                               city.gg().node(lane.gg_nodes[i - 1]).position;
+          if (s <= d.norm() || i + 1 == lane.gg_nodes.size()) {
+            return std::atan2(d.y(), d.x());
+          }
+          s -= d.norm();
+        }
+        return 0.0;
+      };
+      const double before = heading_at(o.lane_s_m - p.straight_before_m);
+      for (double s = o.lane_s_m - p.straight_before_m; s <= o.lane_s_m + p.straight_after_m; s += 0.5) {
+        EXPECT_LE(std::abs(core::angle_diff(heading_at(s), before)), p.max_bend_rad + 1e-9)
+          << "seed " << seed << " obstacle " << o.id << " on lane " << o.tg_edge << " at s=" << s;
+      }
+    }
+  }
 }
 
 }  // namespace

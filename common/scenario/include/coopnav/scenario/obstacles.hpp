@@ -26,6 +26,14 @@ struct ObstacleParams
   /// of its lane [m]: a car that dodges is back in its lane before it has to stop for the
   /// crossroad, and one that spawns at the lane start has room to brake.
   double clear_of_crossroads_m{25.0};
+  /// A parked car stands where its lane runs straight: the lane's heading turns by at most
+  /// max_bend_rad from straight_before_m before its centre to straight_after_m past it (the
+  /// approach to the standoff, and the escape's way past it and its goal stretch). An escape
+  /// out of the opposite lane into a sharp bend just past the car is rarely found in the
+  /// planner's budget: one Krems car tried 159 times (docs/ARCHITECTURE.md).
+  double straight_before_m{12.0};
+  double straight_after_m{18.0};
+  double max_bend_rad{0.35};
   /// Lanes closed at their mouth (road works): a barrier across the whole lane just past the
   /// clearing point of the crossroad it leaves. No car gets past it; one whose route enters
   /// that lane must see it before it commits to the crossroad and take another way (D* Lite).
