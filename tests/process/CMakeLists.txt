@@ -128,7 +128,7 @@ add_test(NAME Hostile.PeerIsIgnoredByTheFleet
                  --out ${CMAKE_BINARY_DIR}/test-output/hostile)
 set_tests_properties(Hostile.PeerIsIgnoredByTheFleet PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 320 RUN_SERIAL TRUE LABELS "process;fleet")
-# deploy/experiment in CI-short form: N = 6, 12 x 2 runs on the built-in city, trips <= 200 m (150 m minimum);
+# deploy/experiment in CI-short form: N = 4, 8 x 2 runs on the built-in city, trips <= 200 m (150 m minimum);
 # results.csv, results.md and the plots (needs python3-matplotlib, from deploy/install-deps.sh).
 add_test(NAME Experiment.ShortSweepOnBuiltInCity
          COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_experiment.py

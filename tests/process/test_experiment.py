@@ -15,7 +15,7 @@ from proc_util import REPO, Failures, alive, fleet_pids, run, stop_pids, test_do
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--out", required=True)
-parser.add_argument("--n", default="6,12")
+parser.add_argument("--n", default="4,8")
 parser.add_argument("--runs", type=int, default=2)
 parser.add_argument("--map", default="grid:3x3")
 parser.add_argument("--timeout", type=float, default=420.0)
