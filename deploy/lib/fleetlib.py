@@ -410,8 +410,6 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
                                       set(obs.get("vehicle_ids_seen", []))) if obs else None,
         # Cars ahead first found inside the follower's stopping distance (heard late or cut in).
         "leaders_found_late": sum(v.get("leaders_found_late", 0) for v in vehicles),
-        # Cars fallen silent across the way a car's body sweeps that made it stop.
-        "held_for_silent_cars": sum(v.get("held_for_silent_cars", 0) for v in vehicles),
         "collisions_involving_agents": sum(1 for c in obs.get("collision_list", []) if c["involves_agent"]),
         # The sensor-driven layer (W5): ground-truth obstacles and what the cars did about them.
         "static_obstacles": cfg["obstacles.count"],
@@ -496,7 +494,6 @@ def print_table(s, out):
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),
         ("collisions", s["collisions"]),
         ("cars ahead found inside the stopping distance", s["leaders_found_late"]),
-        ("held for silent cars across the swept path", s["held_for_silent_cars"]),
         ("static obstacles / collisions with them",
          f"{s['static_obstacles']} / {s['static_collisions']}"),
         ("closed lanes / replans / goals cut off",

@@ -364,7 +364,6 @@ int run_vehicle(const config::Config & cfg)
                       {"platoon_coordinations", c.platoon_coordinations},
                       {"platoon_merges", c.platoon_merges},
                       {"leaders_found_late", c.leaders_found_late},
-                      {"held_for_silent_cars", c.held_for_silent_cars},
                       {"platoon_time_s", c.platoon_time_s},
                       {"stopped_time_s", c.stopped_time_s},
                       {"planning", {{"plans", c.plans},

@@ -9,7 +9,6 @@
 #include <time.h>
 
 #include "coopnav/core/angles.hpp"
-#include "coopnav/kinematics/footprint.hpp"
 #include "coopnav/platoon/l_psi.hpp"
 #include "coopnav/priority/travel_time.hpp"
 #include "coopnav/tiji/itinerary_corridor.hpp"
@@ -72,10 +71,6 @@ constexpr double kCreepMps = 1.0;
 constexpr double kCreepAccelMps2 = 0.5;
 // Below this the car counts as standing (and a standing car the laws hold needs no plan).
 constexpr double kStandstillMps = 0.05;
-// Our body is placed along the corridor this often for the silent-car sweep [m] ...
-constexpr double kSweepStepM = 0.5;
-// ... grown by this much: touching within it counts [m].
-constexpr double kSweepMarginM = 0.1;
 // The SDL: the car stops its front this far before its standoff point [m]; the lane ahead is tested for
 // blockages this far beyond the braking distance [m] (the sensor's range is what limits it).
 constexpr double kBlockStopMarginM = 0.5;
@@ -594,63 +589,6 @@ std::optional<Onboard::Leader> Onboard::leader(double now_s) const
   return best;
 }
 
-std::optional<double> Onboard::silent_car_in_sweep(double now_s, double look_m) const
-{
-  // Rule 6 keeps a silent car going our way as standing up to its braking distance beyond its
-  // last pose. A car fallen silent (its process died) across the way our body sweeps, in a
-  // crossroad box we are committed to say, is as much in our way: anywhere from its last pose
-  // to where its braking would have stopped it, along its heading. Only silent cars: live
-  // standing cars were tried too (2026-12-17), and two at a Krems crossroad then each stood in
-  // the other's sweep and held for ever; live cars across our path are the protocol's.
-  const tiji::Corridor & corridor = setup_.corridor();
-  const kinematics::Footprint body = kinematics::Footprint::from(car_params_);
-  const double reach_m = std::hypot(params_.length_m, params_.width_m);
-  const double cs_end = std::min(cs_ + look_m, corridor.length_m());
-  std::optional<double> first_cs;
-  for (const auto & [id, v] : picture_.vehicles()) {
-    if (!v.on_road() || now_s - v.state->stamp_s <= kSilentLeaderS) {
-      continue;
-    }
-    const auto & st = *v.state;
-    const core::Vec2 p{st.x_m, st.y_m};
-    const core::Vec2 dir{std::cos(st.theta_rad), std::sin(st.theta_rad)};
-    // Its way to rest matters only as far as our look-ahead reaches; the bound is ours alone
-    // (a hostile sample may claim any speed or size).
-    const double rest_m =
-      std::min(st.v_mps * st.v_mps / (2.0 * params_.a_max_mps2), look_m + 2.0 * reach_m);
-    if (!(rest_m >= 0.0) || (p - car_.position()).norm() > look_m + reach_m + st.length_m + rest_m) {
-      continue;
-    }
-    const auto q = corridor.project(p, cs_, cs_end);
-    if (std::abs(core::wrap_angle(corridor.heading_rad(q.s_m) - st.theta_rad)) <= kSameLaneHeadingRad) {
-      continue;  // going our way: rule 6's
-    }
-    const kinematics::Footprint its{st.length_m, st.width_m, 0.5 * st.length_m};
-    std::vector<kinematics::PlacedFootprint> where;  // its last pose to its resting pose
-    for (double d = 0.0;; d = std::min(rest_m, d + kSweepStepM)) {
-      const core::Vec2 c = p + d * dir;
-      where.push_back({its, c.x(), c.y(), st.theta_rad});
-      if (d >= rest_m) {
-        break;
-      }
-    }
-    for (double cs = cs_; cs <= cs_end && (!first_cs || cs < *first_cs); cs += kSweepStepM) {
-      const core::Vec2 at = corridor.position(cs);
-      const kinematics::PlacedFootprint mine{body, at.x(), at.y(), corridor.heading_rad(cs)};
-      if (std::any_of(where.begin(), where.end(), [&](const kinematics::PlacedFootprint & o) {
-            return kinematics::footprints_overlap(mine, o, kSweepMarginM);
-          })) {
-        first_cs = cs;
-        break;
-      }
-    }
-  }
-  if (!first_cs) {
-    return std::nullopt;
-  }
-  return itinerary_s_of(*first_cs) + params_.length_m - params_.rear_axle_offset_m;
-}
-
 double Onboard::stop_law(double stop_s, double dt_s) const
 {
   // Largest speed from which a planned braking stops the front at stop_s, keeping the
@@ -806,12 +744,6 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
                           lead->v_mps * lead->v_mps / (2.0 * params_.a_max_mps2);
     v_target = std::min(v_target, stop_law(stop_s, dt_s));
   }
-  const auto contact_s = silent_car_in_sweep(now_s, look + params_.min_gap_m);
-  if (contact_s) {
-    v_target = std::min(v_target, stop_law(*contact_s - params_.min_gap_m, dt_s));
-  }
-  counters_.held_for_silent_cars += contact_s && !held_for_silent_car_ ? 1 : 0;
-  held_for_silent_car_ = contact_s.has_value();
   platooning_.update(lead ? std::optional<CarAhead>(car_ahead(*lead)) : std::nullopt, now_s);
   if (lead && platooning_.following() && platooning_.leader_id() == lead->id) {
     v_target = std::min(v_target, platoon_speed(*lead));

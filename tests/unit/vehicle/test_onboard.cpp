@@ -14,7 +14,6 @@
 #include <gtest/gtest.h>
 
 #include "coopnav/core/angles.hpp"
-#include "coopnav/kinematics/footprint.hpp"
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/priority/travel_time.hpp"
 #include "coopnav/scenario/scenario.hpp"
@@ -476,52 +475,6 @@ TEST(Onboard, ACarAheadFirstHeardInsideTheStoppingDistanceIsCountedOnce)
     EXPECT_EQ(late.late_leader()->id, 99u);
     EXPECT_LT(late.late_leader()->gap_m, late.late_leader()->stop_m);
     EXPECT_LT(late.late_leader()->heard_for_s, 0.2);
-    ++checked;
-  }
-  EXPECT_GT(checked, 0);
-}
-
-// A car that fell silent across our lane (heading across it, its body reaching 2 m into it:
-// no car ahead in our lane for rule 6), e.g. a wreck, stops us before our swept body would
-// touch it, once counted; without silent_car_in_sweep the car drove through it. While it is
-// still heard (a live car waiting there) it is the crossroad protocol's, not this rule's.
-TEST(Onboard, ACarFallenSilentAcrossTheWayOurBodySweepsStopsUs)
-{
-  const OnboardParams params;
-  const kinematics::Footprint body{params.length_m, params.width_m, params.rear_axle_offset_m};
-  int checked = 0;
-  for (const auto & trip : trips(1, 0.0)) {
-    Onboard car(grid3(), trip, params);
-    own_all(car);
-    const auto & it = car.itinerary();
-    const double at_s = car.s_m() + 40.0;
-    if (it.crossroads().front().entry_s_m < at_s + 10.0) {
-      continue;  // it stands on the first lane, before any crossroad
-    }
-    SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
-    const double heading = it.heading_rad(at_s);
-    const core::Vec2 left{-std::sin(heading), std::cos(heading)};
-    wire::VehicleState across = agent_99_at(it, at_s, 0.0, 0.0, 1);
-    across.x_m += 2.0 * left.x();  // centre 2 m left of our lane centre: 0 to 4 m left
-    across.y_m += 2.0 * left.y();
-    across.theta_rad = core::wrap_angle(heading + 0.5 * core::kPi);
-    const kinematics::PlacedFootprint other{
-      kinematics::Footprint{across.length_m, across.width_m, 0.5 * across.length_m}, across.x_m,
-      across.y_m, across.theta_rad};
-    bool touched = false;
-    for (int k = 0; k < static_cast<int>(25.0 / kDt); ++k) {
-      const double now = k * kDt;
-      if (k == 0) {
-        car.on_state(across, now);  // heard once, never again
-      }
-      car.step(now, kDt);
-      const auto & x = car.car_state();
-      touched = touched || kinematics::footprints_overlap({body, x.x_m, x.y_m, x.theta_rad}, other);
-    }
-    EXPECT_FALSE(touched);
-    EXPECT_LT(car.v_mps(), 0.05) << "it waits before the car across its way";
-    EXPECT_GT(car.s_m(), at_s - 15.0) << "close to it, not far back";
-    EXPECT_EQ(car.counters().held_for_silent_cars, 1);
     ++checked;
   }
   EXPECT_GT(checked, 0);

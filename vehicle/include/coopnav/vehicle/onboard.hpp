@@ -101,10 +101,6 @@ struct OnboardCounters
   /// at full braking plus the minimum gap: heard too late (a state writer or reader not yet
   /// matched after a tile change, lost states) or cut in at a crossroad. Each is logged.
   int leaders_found_late{0};
-  /// Times a car fallen silent across the way our body sweeps ahead (any heading, e.g. a
-  /// wreck in a crossroad box) made us slow down or stop before its last pose
-  /// (silent_car_in_sweep). Counted once per such car in our way.
-  int held_for_silent_cars{0};
   int platoon_coordinations{0};    ///< platoons joined as a follower (accepted joins)
   int platoon_merges{0};           ///< joins that brought our own followers along
   double platoon_time_s{0.0};      ///< total time as a platoon follower
@@ -338,10 +334,6 @@ private:
     std::uint32_t id{0};
   };
   std::optional<Leader> leader(double now_s) const;
-  /// The front position (itinerary s) at which our body, swept along the corridor up to
-  /// look_m ahead, would first touch a car fallen silent, at its last pose (any heading);
-  /// nullopt if none.
-  std::optional<double> silent_car_in_sweep(double now_s, double look_m) const;
   /// Speed bound of the lateral-acceleration limit at arc length s (infinite on a straight).
   double turn_speed_mps(double s_m) const;
   /// Time until the rear is out of the pass's region at best (full acceleration, but no
@@ -415,7 +407,6 @@ private:
   std::uint32_t last_leader_id_{wire::kNone};
   bool hold_departure_{false};
   std::optional<LateLeader> late_leader_;
-  bool held_for_silent_car_{false};  ///< silent_car_in_sweep found one last step
   std::vector<wire::Release> releases_;
   OnboardCounters counters_;
   Platooning platooning_;
