@@ -109,11 +109,9 @@ std::vector<Collision> CollisionMonitor::check(double t_s)
       continue;
     }
     const double dt = std::max(0.0, t_s - st.stamp_s);
-    // States give the footprint centre: a rear-axle offset of half the length centres it.
-    kinematics::Footprint f{st.length_m, st.width_m, 0.5 * st.length_m};
-    bodies.push_back({&st,
-                      {f, st.x_m + st.v_mps * dt * std::cos(st.theta_rad),
-                       st.y_m + st.v_mps * dt * std::sin(st.theta_rad), st.theta_rad}});
+    bodies.push_back({&st, footprint_of(st, st.x_m + st.v_mps * dt * std::cos(st.theta_rad),
+                                        st.y_m + st.v_mps * dt * std::sin(st.theta_rad),
+                                        st.theta_rad)});
   }
   on_road_ = bodies.size();
   max_on_road_ = std::max(max_on_road_, on_road_);

@@ -47,6 +47,21 @@ struct Scene
   }
 };
 
+// An escape on the scene's road from `start` to `goal` within x in [0, x_max_m].
+esc::EscapeProblem road_problem(const Scene & scene, const kin::State & start,
+                                const kin::State & goal, double x_max_m)
+{
+  esc::EscapeProblem pb;
+  pb.start = start;
+  pb.goal = goal;
+  pb.x_min_m = 0.0;
+  pb.x_max_m = x_max_m;
+  pb.y_min_m = -3.5;
+  pb.y_max_m = 3.5;
+  pb.is_valid = [&scene](double x, double y, double th) { return scene.valid(x, y, th); };
+  return pb;
+}
+
 }  // namespace
 
 TEST(KinodynamicPlanner, AvoidsABoxOnAStraightLaneWithinBounds)
@@ -57,14 +72,8 @@ TEST(KinodynamicPlanner, AvoidsABoxOnAStraightLaneWithinBounds)
   params.solve_time_s = 2.0;
   const esc::KinodynamicPlanner planner(car, params);
   const Scene scene;
-  esc::EscapeProblem pb;
-  pb.start = {5.0, -1.75, 0.0, 0.0, 4.0};
-  pb.goal = {40.0, -1.75, 0.0, 0.0, 4.0};
-  pb.x_min_m = 0.0;
-  pb.x_max_m = 50.0;
-  pb.y_min_m = -3.5;
-  pb.y_max_m = 3.5;
-  pb.is_valid = [&scene](double x, double y, double th) { return scene.valid(x, y, th); };
+  const esc::EscapeProblem pb =
+    road_problem(scene, {5.0, -1.75, 0.0, 0.0, 4.0}, {40.0, -1.75, 0.0, 0.0, 4.0}, 50.0);
   const esc::EscapeResult r = planner.solve(pb);
   ASSERT_TRUE(r.success);
   ASSERT_GE(r.trajectory.size(), 2u);
@@ -119,15 +128,9 @@ TEST(KinodynamicPlanner, EndsWithAHeadingThatHoldsOnceTheSteeringIsCentred)
   int solved = 0;
   for (unsigned seed = 1; seed <= 20; ++seed) {
     esc::KinodynamicPlanner::set_seed(seed);
-    esc::EscapeProblem pb;
-    pb.start = {5.0, -1.75, 0.0, 0.0, 7.5};
-    pb.goal = {34.0, -1.75, 0.0, 0.0, 7.5};
+    esc::EscapeProblem pb =
+      road_problem(scene, {5.0, -1.75, 0.0, 0.0, 7.5}, {34.0, -1.75, 0.0, 0.0, 7.5}, 60.0);
     pb.goal_along_m = 10.0;
-    pb.x_min_m = 0.0;
-    pb.x_max_m = 60.0;
-    pb.y_min_m = -3.5;
-    pb.y_max_m = 3.5;
-    pb.is_valid = [&scene](double x, double y, double th) { return scene.valid(x, y, th); };
     const esc::EscapeResult r = planner.solve(pb);
     if (!r.success) {
       continue;
