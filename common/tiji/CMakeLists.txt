@@ -4,6 +4,7 @@ add_library(coopnav_tiji
   src/tiji.cpp
   src/dl_tiji.cpp
   src/itinerary_corridor.cpp
+  src/lane_exits.cpp
   src/local_planner.cpp
   src/setup.cpp)
 add_library(coopnav::tiji ALIAS coopnav_tiji)

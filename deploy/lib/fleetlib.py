@@ -410,6 +410,9 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
                                       set(obs.get("vehicle_ids_seen", []))) if obs else None,
         # Cars ahead first found inside the follower's stopping distance (heard late or cut in).
         "leaders_found_late": sum(v.get("leaders_found_late", 0) for v in vehicles),
+        # Rule 8: stretches where a body leaves its lane on a street, and the holds before them.
+        "lane_exits": sum(v.get("lane_exits", 0) for v in vehicles),
+        "lane_exit_waits": sum(v.get("lane_exit_waits", 0) for v in vehicles),
         "collisions_involving_agents": sum(1 for c in obs.get("collision_list", []) if c["involves_agent"]),
         # The sensor-driven layer (W5): ground-truth obstacles and what the cars did about them.
         "static_obstacles": cfg["obstacles.count"],
@@ -494,6 +497,7 @@ def print_table(s, out):
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),
         ("collisions", s["collisions"]),
         ("cars ahead found inside the stopping distance", s["leaders_found_late"]),
+        ("lane exits on streets / held before one", f"{s['lane_exits']} / {s['lane_exit_waits']}"),
         ("static obstacles / collisions with them",
          f"{s['static_obstacles']} / {s['static_collisions']}"),
         ("closed lanes / replans / goals cut off",

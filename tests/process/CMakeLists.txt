@@ -3,9 +3,12 @@
 set(PROC_ENV "COOPNAV_BUILD_DIR=${CMAKE_BINARY_DIR}")
 set(PROC_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Trips up to 500 m: the built-in city's longest (675 m) set the run's length alone (119 s of
+# 124 s), 40 s more per vendor than the others need.
 foreach(vendor fastdds cyclonedds mixed)
   add_test(NAME Fleet.TwentyVehicles.${vendor}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor ${vendor}
+                   --set fleet.max_route_m=500
                    --out ${CMAKE_BINARY_DIR}/test-output/fleet-${vendor})
   set_tests_properties(Fleet.TwentyVehicles.${vendor} PROPERTIES
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")

@@ -364,6 +364,8 @@ int run_vehicle(const config::Config & cfg)
                       {"platoon_coordinations", c.platoon_coordinations},
                       {"platoon_merges", c.platoon_merges},
                       {"leaders_found_late", c.leaders_found_late},
+                      {"lane_exits", c.lane_exits},
+                      {"lane_exit_waits", c.lane_exit_waits},
                       {"platoon_time_s", c.platoon_time_s},
                       {"stopped_time_s", c.stopped_time_s},
                       {"planning", {{"plans", c.plans},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -12,6 +13,7 @@
 #include "coopnav/platoon/l_psi.hpp"
 #include "coopnav/priority/travel_time.hpp"
 #include "coopnav/tiji/itinerary_corridor.hpp"
+#include "coopnav/tiji/lane_exits.hpp"
 
 namespace coopnav::vehicle
 {
@@ -71,6 +73,9 @@ constexpr double kCreepMps = 1.0;
 constexpr double kCreepAccelMps2 = 0.5;
 // Below this the car counts as standing (and a standing car the laws hold needs no plan).
 constexpr double kStandstillMps = 0.05;
+// A good plan made while the laws held the car (target below kCreepMps) is not kept over a
+// failed new one once their target has risen by more than this [m/s].
+constexpr double kReplanSpeedRiseMps = 1.0;
 // The SDL: the car stops its front this far before its standoff point [m]; the lane ahead is tested for
 // blockages this far beyond the braking distance [m] (the sensor's range is what limits it).
 constexpr double kBlockStopMarginM = 0.5;
@@ -88,6 +93,30 @@ constexpr double kCloseByM = 25.0;
 // 1.5 gives the smallest tail of lateral deviation (p99.9 1.9 m, against 4.3 m with 0.9 and
 // 1.5 m without the rule, whose p99 is worse: 0.35 against 0.25 m).
 constexpr double kUnreachableCurvatureFactor = 1.5;
+// Rule 8 (lane exits). A body corner leaves its lane where it gets closer to a car centred in
+// the lane beside than this (tiji::lane_exits): how far either may stray from its nominal
+// path (the corridor's centreline, the lane's) [m].
+constexpr double kLaneExitTrackingM = 0.2;
+// The front holds this far before the point where the body starts to leave its lane [m].
+constexpr double kLaneExitHoldMarginM = 1.0;
+// ... or up to this much further back, out of the sweeps of the lanes beside [m].
+constexpr double kLaneExitHoldBackM = 25.0;
+// A corridor this little curved holds a car that stops there on it [1/m] (a 50 m radius).
+constexpr double kStraightCurvature = 0.02;
+// Added to the time we need through the stretch [s].
+constexpr double kLaneExitSlackS = 1.0;
+// Others' bodies are predicted along their itineraries this far at most [m].
+constexpr double kLaneExitReachM = 80.0;
+// Each body is grown by this in the sweep test (twice this between the two) [m].
+constexpr double kLaneExitClearanceM = 0.25;
+// A state is moved on by its speed for at most this long since its stamp [s] (a car fallen
+// silent is not driven on for the picture's whole memory).
+constexpr double kLaneExitExtrapolateS = 2.0;
+// Below this speed a car counts as standing for the lane-exit rule [m/s].
+constexpr double kLaneExitStandingMps = 0.3;
+// Announced routes longer than this are not used for predictions (our bound, not the sample's).
+constexpr std::size_t kMaxPredictedRouteEdges = 4096;
+
 // U-turns become loops this much wider than the car's smallest turning circle, so that a
 // plan from a slightly-off state can still follow them.
 constexpr double kUTurnRadiusFactor = 1.15;
@@ -217,18 +246,7 @@ double Onboard::goal_s() const
 void Onboard::build_route_tables()
 {
   const tiji::Corridor & corridor = setup_.corridor();
-  // Corridor -> itinerary: the itinerary point nearest each corridor point, searched forward
-  // from the previous one (monotone). The corridor is built from the itinerary and stays
-  // within a few metres of it, except on U-turn loops, whose points map near the corner.
-  const auto m = static_cast<std::size_t>(corridor.length_m() / kTableStepM) + 2;
-  itinerary_s_table_.clear();
-  itinerary_s_table_.reserve(m);
-  double hint = 0.0;
-  for (std::size_t j = 0; j < m; ++j) {
-    const double cs = std::min(static_cast<double>(j) * kTableStepM, corridor.length_m());
-    hint = std::max(hint, itinerary_.project(corridor.position(cs), hint - 1.0, hint + 25.0));
-    itinerary_s_table_.push_back(hint);
-  }
+  itinerary_s_table_ = tiji::itinerary_s_along(corridor, itinerary_, kTableStepM);
   // The speed bound of the lateral-acceleration limit along the itinerary, from the curvature
   // of the corridor (the path the car drives) and of the itinerary (kept: the bound of the
   // 1-D laws before the car model, never raised).
@@ -243,6 +261,275 @@ void Onboard::build_route_tables()
     turn_speed_table_.push_back(kappa > 1e-6 ? std::sqrt(params_.lateral_accel_mps2 / kappa)
                                              : std::numeric_limits<double>::infinity());
   }
+  lane_exit_guards_ = make_lane_exit_guards();
+  counters_.lane_exits += static_cast<int>(lane_exit_guards_.size());
+}
+
+std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
+{
+  const tiji::Corridor & corridor = setup_.corridor();
+  const kinematics::Footprint body = kinematics::Footprint::from(car_params_);
+  const double ahead = params_.length_m - params_.rear_axle_offset_m;  // rear axle to front
+  std::vector<map::Itinerary::CrossroadPass> boxes;
+  for (const auto & c : itinerary_.crossroads()) {
+    if (city_.tg().node(c.node).is_crossroad()) {
+      boxes.push_back(c);
+    }
+  }
+  // A box is the region the owner's slots keep for one car at a time (what may_enter and the
+  // owners use: from the connector's start to its end); a car whose body is in it must not
+  // stop there.
+  auto in_box = [&](double front_s) -> const map::Itinerary::CrossroadPass * {
+    for (const auto & b : boxes) {
+      if (front_s > b.entry_s_m && front_s - params_.length_m < b.exit_s_m) {
+        return &b;
+      }
+    }
+    return nullptr;
+  };
+  std::vector<LaneExitGuard> guards;
+  for (const tiji::LaneExit & exit : tiji::lane_exits(corridor, itinerary_, itinerary_s_table_, kTableStepM,
+                                                      body, kLaneExitTrackingM)) {
+    LaneExitGuard g;
+    g.s_begin_m = itinerary_s_of(exit.cs_begin_m);
+    g.s_end_m = itinerary_s_of(exit.cs_end_m);
+    if (g.s_begin_m - params_.rear_axle_offset_m >= goal_s() - 0.5 * params_.length_m - 1e-6) {
+      continue;  // past the goal: the corridor's straight extension
+    }
+    // Crossroad turns leave the lane by design: a stretch the body drives partly inside a
+    // box is the owner's (its slots keep the others out), not ours.
+    const bool crossroads = std::any_of(boxes.begin(), boxes.end(), [&](const auto & b) {
+      return g.s_begin_m - params_.rear_axle_offset_m < b.exit_s_m && g.s_end_m + ahead > b.entry_s_m;
+    });
+    if (crossroads) {
+      continue;
+    }
+    // Hold where our body is also clear of what the cars of the lanes beside sweep at their
+    // own lane exits here (a narrow bend has room for one car: the two cars that meet there
+    // must each wait outside the other's sweep, or both would wait for ever).
+    const std::vector<kinematics::PlacedFootprint> beside = swept_beside(exit, body);
+    double cs_hold = exit.cs_begin_m;
+    // ... and before the corridor starts to turn: a car that stops in a turn tighter than it
+    // can take stands where its plan put it, not on the corridor's arc.
+    for (double cs = exit.cs_begin_m; cs >= std::max(0.0, exit.cs_begin_m - kLaneExitHoldBackM); cs -= kTableStepM) {
+      cs_hold = cs;
+      const core::Vec2 p = corridor.position(cs);
+      const kinematics::PlacedFootprint here{body, p.x(), p.y(), corridor.heading_rad(cs)};
+      const bool straight = corridor.max_abs_curvature_1pm(cs - params_.rear_axle_offset_m, cs + ahead) < kStraightCurvature;
+      if (straight && std::none_of(beside.begin(), beside.end(), [&](const auto & b) {
+            return kinematics::footprints_overlap(here, b, kLaneExitClearanceM + kLaneExitTrackingM);
+          })) {
+        break;
+      }
+    }
+    g.hold_front_s = itinerary_s_of(cs_hold) + ahead - kLaneExitHoldMarginM;
+    // Never hold with the body in a box: decide before its stop line instead.
+    for (const auto * b = in_box(g.hold_front_s); b != nullptr; b = in_box(g.hold_front_s)) {
+      g.hold_front_s = b->entry_s_m - params_.stop_margin_m;  // stop_point_s
+      g.hold_at_pass = b->node;
+    }
+    g.v_limit_mps = trip_.v_max_mps;
+    for (double s = g.s_begin_m; s <= g.s_end_m + params_.length_m; s += kTableStepM) {
+      g.v_limit_mps = std::min(g.v_limit_mps, turn_speed_mps(s));
+    }
+    const double from = std::max(0.0, exit.cs_begin_m - 1.0);
+    const double to = std::min(corridor.length_m(), exit.cs_end_m + 0.5);
+    core::Vec2 lo{1e18, 1e18};
+    core::Vec2 hi{-1e18, -1e18};
+    for (double cs = from; cs <= to + 1e-9; cs += kTableStepM) {
+      const core::Vec2 p = corridor.position(cs);
+      g.sweep.push_back({body, p.x(), p.y(), corridor.heading_rad(cs)});
+      for (const core::Vec2 & c : body.corners(p.x(), p.y(), corridor.heading_rad(cs))) {
+        lo = lo.cwiseMin(c);
+        hi = hi.cwiseMax(c);
+      }
+    }
+    g.centre = 0.5 * (lo + hi);
+    g.radius_m = 0.5 * (hi - lo).norm();
+    guards.push_back(std::move(g));
+  }
+  return guards;
+}
+
+std::vector<kinematics::PlacedFootprint> Onboard::swept_beside(const tiji::LaneExit & exit,
+                                                               const kinematics::Footprint & body) const
+{
+  const tiji::Corridor & corridor = setup_.corridor();
+  const core::Vec2 here = corridor.position(0.5 * (exit.cs_begin_m + exit.cs_end_m));
+  const double s_from = itinerary_s_of(exit.cs_begin_m) - kLaneExitHoldBackM;
+  const double s_to = itinerary_s_of(exit.cs_end_m) + kLaneExitHoldBackM;
+  std::set<std::uint32_t> lanes;
+  for (const auto & lane : itinerary_.lanes()) {
+    if (lane.end_s_m >= s_from && lane.begin_s_m <= s_to) {
+      const auto & adjacent = city_.tg().edge(lane.tg_edge).adjacent;
+      lanes.insert(adjacent.begin(), adjacent.end());
+    }
+  }
+  std::vector<kinematics::PlacedFootprint> out;
+  for (const std::uint32_t e : lanes) {
+    // The lane alone, as a car driving it builds its corridor (the fillets of a bend in the
+    // middle of a street do not depend on the route around it).
+    map::Route route;
+    route.nodes = {city_.tg().edge(e).from, city_.tg().edge(e).to};
+    route.edges = {e};
+    const map::Itinerary theirs(city_, route);
+    if (theirs.points().size() < 2) {
+      continue;
+    }
+    const tiji::Corridor c = vehicle_corridor(theirs, params_, car_params_);
+    const auto table = tiji::itinerary_s_along(c, theirs, kTableStepM);
+    for (const tiji::LaneExit & x : tiji::lane_exits(c, theirs, table, kTableStepM, body, kLaneExitTrackingM)) {
+      if ((c.position(0.5 * (x.cs_begin_m + x.cs_end_m)) - here).norm() > kLaneExitHoldBackM + 20.0) {
+        continue;
+      }
+      for (double cs = std::max(0.0, x.cs_begin_m - 1.0); cs <= std::min(c.length_m(), x.cs_end_m + 0.5); cs += kTableStepM) {
+        const core::Vec2 p = c.position(cs);
+        out.push_back({body, p.x(), p.y(), c.heading_rad(cs)});
+      }
+    }
+  }
+  return out;
+}
+
+Onboard::LaneExitGuard * Onboard::next_lane_exit()
+{
+  const double rear_axle_s = rear() + params_.rear_axle_offset_m;
+  for (auto & g : lane_exit_guards_) {
+    if (!g.committed && g.s_end_m >= rear_axle_s) {
+      return &g;
+    }
+  }
+  return nullptr;
+}
+
+std::vector<kinematics::PlacedFootprint> Onboard::predicted_bodies(const traffic::KnownVehicle & known,
+                                                                   double now_s, double reach_m,
+                                                                   const std::set<std::uint32_t> & our_lanes)
+{
+  const wire::VehicleState & st = *known.state;
+  // States give the body centre: a rear-axle offset of half the length centres the footprint.
+  const kinematics::Footprint body{st.length_m, st.width_m, 0.5 * st.length_m};
+  std::vector<kinematics::PlacedFootprint> out;
+  const map::Itinerary * theirs = nullptr;
+  if (known.route && known.route->route_seq == st.route_seq) {
+    auto it = their_itineraries_.find(st.vehicle_id);
+    if (it == their_itineraries_.end() || it->second.route_seq != st.route_seq) {
+      // A route is taken only if it is a chain of our TG's lanes (hostile or garbled samples
+      // are not); the bound is ours, not the sample's.
+      const auto & edges = known.route->edges;
+      const auto & tg = city_.tg();
+      bool valid = !edges.empty() && edges.size() <= kMaxPredictedRouteEdges;
+      for (std::size_t i = 0; valid && i < edges.size(); ++i) {
+        valid = edges[i] < tg.num_edges() && (i == 0 || tg.edge(edges[i - 1]).to == tg.edge(edges[i]).from);
+      }
+      if (valid) {
+        map::Route route;
+        route.nodes.push_back(tg.edge(edges.front()).from);
+        for (const auto e : edges) {
+          route.edges.push_back(e);
+          route.nodes.push_back(tg.edge(e).to);
+        }
+        it = their_itineraries_.insert_or_assign(st.vehicle_id, TheirItinerary{st.route_seq, map::Itinerary(city_, route)}).first;
+      } else {
+        their_itineraries_.erase(st.vehicle_id);
+        it = their_itineraries_.end();
+      }
+    }
+    if (it != their_itineraries_.end()) {
+      theirs = &it->second.itinerary;
+    }
+  }
+  const double age = std::clamp(now_s - st.stamp_s, 0.0, kLaneExitExtrapolateS);
+  const double moved = st.v_mps * age;
+  const double reach = std::clamp(reach_m, 0.0, kLaneExitReachM);
+  if (theirs != nullptr && std::isfinite(st.s_m)) {
+    const double s0 = std::clamp(st.s_m + moved, 0.0, theirs->length_m());
+    // Where it turns into one of our lanes it goes our way ahead of us: from there the car
+    // following law keeps us apart, as from the cars already on them.
+    double s_end = std::min(s0 + reach, theirs->length_m());
+    for (const auto & lane : theirs->lanes()) {
+      if (lane.end_s_m > s0 && lane.begin_s_m < s_end && our_lanes.count(lane.tg_edge) > 0) {
+        s_end = std::max(s0, lane.begin_s_m);
+        break;
+      }
+    }
+    for (double d = 0.0; s0 + d <= s_end + 1e-9; d += 1.0) {
+      const double s = std::min(s0 + d, theirs->length_m());
+      const core::Vec2 p = theirs->position(s);
+      out.push_back({body, p.x(), p.y(), theirs->heading_rad(s)});
+      if (s >= theirs->length_m()) {
+        break;
+      }
+    }
+    return out;
+  }
+  const core::Vec2 dir{std::cos(st.theta_rad), std::sin(st.theta_rad)};
+  const core::Vec2 at = core::Vec2{st.x_m, st.y_m} + moved * dir;
+  for (double d = 0.0; d <= reach + 1e-9; d += 1.0) {
+    const core::Vec2 p = at + d * dir;
+    out.push_back({body, p.x(), p.y(), st.theta_rad});
+  }
+  return out;
+}
+
+bool Onboard::lane_exit_clear(const LaneExitGuard & guard, double now_s, const std::optional<Leader> & lead)
+{
+  // How long we are there at most: to the stretch's end at its turn bound, slowed by half
+  // again, plus a margin (a car that holds starts from standstill).
+  const double rear_axle_s = rear() + params_.rear_axle_offset_m;
+  const double to_end = std::max(0.0, guard.s_end_m - rear_axle_s);
+  const double window_s =
+    1.5 * priority::fastest_travel(to_end, v_, std::max(guard.v_limit_mps, 1.0), params_.a_max_mps2).time_s +
+    kLaneExitSlackS;
+  // The lanes we drive up to the stretch's end: cars on them go our way in our lane, and the
+  // car-following law keeps us apart (ahead of us they are our leaders, behind us we are theirs).
+  std::set<std::uint32_t> our_lanes;
+  for (const auto & lane : itinerary_.lanes()) {
+    if (lane.end_s_m >= rear() && lane.begin_s_m <= guard.s_end_m + params_.length_m) {
+      our_lanes.insert(lane.tg_edge);
+    }
+  }
+  // The cache follows the picture: cars it forgot (ended, gone silent) are dropped from it.
+  for (auto it = their_itineraries_.begin(); it != their_itineraries_.end();) {
+    it = picture_.find(it->first) ? std::next(it) : their_itineraries_.erase(it);
+  }
+  for (const auto & [id, known] : picture_.vehicles()) {
+    if (id == trip_.vehicle_id || !known.on_road() || now_s - known.received_s > kBoxMemoryS ||
+        (lead && lead->id == id) || our_lanes.count(known.state->tg_edge) > 0) {
+      continue;
+    }
+    const wire::VehicleState & st = *known.state;
+    if (!std::isfinite(st.x_m) || !std::isfinite(st.y_m) || !std::isfinite(st.v_mps)) {
+      continue;  // the picture keeps only checked samples; this guards our own arithmetic
+    }
+    double reach = 0.0;
+    if (st.v_mps > kLaneExitStandingMps) {
+      reach = st.v_mps * window_s + 2.0;
+    } else if (known.dynamic_obstacle() != trip_.dynamic_obstacle ? known.dynamic_obstacle()
+                                                                  : id < trip_.vehicle_id) {
+      // It may set off as we do, and goes first: uncontrolled vehicles before agents (as at
+      // crossroads, rule 2: agents give way to them there), else the lower id.
+      const double a = known.route ? known.route->a_max_mps2 : params_.a_max_mps2;
+      reach = 0.5 * std::clamp(a, 0.5, 5.0) * window_s * window_s;
+    }
+    const double far = std::hypot(st.x_m - guard.centre.x(), st.y_m - guard.centre.y());
+    if (far > guard.radius_m + std::min(reach, kLaneExitReachM) + st.v_mps * kLaneExitExtrapolateS + 10.0) {
+      continue;
+    }
+    for (const auto & theirs : predicted_bodies(known, now_s, reach, our_lanes)) {
+      const double reach_m = 0.5 * std::hypot(theirs.body.length_m, theirs.body.width_m) +
+                             guard.radius_m + 2.0 * kLaneExitClearanceM;
+      if (std::hypot(theirs.x_m - guard.centre.x(), theirs.y_m - guard.centre.y()) > reach_m) {
+        continue;
+      }
+      for (const auto & ours : guard.sweep) {
+        if (kinematics::footprints_overlap(ours, theirs, kLaneExitClearanceM)) {
+          return false;
+        }
+      }
+    }
+  }
+  return true;
 }
 
 std::vector<Onboard::Pass> Onboard::make_passes() const
@@ -760,13 +1047,33 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   // of the one before: on short lanes a clearing point can lie beyond the next stop line, and
   // that stop line must hold (the car then waits inside the first region, which keeps the
   // others out of it: slower, never unsafe).
+  const double brake_m = v_ * v_ / (2.0 * params_.plan_brake_fraction * params_.a_max_mps2);
+  // Rule 8: where the corridor takes the body out of its lane on a street, the car goes in
+  // only once nobody is, or will be, in its sweep while it is there; it holds before it (or
+  // before the stop line of a crossroad in front of it, whose pass must then wait too).
+  std::uint32_t held_at_pass = wire::kNone;
+  if (LaneExitGuard * g = next_lane_exit()) {
+    if (front() > g->hold_front_s + 1.0) {
+      g->committed = true;  // already past the hold (a trip that starts in the bend, a replan)
+    } else if (g->hold_front_s - front() <= brake_m + v_ * dt_s + 2.0) {
+      if (lane_exit_clear(*g, now_s, lead)) {
+        g->committed = true;
+      } else {
+        if (!g->waited) {
+          g->waited = true;
+          ++counters_.lane_exit_waits;
+        }
+        v_target = std::min(v_target, stop_law(g->hold_front_s, dt_s));
+        held_at_pass = g->hold_at_pass;
+      }
+    }
+  }
   Pass * open = next_open_pass();
   if (open) {
     Pass * pass = open;
     const double stop_s = stop_point_s(*pass);
-    const double brake_m = v_ * v_ / (2.0 * params_.plan_brake_fraction * params_.a_max_mps2);
     const bool deciding = stop_s - front() <= brake_m + v_ * dt_s + 2.0;
-    if (deciding && may_enter(*pass, now_s, lead)) {
+    if (deciding && pass->where.node != held_at_pass && may_enter(*pass, now_s, lead)) {
       pass->committed = true;
       if (pass->slot) {
         ++counters_.crossings;
@@ -889,11 +1196,15 @@ void Onboard::replan(double now_s, double v_target)
   const double previous_left =
     plan_.distance_m.empty() ? 0.0 : plan_.distance_m.back() - plan_.travelled_m;
   const double needed = std::max(3.0, 2.0 * v_ * params_.replan_period_s);
+  // Not either if it was made while the laws held the car and they now let it go: that plan
+  // (a stop, then a crawl over many seconds) would hold it on after the release.
+  const bool released = plan_.v_target_mps < kCreepMps && v_target > plan_.v_target_mps + kReplanSpeedRiseMps;
   if (!result.success && plan_.success && previous_left > needed &&
-      now_s + params_.replan_period_s < plan_.t0_s + plan_.trajectory.back().t_s) {
+      now_s + params_.replan_period_s < plan_.t0_s + plan_.trajectory.back().t_s && !released) {
     return;
   }
   install_plan(std::move(result.trajectory), now_s, result.success, fixed);
+  plan_.v_target_mps = v_target;
 }
 
 void Onboard::install_plan(kinematics::Trajectory trajectory, double now_s, bool success, bool fixed)

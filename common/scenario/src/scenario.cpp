@@ -7,6 +7,8 @@
 #include <random>
 #include <string>
 
+#include "coopnav/core/angles.hpp"
+#include "coopnav/core/types.hpp"
 #include "coopnav/routing/routing.hpp"
 #include "draw.hpp"
 
@@ -28,19 +30,38 @@ bool has_u_turn(const map::TopologicalGraph & tg, const map::Route & route)
   return false;
 }
 
+// Heading of a lane's polyline over its first (or last) kTurnPieceM: the corridor merges
+// pieces shorter than that into their corner (tiji::CorridorOptions::min_piece_m), so this is
+// the corner a turn onto (or off) the lane makes.
+constexpr double kTurnPieceM = 8.0;
+
+core::Vec2 lane_direction(const map::CityMap & city, const map::TgEdge & lane, bool at_end)
+{
+  const auto & ids = lane.gg_nodes;
+  const auto at = [&](std::size_t k) { return city.gg().node(ids[at_end ? ids.size() - 1 - k : k]).position; };
+  const core::Vec2 tip = at(0);
+  core::Vec2 far = tip;
+  for (std::size_t k = 1; k < ids.size() && (far - tip).norm() < kTurnPieceM; ++k) {
+    far = at(k);
+  }
+  const core::Vec2 d = at_end ? tip - far : far - tip;
+  return d.norm() > 1e-9 ? core::Vec2(d / d.norm()) : core::Vec2(1.0, 0.0);
+}
+
 bool too_long(const ScenarioParams & params, const map::Route & route)
 {
   return params.max_route_m > 0.0 && route.cost_m > params.max_route_m;
 }
 
+constexpr double kLastResort = -1e13;
+
 // Preference: a route in [min_route_m, max_route_m]; else the longest one below the minimum;
-// else (everything is too long) the shortest one found; a route with a U-turn at a crossroad
-// only if nothing else starts here.
-double route_rank(const map::TopologicalGraph & tg, const ScenarioParams & params,
-                  const map::Route & r)
+// else (everything is too long) the shortest one found; a route with a U-turn or a turn loop
+// at a crossroad only if nothing else starts here.
+double route_rank(const map::CityMap & city, const ScenarioParams & params, const map::Route & r)
 {
-  if (has_u_turn(tg, r)) {
-    return -1e13 - r.cost_m;  // last resort: some lanes only lead on through a U-turn
+  if (has_u_turn(city.tg(), r) || has_turn_loop(city, r)) {
+    return kLastResort - r.cost_m;  // some lanes only lead on through one
   }
   if (too_long(params, r)) {
     return -r.cost_m;  // below every acceptable route, shorter is better
@@ -57,11 +78,12 @@ struct DrawnRoute
 
 // The best of up to kAttempts routes from `start` to drawn goal lanes (route_rank); stops at
 // the first acceptable one. Empty when no goal drawn is reachable.
-std::optional<DrawnRoute> best_route_from(const map::TopologicalGraph & tg,
+std::optional<DrawnRoute> best_route_from(const map::CityMap & city,
                                           const ScenarioParams & params, Draw & draw,
                                           std::uint32_t start)
 {
   constexpr int kAttempts = 200;
+  const auto & tg = city.tg();
   const auto & first = tg.edge(start);
   std::optional<DrawnRoute> best;
   for (int attempt = 0; attempt < kAttempts; ++attempt) {
@@ -82,7 +104,7 @@ std::optional<DrawnRoute> best_route_from(const map::TopologicalGraph & tg,
     route.edges.push_back(goal);
     route.nodes.push_back(last.to);
     route.cost_m = first.length_m + middle->cost_m + last.length_m;
-    const double rank = route_rank(tg, params, route);
+    const double rank = route_rank(city, params, route);
     if (!best || rank > best->rank) {
       best = DrawnRoute{std::move(route), goal, rank};
     }
@@ -140,6 +162,22 @@ map::Route pinned_route(const map::CityMap & city, const std::vector<std::uint32
 }
 
 }  // namespace
+
+bool has_turn_loop(const map::CityMap & city, const map::Route & route)
+{
+  const auto & tg = city.tg();
+  for (std::size_t i = 1; i < route.edges.size(); ++i) {
+    if (!tg.node(route.nodes[i]).is_crossroad()) {
+      continue;
+    }
+    const core::Vec2 in = lane_direction(city, tg.edge(route.edges[i - 1]), true);
+    const core::Vec2 out = lane_direction(city, tg.edge(route.edges[i]), false);
+    if (in.dot(out) < std::cos(2.0 * core::kPi / 3.0)) {
+      return true;
+    }
+  }
+  return false;
+}
 
 std::vector<std::uint32_t> parse_node_path(const std::string & text)
 {
@@ -212,17 +250,18 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
       trip.v_max_mps *= f + (1.0 - f) * draw.unit();
     }
     // Start lanes come from the shuffled cycle. A lane from which every route drawn is longer
-    // than max_route_m (a long lane onto a one-way arterial, say) gives way to the next lane of
-    // the cycle, up to kStartLaneTries lanes; the best route of all of them is kept.
+    // than max_route_m (a long lane onto a one-way arterial, say), or needs a U-turn or a turn
+    // loop, gives way to the next lane of the cycle, up to kStartLaneTries lanes; the best
+    // route of all of them is kept.
     std::optional<DrawnRoute> chosen;
     for (int tries = 0; tries < kStartLaneTries; ++tries) {
       const std::uint32_t start = lanes[next_lane++ % lanes.size()];
-      auto drawn = best_route_from(tg, params, draw, start);
+      auto drawn = best_route_from(city, params, draw, start);
       if (drawn && (!chosen || drawn->rank > chosen->rank)) {
         chosen = std::move(drawn);
       }
-      if (!chosen || !too_long(params, chosen->route)) {
-        break;  // no route at all is reported below; only "too long" looks further
+      if (!chosen || (!too_long(params, chosen->route) && chosen->rank > kLastResort / 2.0)) {
+        break;  // no route at all is reported below; only a last resort looks further
       }
     }
     if (!chosen) {

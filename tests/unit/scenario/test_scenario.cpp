@@ -276,6 +276,39 @@ TEST(Scenario, AStartLaneWithOnlyTooLongRoutesGivesWayToAnother)
   }
 }
 
+TEST(Scenario, DrawnTripsAvoidTurnLoopsAtCrossroads)
+{
+  // Krems has junctions where streets meet at sharp angles: a turn there is a loop wider
+  // than the junction (a dynamic obstacle's swept over a car waiting at its stop line).
+  const std::string path = coopnav::testing::shared_map("krems.osm");
+  if (path.empty()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const map::CityMap city = map::load_city(path);
+  ScenarioParams p;
+  p.vehicles = 50;
+  p.max_route_m = 800.0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    p.seed = seed;
+    for (const auto & t : make_trips(city, p)) {
+      EXPECT_FALSE(has_turn_loop(city, t.route)) << "seed " << seed << " vehicle " << t.vehicle_id;
+    }
+  }
+  // The test itself: a 150-degree turn at a crossroad of the built-in grid does not exist,
+  // a U-turn does.
+  const map::CityMap & grid = grid3();
+  for (std::uint32_t e = 0; e < grid.tg().num_edges(); ++e) {
+    const auto & in = grid.tg().edge(e);
+    for (const auto out : grid.tg().node(in.to).out_edges) {
+      map::Route r;
+      r.nodes = {in.from, in.to, grid.tg().edge(out).to};
+      r.edges = {e, out};
+      const bool back = grid.tg().edge(out).street == in.street;
+      EXPECT_EQ(has_turn_loop(grid, r), back && grid.tg().node(in.to).is_crossroad());
+    }
+  }
+}
+
 TEST(Scenario, NoVehicles)
 {
   ScenarioParams p;

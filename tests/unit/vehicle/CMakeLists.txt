@@ -1,6 +1,7 @@
 # coopnav::vehicle exists only when the processes are built (COOPNAV_WITH_PROCESSES).
 if(TARGET coopnav::vehicle)
-  coopnav_add_gtest(test_onboard SOURCES test_onboard.cpp test_platooning.cpp LIBS coopnav::vehicle)
+  coopnav_add_gtest(test_onboard SOURCES test_onboard.cpp test_platooning.cpp test_lane_exit_rule.cpp
+    LIBS coopnav::vehicle)
   coopnav_add_gtest(test_dodge SOURCES test_dodge.cpp LIBS coopnav::vehicle)
 endif()
 if(TARGET coopnav::vehicle AND TARGET coopnav::infrastructure)

@@ -17,6 +17,7 @@
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/priority/travel_time.hpp"
 #include "coopnav/scenario/scenario.hpp"
+#include "coopnav/tiji/lane_exits.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 #include "onboard_harness.hpp"
 #include "shared_maps.hpp"
@@ -565,6 +566,11 @@ TripRun drive_alone(const map::CityMap & city, scenario::Trip trip, double max_s
   const kinematics::CarParams & bounds = car.car_params();
   double last_v = 0.0;
   double last_s = car.s_m();
+  // Where the corridor itself leaves the lane (bends sharper than the car turns inside it,
+  // loops), guarded by rule 8: not counted as the car straying from its lane.
+  const auto exits = tiji::lane_exits(car.corridor(), car.itinerary(),
+                                      tiji::itinerary_s_along(car.corridor(), car.itinerary(), 0.5),
+                                      0.5, kinematics::Footprint::from(car.car_params()), 0.2);
   for (int k = 0; k < static_cast<int>(max_s / kDt) && !car.ended(); ++k) {
     const double now = k * kDt;
     owner.before_step(car, now);
@@ -587,7 +593,10 @@ TripRun drive_alone(const map::CityMap & city, scenario::Trip trip, double max_s
     });
     const bool u_turn =
       std::abs(core::wrap_angle(it.heading_rad(s_axle + 20.0) - it.heading_rad(s_axle - 20.0))) > 2.0;
-    if (!near_crossroad && !u_turn && s_axle > 20.0 && s_axle < it.length_m() - 20.0) {
+    const bool lane_exit = std::any_of(exits.begin(), exits.end(), [&](const auto & x) {
+      return cs > x.cs_begin_m - 5.0 && cs < x.cs_end_m + 5.0;
+    });
+    if (!near_crossroad && !u_turn && !lane_exit && s_axle > 20.0 && s_axle < it.length_m() - 20.0) {
       run.street_offset_m.push_back((it.position(s_axle) - axle).norm());
     }
   }
@@ -692,15 +701,16 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
   EXPECT_LT(quantile(lateral, 0.95), 0.2);
   EXPECT_LT(quantile(lateral, 0.99), 0.3);
   EXPECT_LT(quantile(lateral, 1.0), 3.0);
-  // On streets the car keeps to its lane (3-3.5 m wide, the car 1.8 m). Measured: median
-  // 0.012 m, p99 0.68 m, max 2.06 m (at bends sharper than the car's turning circle); before
+  // On streets the car keeps to its lane (3-3.5 m wide, the car 1.8 m) outside the lane exits
+  // of rule 8 (bends sharper than the car turns inside its lane). Measured: median 0.012 m,
+  // p99 0.50 m, max 1.20 m (with those bends: p99 0.98 m, max 2.6 m); before
   // corridor_street_corner_offset_m and the street anchors, p99 1.27 m and max 6.2 m.
   std::printf("street offset from the lane centre: median %.3f p99 %.3f p99.9 %.3f max %.3f m over %zu steps\n",
               quantile(street_offset, 0.5), quantile(street_offset, 0.99),
               quantile(street_offset, 0.999), quantile(street_offset, 1.0), street_offset.size());
   EXPECT_GT(street_offset.size(), 10000u);
   EXPECT_LT(quantile(street_offset, 0.99), 0.8);
-  EXPECT_LT(quantile(street_offset, 1.0), 2.5);
+  EXPECT_LT(quantile(street_offset, 1.0), 1.6);
   EXPECT_GE(steering, 30);
 }
 

@@ -10,11 +10,13 @@
 
 #include "coopnav/kinematics/car_model.hpp"
 #include "coopnav/kinematics/car_params.hpp"
+#include "coopnav/kinematics/footprint.hpp"
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/map/itinerary.hpp"
 #include "coopnav/priority/travel_time.hpp"
 #include "coopnav/routing/dstar_lite.hpp"
 #include "coopnav/scenario/scenario.hpp"
+#include "coopnav/tiji/lane_exits.hpp"
 #include "coopnav/tiji/params.hpp"
 #include "coopnav/tiji/setup.hpp"
 #include "coopnav/traffic/ownership_table.hpp"
@@ -105,6 +107,12 @@ struct OnboardCounters
   int platoon_merges{0};           ///< joins that brought our own followers along
   double platoon_time_s{0.0};      ///< total time as a platoon follower
   // Local planning (Tiji, DL-Tiji) and the simulated car.
+  /// Stretches of the route where the body leaves its lane on a street (bends sharper than
+  /// the car turns inside its lane, turn loops), each guarded by a hold before it.
+  int lane_exits{0};
+  /// Of which the car found somebody in (or coming into) the stretch's sweep when it had to
+  /// decide, and held before it.
+  int lane_exit_waits{0};
   int plans{0};                    ///< local plans computed (free and fixed t_g)
   int plans_fixed{0};              ///< of which CDL plans with a fixed t_g (slot timing)
   int plans_split{0};              ///< of which DL-Tiji had to split the stretch (n > 1)
@@ -168,7 +176,11 @@ struct OnboardCounters
 /// slower than the laws allow. Holding a slot it is not early for, or committed to a
 /// crossroad, the car drives at the laws' pace (their a): the slot was sized for that.
 /// A failed plan is counted; the car keeps the previous plan while it still covers the road
-/// ahead, else it drives the best trajectory Tiji found (a standing car still creeps).
+/// ahead (unless it was made while the laws held the car and they now let it go: it would
+/// crawl on after the release), else it drives the best trajectory Tiji found (a standing car
+/// still creeps).
+/// - Lane exits (docs/ARCHITECTURE.md rule 8): where the corridor takes the body out of its
+///   lane on a street, the car holds before it until its sweep there is clear.
 ///
 /// Geometry: s_m() is the arc length along the raw itinerary of the body centre's projection
 /// (searched near the previous one, never decreasing: the itinerary may pass a place twice;
@@ -302,9 +314,36 @@ private:
     double travelled_m{0.0};         ///< distance the car has driven since t0
     bool success{false};
     bool fixed{false};               ///< a CDL plan with fixed t_g
+    double v_target_mps{0.0};        ///< the laws' target speed it was made for
   };
 
-  /// The tables derived from the itinerary and its corridor (itinerary_s_of, turn_speed_mps).
+  /// A stretch of our corridor where the body leaves its lane on a street (tiji::lane_exits,
+  /// outside every crossroad box): the car goes into it only once nobody is or will be in its
+  /// sweep while it is there (docs/ARCHITECTURE.md, rule 8).
+  struct LaneExitGuard
+  {
+    double s_begin_m{0.0};    ///< rear axle's itinerary arc length where the body leaves the lane
+    double s_end_m{0.0};      ///< ... and where it is back
+    double hold_front_s{0.0}; ///< the front bumper holds here (before a crossroad's stop line
+                              ///< when that comes first)
+    std::uint32_t hold_at_pass{wire::kNone};  ///< the crossroad whose stop line it is, if so
+    double v_limit_mps{0.0};  ///< our speed bound through the stretch (its curvature)
+    std::vector<kinematics::PlacedFootprint> sweep;  ///< our body along the stretch
+    core::Vec2 centre;        ///< of the sweep's bounding circle
+    double radius_m{0.0};
+    bool committed{false};    ///< decided (clear), or already past the hold
+    bool waited{false};
+  };
+  /// Another car's itinerary, built from its route announcement (route_seq) to predict where
+  /// it drives.
+  struct TheirItinerary
+  {
+    std::uint32_t route_seq{0};
+    map::Itinerary itinerary;
+  };
+
+  /// The tables derived from the itinerary and its corridor (itinerary_s_of, turn_speed_mps,
+  /// the lane-exit guards).
   void build_route_tables();
   /// The passes of the itinerary's crossroads, none crossed yet.
   std::vector<Pass> make_passes() const;
@@ -369,6 +408,23 @@ private:
   /// Its inverse: the corridor arc length where the corridor reaches itinerary arc length s.
   double corridor_s_of(double s_m) const;
   bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const;
+  /// The guards of the stretches where the corridor takes the body out of its lane.
+  std::vector<LaneExitGuard> make_lane_exit_guards() const;
+  /// Bodies of cars driving the lanes beside ours (tg adjacency) over their own lane exits
+  /// near `exit` (nominal: rear axle on their corridor's centreline).
+  std::vector<kinematics::PlacedFootprint> swept_beside(const tiji::LaneExit & exit,
+                                                        const kinematics::Footprint & body) const;
+  /// The first guard not decided yet whose stretch is still ahead of the rear axle.
+  LaneExitGuard * next_lane_exit();
+  /// Nobody (but the cars of our own lanes) is in the guard's sweep or will come into it while
+  /// we are there; a standing car counts as coming only if it goes first (a dynamic obstacle
+  /// before an agent, else the lower id), so two cars that wait for each other agree who goes.
+  bool lane_exit_clear(const LaneExitGuard & guard, double now_s, const std::optional<Leader> & lead);
+  /// Body poses of `known` along its itinerary (or straight on, if its route is unknown) from
+  /// where it is now over reach_m, or until it turns into one of `our_lanes`.
+  std::vector<kinematics::PlacedFootprint> predicted_bodies(const traffic::KnownVehicle & known,
+                                                            double now_s, double reach_m,
+                                                            const std::set<std::uint32_t> & our_lanes);
   /// Where the front bumper stops for a pass's crossroad without a slot (stop_margin_m before
   /// the region entry) [m of itinerary arc length].
   double stop_point_s(const Pass & pass) const;
@@ -398,6 +454,8 @@ private:
   tiji::DlSolver plain_solver_;  ///< the same Tiji without splits (split_max = 1)
   std::vector<double> itinerary_s_table_;  ///< itinerary_s_of() every kTableStepM of corridor
   std::vector<double> turn_speed_table_;  ///< turn_speed_mps() every kTableStepM of itinerary
+  std::vector<LaneExitGuard> lane_exit_guards_;
+  std::map<std::uint32_t, TheirItinerary> their_itineraries_;  ///< cache of predicted_bodies
   traffic::TrafficPicture picture_;
   traffic::OwnershipTable ownership_;
   std::vector<Pass> passes_;

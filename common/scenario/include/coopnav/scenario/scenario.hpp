@@ -52,15 +52,21 @@ struct Trip
 
 /// The trips of the whole fleet, index = vehicle id. Deterministic for (map, params): every
 /// process computes the same list. Start lanes are all different while there are at least
-/// as many lanes as vehicles; routes U-turn at a crossroad only where the start lane leads
-/// nowhere else (at a dead end they must).
+/// as many lanes as vehicles; routes U-turn or make a turn loop (has_turn_loop) at a
+/// crossroad only where no start lane tried leads elsewhere (at a dead end they must).
 /// Route lengths are kept in [min_route_m, max_route_m] where a draw allows it; a start lane
-/// from which every route drawn is longer than max_route_m gives way to the next lanes of the
-/// cycle (up to 8), and the best route of those is kept.
+/// from which every route drawn is longer than max_route_m, or U-turns or loops, gives way
+/// to the next lanes of the cycle (up to 8), and the best route of those is kept.
 /// Pinned routes replace the drawn ones of their vehicles (see ScenarioParams::pinned_routes).
 /// \throws ScenarioError, for a pinned route naming its entry as `fleet.trips[i] (a-b-c)`:
 /// more pins than vehicles, fewer than 3 nodes, an unknown node, two nodes no lane joins.
 std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params);
+
+/// True if `route` turns by more than 120 degrees at a crossroad (between the directions of
+/// its lanes over their last and first 8 m): the vehicles' corridor makes such a turn a loop
+/// wider than the junction, whose sweep reaches over where other lanes' cars wait. Drawn
+/// trips take such a route only where their start lane allows no other (as U-turns).
+bool has_turn_loop(const map::CityMap & city, const map::Route & route);
 
 /// Reads a pinned route "3-4-5" (TG node ids joined by '-', no spaces) into its node ids.
 /// \throws ScenarioError saying what is wrong with the text (not naming any key).
