@@ -32,8 +32,10 @@ add_test(NAME Fleet.KremsObstacles.mixed
                  --set fleet.vehicles=50 --set fleet.infrastructure=2 --set fleet.max_route_m=800
                  --set fleet.timeout_s=480 --timeout 560
                  --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-obstacles-mixed)
-# DISABLED (ctest lists it as not run): it failed once in CI on 90d3bf5 (vehicles 31 and 33 at
-# one spot, 3 collision records, cause not analysed) after passing 4 times. Run it by hand:
+# DISABLED (ctest lists it as not run): not reliable on 2 cores. Session 11 (docs/PERFORMANCE.md,
+# "Lane exits and turn loops"): the lane-exit kind is fixed (rule 8), but runs still fail on a
+# late-started vehicle that spawns unheard, an owner that never orders, and stop points inside
+# another turn's sweep (the geometric stop lines are not wired). Run it by hand:
 # ctest -R Fleet.KremsObstacles -C "" with the property removed, or the test_fleet.py line above.
 set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES DISABLED TRUE
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
