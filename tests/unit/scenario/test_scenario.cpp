@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -27,6 +28,26 @@ const map::CityMap & grid3()
 {
   static const map::CityMap city = map::load_city("grid:3x3");
   return city;
+}
+
+// Krems from ../shared/maps, loaded once; nullptr where it is absent (the test is skipped).
+const map::CityMap * krems()
+{
+  static const std::optional<map::CityMap> city = []() -> std::optional<map::CityMap> {
+    const std::string path = coopnav::testing::shared_map("krems.osm");
+    return path.empty() ? std::nullopt : std::optional<map::CityMap>(map::load_city(path));
+  }();
+  return city ? &*city : nullptr;
+}
+
+// The Krems obstacle fleet's trips (50 vehicles, routes up to 800 m) for one seed.
+std::vector<Trip> krems_fleet(std::uint64_t seed)
+{
+  ScenarioParams p;
+  p.vehicles = 50;
+  p.max_route_m = 800.0;
+  p.seed = seed;
+  return make_trips(*krems(), p);
 }
 
 // Every structural promise of a trip on `city`.
@@ -255,21 +276,15 @@ TEST(Scenario, AStartLaneWithOnlyTooLongRoutesGivesWayToAnother)
 {
   // Krems has lanes from which every route is longer than 800 m (a 2289 m dynamic obstacle
   // kept a 50-car fleet on the road for 320 s); their vehicles start on another lane instead.
-  const std::string path = coopnav::testing::shared_map("krems.osm");
-  if (path.empty()) {
+  if (!krems()) {
     GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
   }
-  const map::CityMap city = map::load_city(path);
-  ScenarioParams p;
-  p.vehicles = 50;
-  p.max_route_m = 800.0;
   std::set<std::uint32_t> starts;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    p.seed = seed;
     starts.clear();
-    for (const auto & t : make_trips(city, p)) {
+    for (const auto & t : krems_fleet(seed)) {
       EXPECT_EQ(t.route.edges.front(), t.start_edge);
-      EXPECT_LE(t.route.cost_m, p.max_route_m) << "seed " << seed << " vehicle " << t.vehicle_id;
+      EXPECT_LE(t.route.cost_m, 800.0) << "seed " << seed << " vehicle " << t.vehicle_id;
       starts.insert(t.start_edge);
     }
     EXPECT_EQ(starts.size(), 50u) << "start lanes still all different, seed " << seed;
@@ -280,18 +295,12 @@ TEST(Scenario, DrawnTripsAvoidTurnLoopsAtCrossroads)
 {
   // Krems has junctions where streets meet at sharp angles: a turn there is a loop wider
   // than the junction (a dynamic obstacle's swept over a car waiting at its stop line).
-  const std::string path = coopnav::testing::shared_map("krems.osm");
-  if (path.empty()) {
+  if (!krems()) {
     GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
   }
-  const map::CityMap city = map::load_city(path);
-  ScenarioParams p;
-  p.vehicles = 50;
-  p.max_route_m = 800.0;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    p.seed = seed;
-    for (const auto & t : make_trips(city, p)) {
-      EXPECT_FALSE(has_turn_loop(city, t.route)) << "seed " << seed << " vehicle " << t.vehicle_id;
+    for (const auto & t : krems_fleet(seed)) {
+      EXPECT_FALSE(has_turn_loop(*krems(), t.route)) << "seed " << seed << " vehicle " << t.vehicle_id;
     }
   }
   // The test itself: a 150-degree turn at a crossroad of the built-in grid does not exist,
