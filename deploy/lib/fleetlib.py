@@ -413,6 +413,7 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         # Rule 8: stretches where a body leaves its lane on a street, and the holds before them.
         "lane_exits": sum(v.get("lane_exits", 0) for v in vehicles),
         "lane_exit_waits": sum(v.get("lane_exit_waits", 0) for v in vehicles),
+        "lane_exit_holds_unclear": sum(v.get("lane_exit_holds_unclear", 0) for v in vehicles),
         "collisions_involving_agents": sum(1 for c in obs.get("collision_list", []) if c["involves_agent"]),
         # The sensor-driven layer (W5): ground-truth obstacles and what the cars did about them.
         "static_obstacles": cfg["obstacles.count"],

@@ -366,6 +366,7 @@ int run_vehicle(const config::Config & cfg)
                       {"leaders_found_late", c.leaders_found_late},
                       {"lane_exits", c.lane_exits},
                       {"lane_exit_waits", c.lane_exit_waits},
+                      {"lane_exit_holds_unclear", c.lane_exit_holds_unclear},
                       {"platoon_time_s", c.platoon_time_s},
                       {"stopped_time_s", c.stopped_time_s},
                       {"planning", {{"plans", c.plans},

@@ -103,6 +103,8 @@ constexpr double kLaneExitHoldMarginM = 1.0;
 constexpr double kLaneExitHoldBackM = 25.0;
 // A corridor this little curved holds a car that stops there on it [1/m] (a 50 m radius).
 constexpr double kStraightCurvature = 0.02;
+// A guard found clear is final once the front is this close to its hold [m].
+constexpr double kLaneExitCommitM = 1.5;
 // Added to the time we need through the stretch [s].
 constexpr double kLaneExitSlackS = 1.0;
 // Others' bodies are predicted along their itineraries this far at most [m].
@@ -115,7 +117,7 @@ constexpr double kLaneExitExtrapolateS = 2.0;
 // Below this speed a car counts as standing for the lane-exit rule [m/s].
 constexpr double kLaneExitStandingMps = 0.3;
 // Announced routes longer than this are not used for predictions (our bound, not the sample's).
-constexpr std::size_t kMaxPredictedRouteEdges = 4096;
+constexpr std::size_t kMaxPredictedRouteEdges = 512;
 
 // U-turns become loops this much wider than the car's smallest turning circle, so that a
 // plan from a slightly-off state can still follow them.
@@ -263,6 +265,9 @@ void Onboard::build_route_tables()
   }
   lane_exit_guards_ = make_lane_exit_guards();
   counters_.lane_exits += static_cast<int>(lane_exit_guards_.size());
+  for (const auto & g : lane_exit_guards_) {
+    counters_.lane_exit_holds_unclear += g.hold_clear ? 0 : 1;
+  }
 }
 
 std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
@@ -281,7 +286,8 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
   // stop there.
   auto in_box = [&](double front_s) -> const map::Itinerary::CrossroadPass * {
     for (const auto & b : boxes) {
-      if (front_s > b.entry_s_m && front_s - params_.length_m < b.exit_s_m) {
+      // ... nor so close past it that the car behind us would have to stop in it.
+      if (front_s > b.entry_s_m && front_s - 2.0 * params_.length_m - params_.min_gap_m < b.exit_s_m) {
         return &b;
       }
     }
@@ -308,20 +314,31 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     // own lane exits here (a narrow bend has room for one car: the two cars that meet there
     // must each wait outside the other's sweep, or both would wait for ever).
     const std::vector<kinematics::PlacedFootprint> beside = swept_beside(exit, body);
-    double cs_hold = exit.cs_begin_m;
     // ... and before the corridor starts to turn: a car that stops in a turn tighter than it
-    // can take stands where its plan put it, not on the corridor's arc.
-    for (double cs = exit.cs_begin_m; cs >= std::max(0.0, exit.cs_begin_m - kLaneExitHoldBackM); cs -= kTableStepM) {
-      cs_hold = cs;
+    // can take stands where its plan put it, not on the corridor's arc. Clear of the lanes
+    // beside matters more than straight: where nothing within reach is both, the first clear
+    // place; where nothing is clear, the farthest back (counted: a pair of cars may then wait
+    // for each other).
+    std::optional<double> cs_clear;
+    std::optional<double> cs_both;
+    const double cs_back = std::max(0.0, exit.cs_begin_m - kLaneExitHoldBackM);
+    for (double cs = exit.cs_begin_m; cs >= cs_back && !cs_both; cs -= kTableStepM) {
       const core::Vec2 p = corridor.position(cs);
       const kinematics::PlacedFootprint here{body, p.x(), p.y(), corridor.heading_rad(cs)};
-      const bool straight = corridor.max_abs_curvature_1pm(cs - params_.rear_axle_offset_m, cs + ahead) < kStraightCurvature;
-      if (straight && std::none_of(beside.begin(), beside.end(), [&](const auto & b) {
-            return kinematics::footprints_overlap(here, b, kLaneExitClearanceM + kLaneExitTrackingM);
-          })) {
-        break;
+      const bool clear = std::none_of(beside.begin(), beside.end(), [&](const auto & b) {
+        return kinematics::footprints_overlap(here, b, kLaneExitClearanceM + kLaneExitTrackingM);
+      });
+      const bool straight =
+        corridor.max_abs_curvature_1pm(cs - params_.rear_axle_offset_m, cs + ahead) < kStraightCurvature;
+      if (clear && !cs_clear) {
+        cs_clear = cs;
+      }
+      if (clear && straight) {
+        cs_both = cs;
       }
     }
+    g.hold_clear = cs_clear.has_value();
+    const double cs_hold = cs_both ? *cs_both : cs_clear ? *cs_clear : cs_back;
     g.hold_front_s = itinerary_s_of(cs_hold) + ahead - kLaneExitHoldMarginM;
     // Never hold with the body in a box: decide before its stop line instead.
     for (const auto * b = in_box(g.hold_front_s); b != nullptr; b = in_box(g.hold_front_s)) {
@@ -391,17 +408,6 @@ std::vector<kinematics::PlacedFootprint> Onboard::swept_beside(const tiji::LaneE
   return out;
 }
 
-Onboard::LaneExitGuard * Onboard::next_lane_exit()
-{
-  const double rear_axle_s = rear() + params_.rear_axle_offset_m;
-  for (auto & g : lane_exit_guards_) {
-    if (!g.committed && g.s_end_m >= rear_axle_s) {
-      return &g;
-    }
-  }
-  return nullptr;
-}
-
 std::vector<kinematics::PlacedFootprint> Onboard::predicted_bodies(const traffic::KnownVehicle & known,
                                                                    double now_s, double reach_m,
                                                                    const std::set<std::uint32_t> & our_lanes)
@@ -409,7 +415,8 @@ std::vector<kinematics::PlacedFootprint> Onboard::predicted_bodies(const traffic
   const wire::VehicleState & st = *known.state;
   // States give the body centre: a rear-axle offset of half the length centres the footprint.
   const kinematics::Footprint body{st.length_m, st.width_m, 0.5 * st.length_m};
-  std::vector<kinematics::PlacedFootprint> out;
+  // Where it says it is, first: a car stopped in its own lane exit is not on its lane's line.
+  std::vector<kinematics::PlacedFootprint> out{{body, st.x_m, st.y_m, st.theta_rad}};
   const map::Itinerary * theirs = nullptr;
   if (known.route && known.route->route_seq == st.route_seq) {
     auto it = their_itineraries_.find(st.vehicle_id);
@@ -504,7 +511,10 @@ bool Onboard::lane_exit_clear(const LaneExitGuard & guard, double now_s, const s
     }
     double reach = 0.0;
     if (st.v_mps > kLaneExitStandingMps) {
-      reach = st.v_mps * window_s + 2.0;
+      // At its speed, or faster if it is speeding up (up to its top speed).
+      const double v_top = std::max(st.v_mps, known.route ? known.route->v_max_mps : trip_.v_max_mps);
+      const double a = std::clamp(st.a_mps2, 0.0, 5.0);
+      reach = std::min(st.v_mps * window_s + 0.5 * a * window_s * window_s, v_top * window_s) + 2.0;
     } else if (known.dynamic_obstacle() != trip_.dynamic_obstacle ? known.dynamic_obstacle()
                                                                   : id < trip_.vehicle_id) {
       // It may set off as we do, and goes first: uncontrolled vehicles before agents (as at
@@ -1051,21 +1061,38 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   // Rule 8: where the corridor takes the body out of its lane on a street, the car goes in
   // only once nobody is, or will be, in its sweep while it is there; it holds before it (or
   // before the stop line of a crossroad in front of it, whose pass must then wait too).
-  std::uint32_t held_at_pass = wire::kNone;
-  if (LaneExitGuard * g = next_lane_exit()) {
-    if (front() > g->hold_front_s + 1.0) {
-      g->committed = true;  // already past the hold (a trip that starts in the bend, a replan)
-    } else if (g->hold_front_s - front() <= brake_m + v_ * dt_s + 2.0) {
-      if (lane_exit_clear(*g, now_s, lead)) {
-        g->committed = true;
-      } else {
-        if (!g->waited) {
-          g->waited = true;
-          ++counters_.lane_exit_waits;
-        }
-        v_target = std::min(v_target, stop_law(g->hold_front_s, dt_s));
-        held_at_pass = g->hold_at_pass;
-      }
+  // Every guard whose hold is within reach is decided, and re-decided each step until the
+  // front is at the hold: a sweep found clear from 20 m back is stale once the car has waited
+  // behind its leader. Only a car that can no longer stop before the hold keeps going.
+  std::set<std::uint32_t> held_at_passes;
+  const double rear_axle_s = rear() + params_.rear_axle_offset_m;
+  for (LaneExitGuard & g : lane_exit_guards_) {
+    if (g.committed || g.s_end_m < rear_axle_s) {
+      continue;
+    }
+    if (front() > g.hold_front_s + 1.0) {
+      g.committed = true;  // already past the hold (a trip that starts in the bend, a replan)
+      continue;
+    }
+    const double room = g.hold_front_s - front();
+    if (room > brake_m + v_ * dt_s + 2.0) {
+      continue;
+    }
+    const bool clear = lane_exit_clear(g, now_s, lead);
+    const bool can_stop = room - v_ * dt_s >= v_ * v_ / (2.0 * params_.a_max_mps2);
+    if (clear || (g.cleared && !can_stop)) {
+      g.cleared = true;
+      g.committed = room <= kLaneExitCommitM || !can_stop;
+      continue;
+    }
+    g.cleared = false;
+    if (!g.waited) {
+      g.waited = true;
+      ++counters_.lane_exit_waits;
+    }
+    v_target = std::min(v_target, stop_law(g.hold_front_s, dt_s));
+    if (g.hold_at_pass != wire::kNone) {
+      held_at_passes.insert(g.hold_at_pass);
     }
   }
   Pass * open = next_open_pass();
@@ -1073,8 +1100,13 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
     Pass * pass = open;
     const double stop_s = stop_point_s(*pass);
     const bool deciding = stop_s - front() <= brake_m + v_ * dt_s + 2.0;
-    if (deciding && pass->where.node != held_at_pass && may_enter(*pass, now_s, lead)) {
+    if (deciding && held_at_passes.count(pass->where.node) == 0 && may_enter(*pass, now_s, lead)) {
       pass->committed = true;
+      // A guard that holds at this stop line is decided with it: a committed crossing is not
+      // stopped before its region (its slot would be missed).
+      for (LaneExitGuard & g : lane_exit_guards_) {
+        g.committed = g.committed || g.hold_at_pass == pass->where.node;
+      }
       if (pass->slot) {
         ++counters_.crossings;
       }

@@ -293,17 +293,7 @@ TEST(Scenario, AStartLaneWithOnlyTooLongRoutesGivesWayToAnother)
 
 TEST(Scenario, DrawnTripsAvoidTurnLoopsAtCrossroads)
 {
-  // Krems has junctions where streets meet at sharp angles: a turn there is a loop wider
-  // than the junction (a dynamic obstacle's swept over a car waiting at its stop line).
-  if (!krems()) {
-    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
-  }
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    for (const auto & t : krems_fleet(seed)) {
-      EXPECT_FALSE(has_turn_loop(*krems(), t.route)) << "seed " << seed << " vehicle " << t.vehicle_id;
-    }
-  }
-  // The test itself: a 150-degree turn at a crossroad of the built-in grid does not exist,
+  // The check itself first: a 150-degree turn at a crossroad of the built-in grid does not exist,
   // a U-turn does.
   const map::CityMap & grid = grid3();
   for (std::uint32_t e = 0; e < grid.tg().num_edges(); ++e) {
@@ -314,6 +304,16 @@ TEST(Scenario, DrawnTripsAvoidTurnLoopsAtCrossroads)
       r.edges = {e, out};
       const bool back = grid.tg().edge(out).street == in.street;
       EXPECT_EQ(has_turn_loop(grid, r), back && grid.tg().node(in.to).is_crossroad());
+    }
+  }
+  // Krems has junctions where streets meet at sharp angles: a turn there is a loop wider
+  // than the junction (a dynamic obstacle's swept over a car waiting at its stop line).
+  if (!krems()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    for (const auto & t : krems_fleet(seed)) {
+      EXPECT_FALSE(has_turn_loop(*krems(), t.route)) << "seed " << seed << " vehicle " << t.vehicle_id;
     }
   }
 }

@@ -58,14 +58,14 @@ TEST(LaneExits, ItineraryArcLengthsAlongTheCorridorNeverDecrease)
     EXPECT_GE(s[j], s[j - 1]);
   }
   EXPECT_NEAR(s.back(), it.length_m(), 0.5);
-  // The loop reaches well beyond the 3 m lane, around the corner only.
+  // The loop reaches well beyond the 3 m lane, within 25 m of the corner (s = 50) only.
   const auto exits = exits_of(it);
   ASSERT_FALSE(exits.empty());
   double deepest = 0.0;
   for (const auto & x : exits) {
     deepest = std::max(deepest, x.depth_m);
-    EXPECT_GT(s[static_cast<std::size_t>(x.cs_end_m / kStep)], 30.0);
-    EXPECT_LT(s[static_cast<std::size_t>(x.cs_begin_m / kStep)], 70.0);
+    EXPECT_GT(s[static_cast<std::size_t>(x.cs_begin_m / kStep)], 25.0);
+    EXPECT_LT(s[static_cast<std::size_t>(x.cs_end_m / kStep)], 75.0);
   }
   EXPECT_GT(deepest, 2.0);
 }
@@ -100,8 +100,8 @@ TEST(LaneExits, ASharpBendOfATwoWayStreet)
     SCOPED_TRACE("lane " + std::to_string(e) + (turn > 0 ? " (left turn)" : " (right turn)"));
     for (const auto & x : exits) {
       // Around the bend (a body length either side of the fillet), nowhere else.
-      EXPECT_GT(s[static_cast<std::size_t>(x.cs_end_m / kStep)], bend_s - 10.0);
-      EXPECT_LT(s[static_cast<std::size_t>(x.cs_begin_m / kStep)], bend_s + 10.0);
+      EXPECT_GT(s[static_cast<std::size_t>(x.cs_begin_m / kStep)], bend_s - 10.0);
+      EXPECT_LT(s[static_cast<std::size_t>(x.cs_end_m / kStep)], bend_s + 10.0);
       EXPECT_LE(x.cs_begin_m, x.cs_end_m);
     }
     if (turn > 0) {

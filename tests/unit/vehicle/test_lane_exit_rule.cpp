@@ -53,12 +53,13 @@ struct BendRun
 };
 
 // Both cars drive their lane of the street; each hears the other's state and route every step.
-BendRun meet_at_the_bend(std::uint32_t id_a, std::uint32_t id_b, double b_later_s, bool dynamic)
+BendRun meet_at_the_bend(std::uint32_t id_a, std::uint32_t id_b, double b_later_s, bool dynamic_a,
+                         bool dynamic_b)
 {
   const map::CityMap & city = bend_city();
   const OnboardParams params;
-  Onboard a(city, trip_on(id_a, 0, std::max(0.0, -b_later_s), dynamic), params);
-  Onboard b(city, trip_on(id_b, 1, std::max(0.0, b_later_s), dynamic), params);
+  Onboard a(city, trip_on(id_a, 0, std::max(0.0, -b_later_s), dynamic_a), params);
+  Onboard b(city, trip_on(id_b, 1, std::max(0.0, b_later_s), dynamic_b), params);
   a.on_route(b.route_message(0.0));
   b.on_route(a.route_message(0.0));
   BendRun run;
@@ -82,20 +83,23 @@ BendRun meet_at_the_bend(std::uint32_t id_a, std::uint32_t id_b, double b_later_
   return run;
 }
 
-// Agents and uncontrolled vehicles alike, whichever id is lower, over departures that bring
-// them to the bend together or a little apart: never a contact, both arrive, and somebody held.
+// Agents and uncontrolled vehicles alike (and one of each, where the uncontrolled one goes
+// first), whichever id is lower, over departures that bring them to the bend together or a
+// little apart: never a contact, both arrive, and somebody held.
 TEST(LaneExitRule, TwoCarsMeetingAtASharpBendNeverTouch)
 {
   int holds = 0;
-  for (const bool dynamic : {false, true}) {
+  const std::vector<std::pair<bool, bool>> kinds{{false, false}, {true, true}, {false, true}, {true, false}};
+  for (const auto & [dynamic_a, dynamic_b] : kinds) {
     for (const auto & [id_a, id_b] : std::vector<std::pair<std::uint32_t, std::uint32_t>>{{1, 2}, {2, 1}}) {
       for (const double b_later : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
-        SCOPED_TRACE(std::string(dynamic ? "dynamic" : "agents") + " ids " + std::to_string(id_a) +
-                     "/" + std::to_string(id_b) + ", the right-turner departs " + std::to_string(b_later) + " s later");
-        const BendRun run = meet_at_the_bend(id_a, id_b, b_later, dynamic);
+        SCOPED_TRACE(std::string(dynamic_a ? "dynamic" : "agent") + " " + std::to_string(id_a) + " turns left, " +
+                     (dynamic_b ? "dynamic " : "agent ") + std::to_string(id_b) + " right, " +
+                     std::to_string(b_later) + " s later");
+        const BendRun run = meet_at_the_bend(id_a, id_b, b_later, dynamic_a, dynamic_b);
         EXPECT_EQ(run.overlaps, 0);
         EXPECT_TRUE(run.both_arrived);
-        EXPECT_GE(run.exits, 1);
+        EXPECT_GE(run.exits, 2) << "both directions leave their lanes at this bend";
         holds += run.waits;
       }
     }
@@ -113,6 +117,7 @@ TEST(LaneExitRule, ACarAloneDoesNotHold)
       car.step(k * kDt, kDt);
     }
     EXPECT_TRUE(car.ended());
+    EXPECT_GE(car.counters().lane_exits, 1);
     EXPECT_EQ(car.counters().lane_exit_waits, 0);
   }
 }

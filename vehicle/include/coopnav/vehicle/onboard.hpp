@@ -108,11 +108,15 @@ struct OnboardCounters
   double platoon_time_s{0.0};      ///< total time as a platoon follower
   // Local planning (Tiji, DL-Tiji) and the simulated car.
   /// Stretches of the route where the body leaves its lane on a street (bends sharper than
-  /// the car turns inside its lane, turn loops), each guarded by a hold before it.
+  /// the car turns inside its lane, turn loops), each guarded by a hold before it (a replan
+  /// adds those of its new route).
   int lane_exits{0};
   /// Of which the car found somebody in (or coming into) the stretch's sweep when it had to
   /// decide, and held before it.
   int lane_exit_waits{0};
+  /// Guards with no hold within 25 m clear of the lanes beside (two cars meeting there may
+  /// wait for each other).
+  int lane_exit_holds_unclear{0};
   int plans{0};                    ///< local plans computed (free and fixed t_g)
   int plans_fixed{0};              ///< of which CDL plans with a fixed t_g (slot timing)
   int plans_split{0};              ///< of which DL-Tiji had to split the stretch (n > 1)
@@ -331,7 +335,9 @@ private:
     std::vector<kinematics::PlacedFootprint> sweep;  ///< our body along the stretch
     core::Vec2 centre;        ///< of the sweep's bounding circle
     double radius_m{0.0};
-    bool committed{false};    ///< decided (clear), or already past the hold
+    bool hold_clear{true};    ///< the hold is clear of the lanes' beside sweeps
+    bool cleared{false};      ///< found clear at the last decision
+    bool committed{false};    ///< decided for good (clear at the hold, or past it)
     bool waited{false};
   };
   /// Another car's itinerary, built from its route announcement (route_seq) to predict where
@@ -414,8 +420,6 @@ private:
   /// near `exit` (nominal: rear axle on their corridor's centreline).
   std::vector<kinematics::PlacedFootprint> swept_beside(const tiji::LaneExit & exit,
                                                         const kinematics::Footprint & body) const;
-  /// The first guard not decided yet whose stretch is still ahead of the rear axle.
-  LaneExitGuard * next_lane_exit();
   /// Nobody (but the cars of our own lanes) is in the guard's sweep or will come into it while
   /// we are there; a standing car counts as coming only if it goes first (a dynamic obstacle
   /// before an agent, else the lower id), so two cars that wait for each other agree who goes.

@@ -34,8 +34,9 @@ struct LaneExit
 /// heading, sampled every `step_m` (itinerary_s[j] at corridor arc length j * step_m, from
 /// itinerary_s_along), has a corner beyond the edge of its lane by more than a car of its
 /// width centred in the lane beside keeps from that edge, (lane width - body width) / 2, less
-/// `tracking_allowance_m` for how far either car strays from its nominal path. Samples
-/// outside less than 2 steps apart belong to one stretch. In travel order.
+/// `tracking_allowance_m` for how far either car strays from its nominal path (never less
+/// than 0; the lane beside is taken as wide as ours). Samples outside at most 2 steps apart
+/// belong to one stretch. In travel order.
 std::vector<LaneExit> lane_exits(const Corridor & corridor, const map::Itinerary & itinerary,
                                  const std::vector<double> & itinerary_s, double step_m,
                                  const kinematics::Footprint & body, double tracking_allowance_m);
