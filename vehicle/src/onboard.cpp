@@ -349,14 +349,11 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     for (double s = g.s_begin_m; s <= g.s_end_m + params_.length_m; s += kTableStepM) {
       g.v_limit_mps = std::min(g.v_limit_mps, turn_speed_mps(s));
     }
-    const double from = std::max(0.0, exit.cs_begin_m - 1.0);
-    const double to = std::min(corridor.length_m(), exit.cs_end_m + 0.5);
+    g.sweep = tiji::bodies_along(corridor, exit, body, kTableStepM);
     core::Vec2 lo{1e18, 1e18};
     core::Vec2 hi{-1e18, -1e18};
-    for (double cs = from; cs <= to + 1e-9; cs += kTableStepM) {
-      const core::Vec2 p = corridor.position(cs);
-      g.sweep.push_back({body, p.x(), p.y(), corridor.heading_rad(cs)});
-      for (const core::Vec2 & c : body.corners(p.x(), p.y(), corridor.heading_rad(cs))) {
+    for (const auto & b : g.sweep) {
+      for (const core::Vec2 & c : b.body.corners(b.x_m, b.y_m, b.theta_rad)) {
         lo = lo.cwiseMin(c);
         hi = hi.cwiseMax(c);
       }
@@ -399,10 +396,8 @@ std::vector<kinematics::PlacedFootprint> Onboard::swept_beside(const tiji::LaneE
       if ((c.position(0.5 * (x.cs_begin_m + x.cs_end_m)) - here).norm() > kLaneExitHoldBackM + 20.0) {
         continue;
       }
-      for (double cs = std::max(0.0, x.cs_begin_m - 1.0); cs <= std::min(c.length_m(), x.cs_end_m + 0.5); cs += kTableStepM) {
-        const core::Vec2 p = c.position(cs);
-        out.push_back({body, p.x(), p.y(), c.heading_rad(cs)});
-      }
+      const auto sweep = tiji::bodies_along(c, x, body, kTableStepM);
+      out.insert(out.end(), sweep.begin(), sweep.end());
     }
   }
   return out;

@@ -78,4 +78,16 @@ std::vector<LaneExit> lane_exits(const Corridor & corridor, const map::Itinerary
   return out;
 }
 
+std::vector<kinematics::PlacedFootprint> bodies_along(const Corridor & corridor, const LaneExit & exit,
+                                                      const kinematics::Footprint & body, double step_m)
+{
+  std::vector<kinematics::PlacedFootprint> out;
+  const double to = std::min(corridor.length_m(), exit.cs_end_m + 0.5);
+  for (double cs = std::max(0.0, exit.cs_begin_m - 1.0); cs <= to + 1e-9; cs += step_m) {
+    const core::Vec2 p = corridor.position(cs);
+    out.push_back({body, p.x(), p.y(), corridor.heading_rad(cs)});
+  }
+  return out;
+}
+
 }  // namespace coopnav::tiji

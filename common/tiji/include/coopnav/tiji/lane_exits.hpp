@@ -41,6 +41,12 @@ std::vector<LaneExit> lane_exits(const Corridor & corridor, const map::Itinerary
                                  const std::vector<double> & itinerary_s, double step_m,
                                  const kinematics::Footprint & body, double tracking_allowance_m);
 
+/// `body` with its rear axle on the corridor's centreline and the corridor's heading, every
+/// `step_m` from 1 m before `exit` to 0.5 m past it (within the corridor): the sweep of a car
+/// that drives the stretch.
+std::vector<kinematics::PlacedFootprint> bodies_along(const Corridor & corridor, const LaneExit & exit,
+                                                      const kinematics::Footprint & body, double step_m);
+
 }  // namespace coopnav::tiji
 
 #endif  // COOPNAV__TIJI__LANE_EXITS_HPP_
