@@ -67,6 +67,8 @@ vehicle:
   entry_slack_s: 1.5
   max_trip_s: 600.0
   discovery_settle_s: 5.0
+  discovery_quiet_s: 2.0
+  discovery_max_s: 30.0
 
 # Tiji / DL-Tiji / MDL goal selection (common/tiji/include/coopnav/tiji/params.hpp).
 tiji:

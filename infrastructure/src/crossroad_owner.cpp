@@ -15,6 +15,10 @@ constexpr double kCrossingPadS = 0.3;
 // The share of a_max with which the vehicles brake ahead of a turn (vehicle::OnboardParams::
 // plan_brake_fraction): their approach to a turning region is modelled the same way here.
 constexpr double kTurnBrakeFraction = 0.8;
+// A vehicle still to pass one of our crossroads whose states stopped this long ago (sim s) is
+// reported as lost contact: it should be heard at 10 Hz all the way (run k11e's agent waited
+// 200 s at a stop line of ours without an order).
+constexpr double kContactLostAfterS = 2.0;
 }  // namespace
 
 CrossroadOwner::CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t> crossroads,
@@ -28,7 +32,15 @@ CrossroadOwner::CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t
 
 void CrossroadOwner::on_state(const wire::VehicleState & state, double now_s)
 {
-  picture_.update(state, now_s);
+  if (!picture_.update(state, now_s)) {
+    return;
+  }
+  const auto lost = lost_.find(state.vehicle_id);
+  if (lost != lost_.end()) {
+    contacts_.push_back({state.vehicle_id, lost->second.crossroad, lost->second.last_heard_s, now_s,
+                         state.s_m});
+    lost_.erase(lost);
+  }
 }
 
 void CrossroadOwner::on_route(const wire::RouteAnnouncement & route) { picture_.update(route); }
@@ -83,9 +95,42 @@ void CrossroadOwner::on_release(const wire::Release & release)
   ++counters_.releases;
 }
 
+void CrossroadOwner::watch_contacts(double now_s)
+{
+  for (auto it = lost_.begin(); it != lost_.end();) {
+    it = picture_.find(it->first) == nullptr ? lost_.erase(it) : std::next(it);  // forgotten
+  }
+  // Before forget_stale drops the state: afterwards "where was it" is gone.
+  for (const auto & [id, v] : picture_.vehicles()) {
+    if (!v.on_road() || now_s - v.received_s <= kContactLostAfterS || lost_.count(id) != 0) {
+      continue;
+    }
+    const auto * route = v.route_of_state();
+    if (route == nullptr) {
+      continue;
+    }
+    for (const auto & st : route->stretches) {
+      if (owns(st.crossroad_id) && st.s_exit_m > v.state->s_m) {
+        lost_[id] = {st.crossroad_id, v.received_s};
+        ++counters_.contacts_lost;
+        contacts_.push_back({id, st.crossroad_id, v.received_s, -1.0, v.state->s_m});
+        break;
+      }
+    }
+  }
+}
+
+std::vector<CrossroadOwner::Contact> CrossroadOwner::take_contacts()
+{
+  std::vector<Contact> out;
+  out.swap(contacts_);
+  return out;
+}
+
 CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
 {
   Outbox out;
+  watch_contacts(now_s);
   picture_.forget_stale(now_s, 5.0 * params_.state_max_age_s);
   for (auto & [id, c] : state_) {
     for (auto it = c.granted.begin(); it != c.granted.end();) {

@@ -141,6 +141,16 @@ int run_infrastructure(const config::Config & cfg)
       owner.on_release(r);
     }
     const auto out = owner.step(now);
+    for (const auto & c : owner.take_contacts()) {
+      if (c.regained_s < 0.0) {
+        spdlog::warn("t={:.2f} s: vehicle {} unheard since t={:.2f} s at s={:.1f} m, still to pass "
+                     "crossroad {} (no order without its states)", now, c.vehicle_id,
+                     c.last_heard_s, c.s_m, c.crossroad_id);
+      } else {
+        spdlog::info("t={:.2f} s: vehicle {} heard again after {:.2f} s, at s={:.1f} m", now,
+                     c.vehicle_id, c.regained_s - c.last_heard_s, c.s_m);
+      }
+    }
     for (const auto & o : out.orders) {
       order_pub.publish(o);
       spdlog::debug("crossroad {}: order {} to {} vehicles", o.crossroad_id, o.order_seq, o.vehicles.size());
@@ -177,6 +187,7 @@ int run_infrastructure(const config::Config & cfg)
                       {"round_trip_s_median", percentile(c.round_trips_s, 0.5)},
                       {"round_trip_s_p99", percentile(c.round_trips_s, 0.99)},
                       {"round_trips", c.round_trips_s.size()},
+                      {"contacts_lost", c.contacts_lost},
                       {"control_ticks_missed", ticker.missed()}};
   runtime::write_output(cfg, "infrastructure/" + name + ".json", j);
   runtime::write_traffic_stats(cfg, name, participant->vendor(), participant->stats());

@@ -15,6 +15,7 @@
 #include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/planning_params.hpp"
 #include "coopnav/runtime/process.hpp"
+#include "coopnav/vehicle/discovery_gate.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 
 namespace
@@ -58,6 +59,19 @@ vehicle::SensorLayerParams sensor_layer_params(const config::Config & cfg)
   return p;
 }
 
+vehicle::DiscoveryGateParams discovery_gate_params(const config::Config & cfg)
+{
+  vehicle::DiscoveryGateParams p;
+  p.min_s = cfg.get_double("vehicle.discovery_settle_s");
+  p.quiet_s = cfg.get_double("vehicle.discovery_quiet_s");
+  p.max_s = cfg.get_double("vehicle.discovery_max_s");
+  if (p.max_s < p.min_s) {
+    throw config::ConfigError("vehicle.discovery_max_s: " + std::to_string(p.max_s) +
+                              " is below vehicle.discovery_settle_s (" + std::to_string(p.min_s) + ")");
+  }
+  return p;
+}
+
 int run_vehicle(const config::Config & cfg)
 {
   const auto id = static_cast<std::uint32_t>(cfg.get_int("vehicle.id"));
@@ -68,6 +82,7 @@ int run_vehicle(const config::Config & cfg)
                               std::to_string(fleet.trips.size()) + ")");
   }
   const scenario::Trip & trip = fleet.trips[id];
+  vehicle::DiscoveryGate discovery(discovery_gate_params(cfg));
   const std::string name = "vehicle-" + std::to_string(id);
 
   const kinematics::CarParams car = runtime::car_params(cfg);
@@ -141,11 +156,8 @@ int run_vehicle(const config::Config & cfg)
   mw::Subscription<wire::CrossroadOwnership> ownership(*participant);
   // Discovery runs from here on. The deploy script sets sim time 0 once every process has had
   // time to start and discover the others; a process that made its endpoints only after that
-  // (started late on a loaded host) may depart only once it has had time to hear the cars
-  // around it (vehicle.discovery_settle_s).
+  // (started late on a loaded host) departs only once discovery around it has settled.
   const auto endpoints_made = std::chrono::steady_clock::now();
-  const auto settle = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-    std::chrono::duration<double>(cfg.get_double("vehicle.discovery_settle_s")));
   // The state writer of the tile the car is in, made `lookahead_m` before it gets there.
   const auto state_partition = [&](double s_m) -> std::string {
     if (!loc) {
@@ -213,11 +225,23 @@ int run_vehicle(const config::Config & cfg)
     for (const auto & m : platoon_msgs.take()) {
       onboard.on_platoon(m, now);
     }
-    if (!settled && std::chrono::steady_clock::now() - endpoints_made >= settle) {
-      settled = true;
-      if (!onboard.departed() && now > trip.depart_s) {
-        spdlog::warn("t={:.1f} s: departure held {:.1f} s past its time for DDS discovery (process "
-                     "started late)", now, now - trip.depart_s);
+    if (!settled) {
+      const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - endpoints_made).count();
+      settled = discovery.update(elapsed, states.matched_writers(),
+                                 state_pub.matched_readers(state_partition(onboard.s_m())));
+      if (settled) {
+        const auto say = discovery.timed_out() ? spdlog::level::warn : spdlog::level::info;
+        spdlog::log(say, "t={:.1f} s: process started late; DDS discovery {} after {:.1f} s wall "
+                    "({} state writers and {} state readers matched, the last {:.1f} s after the "
+                    "endpoints were made)", now,
+                    discovery.timed_out() ? "still matching at the bound, departing anyway" : "settled",
+                    elapsed, discovery.matched_writers(), discovery.matched_readers(),
+                    discovery.last_match_s());
+        if (!onboard.departed() && now > trip.depart_s) {
+          spdlog::warn("t={:.1f} s: departure held {:.1f} s past its time for DDS discovery", now,
+                       now - trip.depart_s);
+        }
       }
     }
     onboard.hold_departure(!settled);

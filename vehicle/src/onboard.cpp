@@ -789,7 +789,7 @@ Onboard::Pass * Onboard::next_pass()
   return nullptr;
 }
 
-bool Onboard::spawn_clear() const
+bool Onboard::spawn_clear(double now_s) const
 {
   for (const auto id : spawn_after_) {
     if (heard_.count(id) == 0) {
@@ -801,8 +801,23 @@ bool Onboard::spawn_clear() const
     if (!v.on_road()) {
       continue;
     }
-    const core::Vec2 p{v.state->x_m, v.state->y_m};
+    const auto & st = *v.state;
+    const core::Vec2 p{st.x_m, st.y_m};
     if ((p - spawn).norm() < params_.spawn_clear_m) {
+      return false;
+    }
+    // We appear standing on the spawn point: a car coming at it must still be able to stop
+    // behind us (a car spawned 15 m in front of one doing 10 m/s). Straight-line test, the
+    // news aged by its speed; it can only make us wait longer.
+    const core::Vec2 heading{std::cos(st.theta_rad), std::sin(st.theta_rad)};
+    const core::Vec2 to_spawn = spawn - p;
+    const double along = heading.dot(to_spawn);
+    const double lateral = std::abs(heading.x() * to_spawn.y() - heading.y() * to_spawn.x());
+    const double speed = std::max(0.0, st.v_mps);
+    const double stop_m = speed * speed / (2.0 * params_.a_max_mps2) + speed * params_.headway_s +
+                          speed * std::max(0.0, now_s - st.stamp_s) + params_.min_gap_m +
+                          st.length_m + params_.length_m;
+    if (along > 0.0 && along < stop_m && lateral < kSameLaneLateralM) {
       return false;
     }
   }
@@ -879,6 +894,35 @@ std::optional<Onboard::Leader> Onboard::leader(double now_s) const
     }
   }
   return best;
+}
+
+void Onboard::withdraw_missed_crossing(double now_s, double dt_s)
+{
+  // A crossing committed to is normally driven through. But a car held before the region
+  // (behind a car that stopped in the box after we committed) can outlast its slot; driving on
+  // when the way clears would take the slot of a car crossing then (the Cyclone fault soak of
+  // 2026-12-16). Standing or creeping, still able to stop before the entry and no longer able
+  // to clear the region before the slot ends, it gives the slot back and decides afresh.
+  Pass * pass = next_pass();
+  if (trip_.dynamic_obstacle || pass == nullptr || !pass->committed || !pass->slot ||
+      v_ >= kCreepMps) {
+    return;
+  }
+  const double room = pass->where.entry_s_m - front() - v_ * dt_s;
+  if (room <= v_ * v_ / (2.0 * params_.a_max_mps2) ||
+      now_s + clear_time_s(*pass) <= pass->slot->t_exit_s) {
+    return;
+  }
+  pass->committed = false;
+  --counters_.crossings;
+  ++counters_.slots_given_up;
+  release(*pass, now_s);
+  for (LaneExitGuard & g : lane_exit_guards_) {
+    if (g.hold_at_pass == pass->where.node) {
+      g.committed = false;  // decided with the crossing, so decided again with it
+      g.cleared = false;
+    }
+  }
 }
 
 double Onboard::stop_law(double stop_s, double dt_s) const
@@ -1090,6 +1134,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
       held_at_passes.insert(g.hold_at_pass);
     }
   }
+  withdraw_missed_crossing(now_s, dt_s);
   Pass * open = next_open_pass();
   if (open) {
     Pass * pass = open;
@@ -1627,7 +1672,7 @@ void Onboard::step(double now_s, double dt_s)
   }
   picture_.forget_stale(now_s, kForgetAfterS);
   if (!departed_) {
-    if (now_s < trip_.depart_s || hold_departure_ || !spawn_clear()) {
+    if (now_s < trip_.depart_s || hold_departure_ || !spawn_clear(now_s)) {
       return;
     }
     departed_ = true;

@@ -503,5 +503,42 @@ TEST(CrossroadOwner, IgnoresCrossroadsItDoesNotOwnAndFarVehicles)
   EXPECT_GT(owner.heartbeat(2.0, 3.0).seq, h.seq);
 }
 
+TEST(CrossroadOwner, ReportsContactLostWithAVehicleStillToPassAndRegained)
+{
+  CrossroadOwner owner(kOwner, {kCrossroad}, OwnerParams{});
+  owner.on_route(route(1, 10));                    // still to pass ours (s 80 < exit 115)
+  owner.on_route(route(2, 11, false, /*crossroad=*/6));  // passes another owner's only
+  owner.on_route(route(3, 12));                    // past ours (s 120 > exit 115)
+  std::uint64_t seq = 0;
+  for (double t = 0.0; t <= 1.0 + kTol; t += 0.1) {
+    ++seq;
+    owner.on_state(state(1, seq, t, 80.0), t);
+    owner.on_state(state(2, seq, t, 80.0), t);
+    owner.on_state(state(3, seq, t, 120.0), t);
+    owner.step(t);
+  }
+  EXPECT_TRUE(owner.take_contacts().empty());
+  owner.step(2.9);  // 1.9 s of silence: not yet
+  EXPECT_TRUE(owner.take_contacts().empty());
+  owner.step(3.1);
+  auto c = owner.take_contacts();
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].vehicle_id, 1u);
+  EXPECT_EQ(c[0].crossroad_id, kCrossroad);
+  EXPECT_NEAR(c[0].last_heard_s, 1.0, 1e-6);
+  EXPECT_LT(c[0].regained_s, 0.0);
+  EXPECT_EQ(owner.counters().contacts_lost, 1u);
+  owner.step(3.5);  // reported once per silence
+  EXPECT_TRUE(owner.take_contacts().empty());
+  owner.on_state(state(1, seq + 1, 4.0, 81.0), 4.0);
+  c = owner.take_contacts();
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].regained_s, 4.0, 1e-9);
+  EXPECT_DOUBLE_EQ(c[0].s_m, 81.0);
+  owner.on_state(state(1, seq + 1, 4.0, 81.0), 4.1);  // a duplicate is no news
+  EXPECT_TRUE(owner.take_contacts().empty());
+  EXPECT_EQ(owner.counters().contacts_lost, 1u);
+}
+
 }  // namespace
 }  // namespace coopnav::infrastructure::test

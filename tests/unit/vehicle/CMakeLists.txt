@@ -3,6 +3,7 @@ if(TARGET coopnav::vehicle)
   coopnav_add_gtest(test_onboard SOURCES test_onboard.cpp test_platooning.cpp test_lane_exit_rule.cpp
     LIBS coopnav::vehicle)
   coopnav_add_gtest(test_dodge SOURCES test_dodge.cpp LIBS coopnav::vehicle)
+  coopnav_add_gtest(test_discovery_gate SOURCES test_discovery_gate.cpp LIBS coopnav::vehicle)
 endif()
 if(TARGET coopnav::vehicle AND TARGET coopnav::infrastructure)
   coopnav_add_gtest(test_wire_fuzz SOURCES test_wire_fuzz.cpp

@@ -213,6 +213,50 @@ TEST(Onboard, AgentUsesItsSlotAndStopsAtTheNextCrossroad)
   EXPECT_EQ(checked, 12);
 }
 
+TEST(Onboard, ACommittedCarHeldBeforeTheRegionPastItsSlotDoesNotEnterLate)
+{
+  // The soak collision of 2026-12-16 (Cyclone, faults): a car committed to its slot behind a
+  // moving car, which then stood in the region; it waited 1 m before the entry until the slot
+  // was long over and then, still committed, drove into the slot of a crossing car.
+  const OnboardParams params;
+  constexpr double kSlotEntry = 20.0;
+  constexpr double kSlotExit = 35.0;
+  const auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, params);
+  own_all(car);
+  const auto & first = car.itinerary().crossroads().front();
+  car.on_slots(assignment(first.node, trip.vehicle_id, kSlotEntry, kSlotExit, 7), 0.0);
+  // Vehicle 99 ahead in our lane at 2 m/s stops at t = 22 s with its rear 1.5 m into the
+  // region, stands there until t = 50 s, then drives on.
+  const double stand_s = first.entry_s_m + 1.5 + 0.5 * params.length_m;
+  const auto leader_s = [&](double t) {
+    return t < 22.0 ? stand_s - 2.0 * (22.0 - t) : stand_s + (t < 50.0 ? 0.0 : 5.0 * (t - 50.0));
+  };
+  const auto leader_v = [](double t) { return t < 22.0 ? 2.0 : (t < 50.0 ? 0.0 : 5.0); };
+  ASSERT_GT(leader_s(0.0) - car.s_m(), 25.0) << "the leader must start well ahead";
+  std::vector<wire::Release> releases;
+  bool committed = false;
+  for (int k = 0; k < static_cast<int>(70.0 / kDt); ++k) {
+    const double now = k * kDt;
+    car.on_state(agent_99_at(car.itinerary(), leader_s(now), leader_v(now), now,
+                             static_cast<std::uint64_t>(k + 1)), now);
+    car.step(now, kDt);
+    committed = committed || car.counters().crossings > 0;
+    const double front = car.s_m() + 0.5 * params.length_m;
+    if (now > kSlotExit) {
+      ASSERT_LE(front, first.entry_s_m) << "entered at t=" << now << " s, its slot ended at "
+                                        << kSlotExit << " s";
+    }
+    for (auto & r : car.take_releases()) {
+      releases.push_back(r);
+    }
+  }
+  EXPECT_TRUE(committed) << "the case is a car that committed while the leader moved";
+  ASSERT_EQ(releases.size(), 1u) << "the slot it cannot meet is given back";
+  EXPECT_EQ(releases[0].order_seq, 7u);
+  EXPECT_LT(releases[0].stamp_s, kSlotExit);
+}
+
 TEST(Onboard, SlotForSomebodyElseOrAnotherCrossroadIsNoSlot)
 {
   const OnboardParams params;
@@ -538,6 +582,46 @@ TEST(Onboard, WaitsForSpawnPredecessorsAndAClearSpawnPoint)
   car.step(2.0, kDt);
   EXPECT_TRUE(car.departed());
   EXPECT_DOUBLE_EQ(car.departure_s(), 2.0);
+}
+
+TEST(Onboard, DoesNotSpawnInFrontOfACarThatCannotStop)
+{
+  const OnboardParams params;
+  const auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, params);
+  own_all(car);
+  const double s0 = car.s_m();
+  const auto spawn = car.itinerary().position(s0);
+  const auto ahead = car.itinerary().position(s0 + 1.0);
+  const core::Vec2 dir = (ahead - spawn).normalized();
+  // A car in our lane 25 m short of the spawn point at 10 m/s: it needs 25 m to stop at
+  // 2 m/s^2, plus a gap and both bodies. Its states come every 0.1 s as it drives on.
+  wire::VehicleState st;
+  st.vehicle_id = 7;
+  st.state = wire::LayerState::STATE_FREE;
+  st.route_seq = 1;
+  st.theta_rad = std::atan2(dir.y(), dir.x());
+  st.v_mps = 10.0;
+  st.length_m = 4.0;
+  st.width_m = 1.8;
+  double departed_at = -1.0;
+  double its_distance = 0.0;
+  for (int k = 0; k < 100 && departed_at < 0.0; ++k) {
+    const double t = k * kDt;
+    its_distance = 25.0 - st.v_mps * t;  // along our lane, to the spawn point
+    st.seq = static_cast<std::uint64_t>(k + 1);
+    st.stamp_s = t;
+    st.x_m = spawn.x() - its_distance * dir.x();
+    st.y_m = spawn.y() - its_distance * dir.y();
+    car.on_state(st, t);
+    car.step(t, kDt);
+    if (car.departed()) {
+      departed_at = t;
+    }
+  }
+  ASSERT_GE(departed_at, 0.0) << "never departed";
+  EXPECT_LT(its_distance, 0.0) << "departed at t=" << departed_at << " s with the car "
+                               << its_distance << " m short of the spawn point";
 }
 
 struct TripRun

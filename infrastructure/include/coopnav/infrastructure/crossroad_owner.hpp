@@ -46,6 +46,8 @@ struct OwnerCounters
   std::uint64_t releases{0};
   std::uint64_t expired{0};           ///< slots dropped without a Release
   std::vector<double> round_trips_s;  ///< order sent -> last ACK, per complete round
+  /// Vehicles still to pass one of our crossroads whose states stopped (see Contact).
+  std::uint64_t contacts_lost{0};
 };
 
 /// The external platform for the crossroads one infrastructure process owns (thesis §5.4),
@@ -74,6 +76,17 @@ public:
   wire::CrossroadOwnership heartbeat(double now_s, double lease_s);
 
   const OwnerCounters & counters() const { return counters_; }
+  /// Contact with a vehicle still to pass one of our crossroads lost (its states stopped for
+  /// 2 s) or regained. Without its states it gets no order: the log says so, and for how long.
+  struct Contact
+  {
+    std::uint32_t vehicle_id{0};
+    std::uint32_t crossroad_id{0};  ///< the first of ours it had still to pass
+    double last_heard_s{0.0};
+    double regained_s{-1.0};        ///< < 0: lost now
+    double s_m{0.0};                ///< its arc length when last (or again) heard
+  };
+  std::vector<Contact> take_contacts();
   bool owns(std::uint32_t crossroad) const { return crossroads_.count(crossroad) != 0; }
   /// Takes a crossroad over at run time (a standby, when its owner fell silent). Its table is
   /// rebuilt from what this owner has heard: the approaching vehicles' states and routes;
@@ -113,6 +126,7 @@ private:
   };
 
   void decide(std::uint32_t id, Crossroad & c, double now_s);
+  void watch_contacts(double now_s);
   wire::SlotAssignment assignment(std::uint32_t id, const Crossroad & c, double now_s) const;
 
   std::uint32_t owner_id_;
@@ -123,6 +137,13 @@ private:
   std::uint64_t order_seq_{0};
   std::uint64_t heartbeat_seq_{0};
   OwnerCounters counters_;
+  struct Lost
+  {
+    std::uint32_t crossroad{0};
+    double last_heard_s{0.0};
+  };
+  std::map<std::uint32_t, Lost> lost_;  ///< by vehicle id
+  std::vector<Contact> contacts_;
 };
 
 }  // namespace coopnav::infrastructure

@@ -368,7 +368,7 @@ private:
   Pass * next_pass();
   /// The first pass neither committed to nor done: the next stop line that must hold.
   Pass * next_open_pass();
-  bool spawn_clear() const;
+  bool spawn_clear(double now_s) const;
   /// The nearest vehicle ahead in our lane: arc length of its rear on our itinerary and its
   /// speed; nullopt if nobody is ahead within follow_range_m. One that fell silent counts
   /// as ahead until we are past its braking distance beyond its last pose.
@@ -432,6 +432,8 @@ private:
   /// Where the front bumper stops for a pass's crossroad without a slot (stop_margin_m before
   /// the region entry) [m of itinerary arc length].
   double stop_point_s(const Pass & pass) const;
+  /// Gives back the slot of a committed crossing the car can no longer meet before the region.
+  void withdraw_missed_crossing(double now_s, double dt_s);
   /// Rear-axle corridor arc length of the car whose front bumper is at itinerary arc length s.
   double rear_cs_for_front(double s_front_m) const;
   /// SDL, once per step: sense, find the blockage ahead, start, watch and end a dodge.

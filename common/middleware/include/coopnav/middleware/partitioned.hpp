@@ -39,6 +39,12 @@ public:
     }
   }
   std::size_t writers() const { return writers_.size(); }
+  /// Readers matched by the writer of `partition` (0 if it has none).
+  int matched_readers(const std::string& partition) const
+  {
+    const auto it = writers_.find(partition);
+    return it == writers_.end() ? 0 : it->second.matched_readers();
+  }
 
 private:
   Publisher<T>& writer(const std::string& partition)
@@ -108,6 +114,8 @@ public:
   }
 
   const std::vector<std::string>& partitions() const { return partitions_; }
+  /// Writers matched by the reader of the current set.
+  int matched_writers() const { return current_->status().matched_writers; }
   /// Readers alive now (1 + those still handing over).
   std::size_t readers() const { return 1 + retiring_.size(); }
   /// Times the set changed (the first subscription included).
