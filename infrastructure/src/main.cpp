@@ -143,9 +143,13 @@ int run_infrastructure(const config::Config & cfg)
     const auto out = owner.step(now);
     for (const auto & c : owner.take_contacts()) {
       if (c.regained_s < 0.0) {
+        // The reader's match counts tell a writer that went away (discovery, liveliness) from
+        // samples that stopped coming.
+        const auto st = states.status();
         spdlog::warn("t={:.2f} s: vehicle {} unheard since t={:.2f} s at s={:.1f} m, still to pass "
-                     "crossroad {} (no order without its states)", now, c.vehicle_id,
-                     c.last_heard_s, c.s_m, c.crossroad_id);
+                     "crossroad {} (no order without its states; state reader: {} writers matched, "
+                     "{} alive)", now, c.vehicle_id, c.last_heard_s, c.s_m, c.crossroad_id,
+                     st.matched_writers, st.alive_writers);
       } else {
         spdlog::info("t={:.2f} s: vehicle {} heard again after {:.2f} s, at s={:.1f} m", now,
                      c.vehicle_id, c.regained_s - c.last_heard_s, c.s_m);

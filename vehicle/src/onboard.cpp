@@ -342,7 +342,7 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     g.hold_front_s = itinerary_s_of(cs_hold) + ahead - kLaneExitHoldMarginM;
     // Never hold with the body in a box: decide before its stop line instead.
     for (const auto * b = in_box(g.hold_front_s); b != nullptr; b = in_box(g.hold_front_s)) {
-      g.hold_front_s = b->entry_s_m - params_.stop_margin_m;  // stop_point_s
+      g.hold_front_s = stop_point_s(*b);
       g.hold_at_pass = b->node;
     }
     g.v_limit_mps = trip_.v_max_mps;
@@ -1138,7 +1138,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   Pass * open = next_open_pass();
   if (open) {
     Pass * pass = open;
-    const double stop_s = stop_point_s(*pass);
+    const double stop_s = stop_point_s(pass->where);
     const bool deciding = stop_s - front() <= brake_m + v_ * dt_s + 2.0;
     if (deciding && held_at_passes.count(pass->where.node) == 0 && may_enter(*pass, now_s, lead)) {
       pass->committed = true;
@@ -1232,7 +1232,7 @@ void Onboard::replan(double now_s, double v_target)
     // slot opens: there the car commits and drives on at the laws' pace.
     const double v_g = pass->v_limit_mps;
     const double b = params_.plan_brake_fraction * params_.a_max_mps2;
-    const double stop_s = stop_point_s(*pass);
+    const double stop_s = stop_point_s(pass->where);
     const double decide_s = stop_s - (v_g * v_g / (2.0 * b) + 1.0);
     const double to_target = decide_s - front();
     const double t_last = priority::fastest_travel(pass->where.entry_s_m - decide_s, v_g,
@@ -1301,9 +1301,13 @@ void Onboard::enable_sensor_layer(std::vector<sensing::Shape> world, const Senso
   sdl_.emplace(car_params_, params, std::move(world), seed);
 }
 
-double Onboard::stop_point_s(const Pass & pass) const
+double Onboard::stop_point_s(const map::Itinerary::CrossroadPass & where) const
 {
-  return pass.where.entry_s_m - params_.stop_margin_m;
+  // The map's stop line keeps a standing car clear of the turns that start on the other
+  // in-lanes (a turning body swings over the last metres of a lane: run k11e's collision at
+  // Krems crossroad 140, 3.4 m short of the connector); never closer than the margin.
+  const double margin = where.entry_s_m - params_.stop_margin_m;
+  return std::min(margin, where.stop_s_m);
 }
 
 double Onboard::rear_cs_for_front(double s_front_m) const
@@ -1479,7 +1483,7 @@ bool Onboard::try_dodge(double now_s, const std::optional<Leader> & lead, bool c
   const double goal_cs = block_->end_cs_m + p.goal_clear_m;
   double limit_cs = setup_.corridor().length_m();
   if (const Pass * open = next_open_pass()) {
-    limit_cs = std::min(limit_cs, rear_cs_for_front(stop_point_s(*open)) - 1.0);
+    limit_cs = std::min(limit_cs, rear_cs_for_front(stop_point_s(open->where)) - 1.0);
   }
   if (lead) {
     limit_cs = std::min(limit_cs, rear_cs_for_front(lead->rear_s - params_.min_gap_m));

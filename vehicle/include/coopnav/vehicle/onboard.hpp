@@ -429,9 +429,9 @@ private:
   std::vector<kinematics::PlacedFootprint> predicted_bodies(const traffic::KnownVehicle & known,
                                                             double now_s, double reach_m,
                                                             const std::set<std::uint32_t> & our_lanes);
-  /// Where the front bumper stops for a pass's crossroad without a slot (stop_margin_m before
-  /// the region entry) [m of itinerary arc length].
-  double stop_point_s(const Pass & pass) const;
+  /// Where the front bumper stops for a pass's crossroad without a slot: the map's stop line,
+  /// and at least stop_margin_m before the region entry [m of itinerary arc length].
+  double stop_point_s(const map::Itinerary::CrossroadPass & where) const;
   /// Gives back the slot of a committed crossing the car can no longer meet before the region.
   void withdraw_missed_crossing(double now_s, double dt_s);
   /// Rear-axle corridor arc length of the car whose front bumper is at itinerary arc length s.
