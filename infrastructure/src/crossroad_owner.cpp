@@ -15,10 +15,12 @@ constexpr double kCrossingPadS = 0.3;
 // The share of a_max with which the vehicles brake ahead of a turn (vehicle::OnboardParams::
 // plan_brake_fraction): their approach to a turning region is modelled the same way here.
 constexpr double kTurnBrakeFraction = 0.8;
-// A vehicle still to pass one of our crossroads whose states stopped this long ago (sim s) is
-// reported as lost contact: it should be heard at 10 Hz all the way (run k11e's agent waited
-// 200 s at a stop line of ours without an order).
+// A vehicle this close to (or in) one of our crossroads whose states stopped this long ago
+// (sim s) is reported as lost contact (run k11e's agent waited 200 s at a stop line of ours
+// without an order). Within kContactRangeM of the entry it is in a tile we read (we hear every
+// tile within locality.hearing_m, 150 m, of our crossroads); further out it may not be.
 constexpr double kContactLostAfterS = 2.0;
+constexpr double kContactRangeM = 100.0;
 }  // namespace
 
 CrossroadOwner::CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t> crossroads,
@@ -37,8 +39,8 @@ void CrossroadOwner::on_state(const wire::VehicleState & state, double now_s)
   }
   const auto lost = lost_.find(state.vehicle_id);
   if (lost != lost_.end()) {
-    contacts_.push_back({state.vehicle_id, lost->second.crossroad, lost->second.last_heard_s, now_s,
-                         state.s_m});
+    contacts_.push_back({state.vehicle_id, lost->second.crossroad, lost->second.entry_s_m,
+                         lost->second.last_heard_s, now_s, state.s_m});
     lost_.erase(lost);
   }
 }
@@ -110,10 +112,11 @@ void CrossroadOwner::watch_contacts(double now_s)
       continue;
     }
     for (const auto & st : route->stretches) {
-      if (owns(st.crossroad_id) && st.s_exit_m > v.state->s_m) {
-        lost_[id] = {st.crossroad_id, v.received_s};
+      if (owns(st.crossroad_id) && st.s_exit_m > v.state->s_m &&
+          st.s_entry_m - v.state->s_m < kContactRangeM) {
+        lost_[id] = {st.crossroad_id, st.s_entry_m, v.received_s};
         ++counters_.contacts_lost;
-        contacts_.push_back({id, st.crossroad_id, v.received_s, -1.0, v.state->s_m});
+        contacts_.push_back({id, st.crossroad_id, st.s_entry_m, v.received_s, -1.0, v.state->s_m});
         break;
       }
     }

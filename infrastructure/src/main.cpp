@@ -146,10 +146,10 @@ int run_infrastructure(const config::Config & cfg)
         // The reader's match counts tell a writer that went away (discovery, liveliness) from
         // samples that stopped coming.
         const auto st = states.status();
-        spdlog::warn("t={:.2f} s: vehicle {} unheard since t={:.2f} s at s={:.1f} m, still to pass "
+        spdlog::warn("t={:.2f} s: vehicle {} unheard since t={:.2f} s at s={:.1f} m, {:.1f} m before "
                      "crossroad {} (no order without its states; state reader: {} writers matched, "
-                     "{} alive)", now, c.vehicle_id, c.last_heard_s, c.s_m, c.crossroad_id,
-                     st.matched_writers, st.alive_writers);
+                     "{} alive)", now, c.vehicle_id, c.last_heard_s, c.s_m, c.entry_s_m - c.s_m,
+                     c.crossroad_id, st.matched_writers, st.alive_writers);
       } else {
         spdlog::info("t={:.2f} s: vehicle {} heard again after {:.2f} s, at s={:.1f} m", now,
                      c.vehicle_id, c.regained_s - c.last_heard_s, c.s_m);

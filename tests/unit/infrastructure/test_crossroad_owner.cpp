@@ -503,18 +503,20 @@ TEST(CrossroadOwner, IgnoresCrossroadsItDoesNotOwnAndFarVehicles)
   EXPECT_GT(owner.heartbeat(2.0, 3.0).seq, h.seq);
 }
 
-TEST(CrossroadOwner, ReportsContactLostWithAVehicleStillToPassAndRegained)
+TEST(CrossroadOwner, ReportsContactLostWithAVehicleNearOneOfItsCrossroadsAndRegained)
 {
   CrossroadOwner owner(kOwner, {kCrossroad}, OwnerParams{});
   owner.on_route(route(1, 10));                    // still to pass ours (s 80 < exit 115)
   owner.on_route(route(2, 11, false, /*crossroad=*/6));  // passes another owner's only
   owner.on_route(route(3, 12));                    // past ours (s 120 > exit 115)
+  owner.on_route(route(4, 13));                    // 101 m before ours: maybe not in our tiles
   std::uint64_t seq = 0;
   for (double t = 0.0; t <= 1.0 + kTol; t += 0.1) {
     ++seq;
     owner.on_state(state(1, seq, t, 80.0), t);
     owner.on_state(state(2, seq, t, 80.0), t);
     owner.on_state(state(3, seq, t, 120.0), t);
+    owner.on_state(state(4, seq, t, kEntry - 101.0), t);
     owner.step(t);
   }
   EXPECT_TRUE(owner.take_contacts().empty());
@@ -525,6 +527,7 @@ TEST(CrossroadOwner, ReportsContactLostWithAVehicleStillToPassAndRegained)
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].vehicle_id, 1u);
   EXPECT_EQ(c[0].crossroad_id, kCrossroad);
+  EXPECT_DOUBLE_EQ(c[0].entry_s_m, kEntry);
   EXPECT_NEAR(c[0].last_heard_s, 1.0, 1e-6);
   EXPECT_LT(c[0].regained_s, 0.0);
   EXPECT_EQ(owner.counters().contacts_lost, 1u);

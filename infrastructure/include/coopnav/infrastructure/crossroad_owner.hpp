@@ -46,7 +46,7 @@ struct OwnerCounters
   std::uint64_t releases{0};
   std::uint64_t expired{0};           ///< slots dropped without a Release
   std::vector<double> round_trips_s;  ///< order sent -> last ACK, per complete round
-  /// Vehicles still to pass one of our crossroads whose states stopped (see Contact).
+  /// Vehicles near or in one of our crossroads whose states stopped (see Contact).
   std::uint64_t contacts_lost{0};
 };
 
@@ -76,12 +76,14 @@ public:
   wire::CrossroadOwnership heartbeat(double now_s, double lease_s);
 
   const OwnerCounters & counters() const { return counters_; }
-  /// Contact with a vehicle still to pass one of our crossroads lost (its states stopped for
-  /// 2 s) or regained. Without its states it gets no order: the log says so, and for how long.
+  /// Contact with a vehicle within 100 m of one of our crossroads, or in it, lost (its states
+  /// stopped for 2 s) or regained. Without its states it gets no order: the log says so, and
+  /// for how long.
   struct Contact
   {
     std::uint32_t vehicle_id{0};
     std::uint32_t crossroad_id{0};  ///< the first of ours it had still to pass
+    double entry_s_m{0.0};          ///< where that crossroad's region starts on its itinerary
     double last_heard_s{0.0};
     double regained_s{-1.0};        ///< < 0: lost now
     double s_m{0.0};                ///< its arc length when last (or again) heard
@@ -140,6 +142,7 @@ private:
   struct Lost
   {
     std::uint32_t crossroad{0};
+    double entry_s_m{0.0};
     double last_heard_s{0.0};
   };
   std::map<std::uint32_t, Lost> lost_;  ///< by vehicle id
