@@ -4,8 +4,9 @@ set(PROC_ENV "COOPNAV_BUILD_DIR=${CMAKE_BINARY_DIR}")
 set(PROC_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Trips up to 500 m: the built-in city's longest (675 m) set the run's length alone (119 s of
-# 124 s), 40 s more per vendor than the others need.
-foreach(vendor fastdds cyclonedds mixed)
+# 124 s), 40 s more per vendor than the others need. Mixed vendors run in the Krems obstacle
+# fleet below (and the mixed soak and protocol tests), to keep CI's time.
+foreach(vendor fastdds cyclonedds)
   add_test(NAME Fleet.TwentyVehicles.${vendor}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor ${vendor}
                    --set fleet.max_route_m=500
@@ -32,22 +33,12 @@ add_test(NAME Fleet.KremsObstacles.mixed
                  --set fleet.vehicles=50 --set fleet.infrastructure=2 --set fleet.max_route_m=800
                  --set fleet.timeout_s=480 --timeout 560
                  --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-obstacles-mixed)
-# DISABLED (ctest lists it as not run): not reliable on 2 cores. Session 11 (docs/PERFORMANCE.md,
-# "Lane exits and turn loops"): the lane-exit kind is fixed (rule 8), but runs still fail on a
-# late-started vehicle that spawns unheard, an owner that never orders, and stop points inside
-# another turn's sweep (the geometric stop lines are not wired). Run it by hand:
-# ctest -R Fleet.KremsObstacles -C "" with the property removed, or the test_fleet.py line above.
-set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES DISABLED TRUE
+# Disabled in session 11 (late starters that spawned unheard, stop points inside another
+# turn's sweep, an owner that never ordered); enabled again in session 12 after the discovery
+# gate, the wired stop lines and the withdrawn crossing: 5 runs of 5 passed (seeds 1-3 by hand,
+# this test once; docs/PERFORMANCE.md, "Late starts, a held crossing, stop lines").
+set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
-
-# The real OSM city without obstacles (skipped where ../shared/maps is absent): 20 vehicles, 2 owners.
-add_test(NAME Fleet.Krems.mixed
-         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor mixed
-                 --map ${COOPNAV_SHARED_MAPS_DIR}/krems.osm
-                 --set fleet.infrastructure=2 --set fleet.max_route_m=800
-                 --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-mixed)
-set_tests_properties(Fleet.Krems.mixed PROPERTIES
-  ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
 
 # Protocol: an agent that never hears orders is treated as a dynamic obstacle (mixed vendors).
 add_test(NAME Protocol.SilentAgentIsTreatedAsDynamicObstacle
