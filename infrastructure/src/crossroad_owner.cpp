@@ -39,8 +39,10 @@ void CrossroadOwner::on_state(const wire::VehicleState & state, double now_s)
   }
   const auto lost = lost_.find(state.vehicle_id);
   if (lost != lost_.end()) {
-    contacts_.push_back({state.vehicle_id, lost->second.crossroad, lost->second.entry_s_m,
-                         lost->second.last_heard_s, now_s, state.s_m});
+    Contact regained = lost->second;
+    regained.regained_s = now_s;
+    regained.s_m = state.s_m;
+    contacts_.push_back(regained);
     lost_.erase(lost);
   }
 }
@@ -114,9 +116,10 @@ void CrossroadOwner::watch_contacts(double now_s)
     for (const auto & st : route->stretches) {
       if (owns(st.crossroad_id) && st.s_exit_m > v.state->s_m &&
           st.s_entry_m - v.state->s_m < kContactRangeM) {
-        lost_[id] = {st.crossroad_id, st.s_entry_m, v.received_s};
+        const Contact c{id, st.crossroad_id, st.s_entry_m, v.received_s, -1.0, v.state->s_m};
+        lost_[id] = c;
         ++counters_.contacts_lost;
-        contacts_.push_back({id, st.crossroad_id, st.s_entry_m, v.received_s, -1.0, v.state->s_m});
+        contacts_.push_back(c);
         break;
       }
     }

@@ -19,7 +19,6 @@ bool DiscoveryGate::update(double elapsed_s, int matched_writers, int matched_re
   if (elapsed_s >= params_.min_s && (quiet || elapsed_s >= params_.max_s)) {
     open_ = true;
     timed_out_ = !quiet;
-    opened_s_ = elapsed_s;
   }
   return open_;
 }

@@ -139,13 +139,7 @@ private:
   std::uint64_t order_seq_{0};
   std::uint64_t heartbeat_seq_{0};
   OwnerCounters counters_;
-  struct Lost
-  {
-    std::uint32_t crossroad{0};
-    double entry_s_m{0.0};
-    double last_heard_s{0.0};
-  };
-  std::map<std::uint32_t, Lost> lost_;  ///< by vehicle id
+  std::map<std::uint32_t, Contact> lost_;  ///< by vehicle id, as reported lost
   std::vector<Contact> contacts_;
 };
 

@@ -32,7 +32,6 @@ public:
   bool open() const { return open_; }
   /// Opened at max_s with the counts still growing.
   bool timed_out() const { return timed_out_; }
-  double opened_s() const { return opened_s_; }
   /// When an endpoint last matched (0 = none since the endpoints were made).
   double last_match_s() const { return last_match_s_; }
   int matched_writers() const { return writers_; }
@@ -42,7 +41,6 @@ private:
   DiscoveryGateParams params_;
   bool open_{false};
   bool timed_out_{false};
-  double opened_s_{0.0};
   double last_match_s_{0.0};
   int writers_{0};
   int readers_{0};
