@@ -7,7 +7,7 @@ bin="${COOPNAV_BUILD_DIR:-$repo/build}/bin/bench_round_trip"
 count="${1:-2000}"
 poll="${2:-20}"
 [ -x "$bin" ] || { echo "round_trip.sh: $bin not built (ninja -C build bench_round_trip)" >&2; exit 2; }
-# Outside the test pool (100-229), so that it can run beside ctest.
+# Outside the test pool (100-228; tests/support/child_process.cpp), so that it can run beside ctest.
 domain=$(( 30 + $$ % 60 ))
 echo "| owner (order writer) | vehicle (ACK writer) | samples | lost | median [us] | p99 [us] | max [us] |"
 echo "|---|---|---|---|---|---|---|"

@@ -21,13 +21,13 @@ _claimed_domain = None
 
 def test_domain():
     """A DDS domain of our own, so tests running side by side never hear each other: one of
-    100..229 claimed with an exclusive file lock held until this process exits (the same
-    pool as unique_domain_id() of the C++ tests)."""
+    100, 104, .., 228 claimed with an exclusive file lock held until this process exits (the
+    same pool as unique_domain_id() of the C++ tests, which says why 4 apart)."""
     global _claimed_domain
     if _claimed_domain is None:
         import fcntl
-        for k in range(130):
-            dom = 100 + (os.getpid() + k) % 130
+        for k in range(33):
+            dom = 100 + 4 * ((os.getpid() + k) % 33)
             f = open(f"/tmp/coopnav-test-domain-{dom}.lock", "a+")
             try:
                 fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -37,7 +37,7 @@ def test_domain():
             _claimed_domain = (dom, f)  # keep the file open: it holds the lock
             break
         else:
-            _claimed_domain = (100 + os.getpid() % 130, None)
+            _claimed_domain = (100 + 4 * (os.getpid() % 33), None)
     return _claimed_domain[0]
 
 

@@ -101,14 +101,20 @@ std::string ChildProcess::output() const
 int unique_domain_id()
 {
   // Tests run side by side (ctest -j) and each may start a fleet of processes, so a domain
-  // derived from the PID alone collides now and then. Each test process claims one of the
-  // domains 100..229 with an exclusive lock on a file, held until it exits (the kernel drops
-  // it even after a crash). tests/process/proc_util.py claims from the same pool.
+  // derived from the PID alone collides now and then. Each test process claims a domain with
+  // an exclusive lock on a file, held until it exits (the kernel drops it even after a
+  // crash). tests/process/proc_util.py claims from the same pool.
+  //
+  // The pool's domains are 4 apart: the RTPS port of participant index p in domain d is
+  // 7400 + 250 d + 10 + 2 p, and unicast discovery probes every index up to the shipped
+  // 400, i.e. 800 ports into the next three domains. Two tests one domain apart heard each
+  // other's samples in CI (both vendors, a reader got 4000 of 2000).
   static const int claimed = [] {
     constexpr int kFirst = 100;
-    constexpr int kCount = 130;
+    constexpr int kStride = 4;
+    constexpr int kCount = 33;  // 100..228: the highest whose probed ports stay below 65536
     for (int k = 0; k < kCount; ++k) {
-      const int id = kFirst + static_cast<int>((getpid() + k) % kCount);
+      const int id = kFirst + kStride * static_cast<int>((getpid() + k) % kCount);
       const std::string path = "/tmp/coopnav-test-domain-" + std::to_string(id) + ".lock";
       const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
       if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
@@ -118,7 +124,7 @@ int unique_domain_id()
         ::close(fd);
       }
     }
-    return kFirst + static_cast<int>(getpid() % kCount);
+    return kFirst + kStride * static_cast<int>(getpid() % kCount);
   }();
   return claimed;
 }
