@@ -410,6 +410,12 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
                                       set(obs.get("vehicle_ids_seen", []))) if obs else None,
         # Cars ahead first found inside the follower's stopping distance (heard late or cut in).
         "leaders_found_late": sum(v.get("leaders_found_late", 0) for v in vehicles),
+        # Crossroad regions a front entered without a decision to (a stop law that could not hold).
+        "stop_lines_run": sum(v.get("stop_lines_run", 0) for v in vehicles),
+        # Cars near a crossroad whose owner did not list them as heard: writers made anew.
+        "writers_renewed": sum(v.get("writers_renewed", 0) for v in vehicles),
+        # Processes that made their DDS participant anew (a stall their peers outlived).
+        "rejoins": sum(p.get("rejoins", 0) for p in vehicles + owners + ([obs] if obs else [])),
         # Rule 8: stretches where a body leaves its lane on a street, and the holds before them.
         "lane_exits": sum(v.get("lane_exits", 0) for v in vehicles),
         "lane_exit_waits": sum(v.get("lane_exit_waits", 0) for v in vehicles),
@@ -458,6 +464,7 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
             round(sum(v["platoon_time_s"] for v in agents) /
                   max(1, sum(v["platoon_coordinations"] for v in agents)), 3) if agents else None,
         "slots_given_up": sum(v["slots_given_up"] for v in agents),
+        "crossings_decided_together": sum(v.get("crossings_decided_together", 0) for v in agents),
         # Refused by the protocol invariants (docs/ARCHITECTURE.md): not from the crossroad's
         # owner, stale, impossible; and, at the owners, ACKs and releases of no current round.
         "orders_rejected": sum(v.get("orders_rejected", 0) for v in agents),
@@ -498,6 +505,9 @@ def print_table(s, out):
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),
         ("collisions", s["collisions"]),
         ("cars ahead found inside the stopping distance", s["leaders_found_late"]),
+        ("crossroad regions entered undecided (stop line run)", s["stop_lines_run"]),
+        ("writers renewed (unheard by an owner) / participants rejoined",
+         f"{s['writers_renewed']} / {s['rejoins']}"),
         ("lane exits on streets / held before one", f"{s['lane_exits']} / {s['lane_exit_waits']}"),
         ("static obstacles / collisions with them",
          f"{s['static_obstacles']} / {s['static_collisions']}"),
@@ -520,7 +530,8 @@ def print_table(s, out):
         ("agents: none / crossroad / platoon / both",
          f"{s['agents_no_coordination']} / {s['agents_crossroad_only']} / {s['agents_platoon_only']} / {s['agents_both']}"),
         ("orders / ACKs / ACK timeouts", f"{s['orders']} / {s['acks']} / {s['ack_timeouts']}"),
-        ("slots given back", s["slots_given_up"]),
+        ("slots given back / crossings decided together",
+         f"{s['slots_given_up']} / {s['crossings_decided_together']}"),
         ("rejected: orders / slot tables / at owners",
          f"{s['orders_rejected']} / {s['slot_tables_rejected']} / {s['owner_rejected']}"),
     ]

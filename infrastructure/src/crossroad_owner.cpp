@@ -334,6 +334,11 @@ wire::CrossroadOwnership CrossroadOwner::heartbeat(double now_s, double lease_s)
   h.stamp_s = now_s;
   h.lease_s = lease_s;
   h.crossroads.assign(crossroads_.begin(), crossroads_.end());
+  for (const auto & [id, v] : picture_.vehicles()) {  // ascending by id
+    if (v.on_road() && now_s - v.received_s <= kContactLostAfterS && v.route_of_state() != nullptr) {
+      h.heard.push_back(id);
+    }
+  }
   return h;
 }
 

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "coopnav/infrastructure/crossroad_owner.hpp"
@@ -16,7 +17,33 @@
 
 namespace
 {
+
 using namespace coopnav;
+
+/// Every DDS entity of the owner process, made anew (participant included) when it rejoins
+/// after standing still (runtime::StallWatch says why).
+struct Endpoints
+{
+  Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & heard, bool standby)
+  : participant(std::move(p)), order_pub(*participant), slot_pub(*participant),
+    ownership_pub(*participant), states(*participant, heard), routes(*participant, heard),
+    acks(*participant), releases(*participant)
+  {
+    if (standby) {
+      ownership.emplace(*participant);  // a standby watches the owners' heartbeats
+    }
+  }
+
+  mw::ParticipantPtr participant;
+  mw::Publisher<wire::CoordinationOrder> order_pub;
+  mw::Publisher<wire::SlotAssignment> slot_pub;
+  mw::Publisher<wire::CrossroadOwnership> ownership_pub;
+  mw::Subscription<wire::VehicleState> states;
+  mw::Subscription<wire::RouteAnnouncement> routes;
+  mw::Subscription<wire::CoordinationAck> acks;
+  mw::Subscription<wire::Release> releases;
+  std::optional<mw::Subscription<wire::CrossroadOwnership>> ownership;
+};
 
 double percentile(std::vector<double> v, double q)
 {
@@ -58,8 +85,9 @@ int run_infrastructure(const config::Config & cfg)
   params.priority.gamma2 = cfg.get_double("infrastructure.gamma2");
   infrastructure::CrossroadOwner owner(index, crossroads, params);
 
-  auto participant = mw::make_participant(
-    runtime::participant_config(cfg, name, runtime::Role::Infrastructure, static_cast<int>(index)));
+  const auto participant_config =
+    runtime::participant_config(cfg, name, runtime::Role::Infrastructure, static_cast<int>(index));
+  auto participant = mw::make_participant(participant_config);
   if (standby) {
     spdlog::info("standby owner {} of {}: watches all {} crossroads, vendor {}", index,
                  cfg.get_string("map"), watched.size(), mw::to_string(participant->vendor()));
@@ -68,9 +96,6 @@ int run_infrastructure(const config::Config & cfg)
                  crossroads.size(), fleet.city->tg().num_crossroads(), mw::to_string(participant->vendor()));
   }
 
-  mw::Publisher<wire::CoordinationOrder> order_pub(*participant);
-  mw::Publisher<wire::SlotAssignment> slot_pub(*participant);
-  mw::Publisher<wire::CrossroadOwnership> ownership_pub(*participant);
   // It hears the tiles within locality.hearing_m of its crossroads (docs/ARCHITECTURE.md).
   std::set<locality::Tile> near_mine;
   for (const auto id : watched) {
@@ -81,18 +106,15 @@ int run_infrastructure(const config::Config & cfg)
     }
   }
   const mw::EndpointOptions heard{runtime::partitions_of(loc, near_mine)};
-  mw::Subscription<wire::VehicleState> states(*participant, heard);
-  mw::Subscription<wire::RouteAnnouncement> routes(*participant, heard);
   if (loc) {
     spdlog::info("locality: reads {} tiles of {} m around its crossroads", near_mine.size(),
                  loc->tiling.tile_m());
   }
-  mw::Subscription<wire::CoordinationAck> acks(*participant);
-  mw::Subscription<wire::Release> releases(*participant);
-  std::optional<mw::Subscription<wire::CrossroadOwnership>> ownership;
-  if (standby) {
-    ownership.emplace(*participant);
-  }
+  std::optional<Endpoints> ep;
+  ep.emplace(std::move(participant), heard, standby);
+  mw::TrafficStats traffic_before;  // of the participants before a rejoin
+  int rejoins = 0;
+  runtime::StallWatch stall_watch;
 
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
@@ -106,8 +128,18 @@ int run_infrastructure(const config::Config & cfg)
   const double started_s = clock.now_s();
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
-    if (ownership) {
-      for (const auto & h : ownership->take()) {
+    if (const auto stood = stall_watch.stood_still()) {
+      mw::add(traffic_before, ep->participant->stats());
+      ep.reset();  // the old participant leaves first
+      ep.emplace(mw::make_participant(participant_config), heard, standby);
+      ++rejoins;
+      next_heartbeat = clock.now_s();  // announce our crossroads at once
+      spdlog::warn("t={:.2f} s: the process stood still {:.1f} s (wall), long enough for its peers to "
+                   "have dropped it: rejoined the DDS domain with a new participant ({} times so far)",
+                   clock.now_s(), *stood, rejoins);
+    }
+    if (ep->ownership) {
+      for (const auto & h : ep->ownership->take()) {
         if (h.owner_id != index) {
           table.update(h);
         }
@@ -128,16 +160,16 @@ int run_infrastructure(const config::Config & cfg)
         }
       }
     }
-    for (const auto & r : routes.take()) {
+    for (const auto & r : ep->routes.take()) {
       owner.on_route(r);
     }
-    for (const auto & s : states.take()) {
+    for (const auto & s : ep->states.take()) {
       owner.on_state(s, now);
     }
-    for (const auto & a : acks.take()) {
+    for (const auto & a : ep->acks.take()) {
       owner.on_ack(a, now);
     }
-    for (const auto & r : releases.take()) {
+    for (const auto & r : ep->releases.take()) {
       owner.on_release(r);
     }
     const auto out = owner.step(now);
@@ -145,7 +177,7 @@ int run_infrastructure(const config::Config & cfg)
       if (c.regained_s < 0.0) {
         // The reader's match counts tell a writer that went away (discovery, liveliness) from
         // samples that stopped coming.
-        const auto st = states.status();
+        const auto st = ep->states.status();
         spdlog::warn("t={:.2f} s: vehicle {} unheard since t={:.2f} s at s={:.1f} m, {:.1f} m before "
                      "crossroad {} (no order without its states; state reader: {} writers matched, "
                      "{} alive)", now, c.vehicle_id, c.last_heard_s, c.s_m, c.entry_s_m - c.s_m,
@@ -156,14 +188,14 @@ int run_infrastructure(const config::Config & cfg)
       }
     }
     for (const auto & o : out.orders) {
-      order_pub.publish(o);
+      ep->order_pub.publish(o);
       spdlog::debug("crossroad {}: order {} to {} vehicles", o.crossroad_id, o.order_seq, o.vehicles.size());
     }
     for (const auto & a : out.slots) {
-      slot_pub.publish(a);
+      ep->slot_pub.publish(a);
     }
     if (now >= next_heartbeat) {
-      ownership_pub.publish(owner.heartbeat(now, lease_s));
+      ep->ownership_pub.publish(owner.heartbeat(now, lease_s));
       next_heartbeat = now + heartbeat_period * clock.time_scale();
     }
   }
@@ -173,7 +205,8 @@ int run_infrastructure(const config::Config & cfg)
                c.orders, c.acks, c.ack_timeouts, c.slots, c.releases, c.expired, c.rejected,
                c.decisions, c.orders_evaluated);
   nlohmann::json j = {{"owner_id", index},
-                      {"vendor", mw::to_string(participant->vendor())},
+                      {"vendor", mw::to_string(ep->participant->vendor())},
+                      {"rejoins", rejoins},
                       {"standby", standby},
                       {"crossroads", owner.crossroads().size()},
                       {"taken_over", standby ? owner.crossroads().size() : 0},
@@ -194,7 +227,8 @@ int run_infrastructure(const config::Config & cfg)
                       {"contacts_lost", c.contacts_lost},
                       {"control_ticks_missed", ticker.missed()}};
   runtime::write_output(cfg, "infrastructure/" + name + ".json", j);
-  runtime::write_traffic_stats(cfg, name, participant->vendor(), participant->stats());
+  mw::add(traffic_before, ep->participant->stats());
+  runtime::write_traffic_stats(cfg, name, ep->participant->vendor(), traffic_before);
   return runtime::kExitOk;
 }
 

@@ -32,12 +32,15 @@ add_test(NAME Fleet.KremsObstacles.mixed
                  --set fleet.vehicles=50 --set fleet.infrastructure=2 --set fleet.max_route_m=800
                  --set fleet.timeout_s=480 --timeout 560
                  --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-obstacles-mixed)
-# DISABLED (ctest lists it as not run): not reliable on 2 cores. Session 12 fixed the late
-# starter that spawned unheard and wired the stop lines (5 of 5 runs passed here), but its run in
-# a fresh-clone CI had a collision: agent 2 crept into the region of Krems crossroad 139, 1 m
-# after crossroad 149, without a slot there (docs/PERFORMANCE.md, "Late starts, a held crossing,
-# stop lines"). Run it by hand: the test_fleet.py line above, or ctest -R Fleet.KremsObstacles
-# with the DISABLED property removed.
+# DISABLED (ctest lists it as not run): not reliable on 2 cores. Session 13 fixed the dogleg
+# collision of session 12's CI run (crossings decided together) and a car stopped dead by a
+# stalled control loop; the test then passed in one fresh-clone CI run and failed in the next:
+# Fast DDS vehicle 42 waited at crossroad 100's stop line for the rest of the run: its owner
+# (Fast DDS owner 0) never ordered it (docs/PERFORMANCE.md, "Two crossroads a car length apart;
+# stalled control loops"). Session 14 added the owners' heard list (a car its owner does not
+# hear renews its writers, then rejoins) and the rejoin after a stall; four runs on it here passed
+# (seeds 1, 1, 2, 5; an idle machine) but that CI failure was not reproduced, so it stays off. Run it by hand: the
+# test_fleet.py line above, or ctest -R Fleet.KremsObstacles with the DISABLED property removed.
 set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES DISABLED TRUE
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
 
@@ -118,7 +121,9 @@ endforeach()
 
 # Crashes (W7): SIGKILL an owner mid-run (a standby takes its crossroads over within the
 # stated bound) and an agent mid-trip (it stays an obstacle where it would have come to rest;
-# the others arrive). Mixed vendors.
+# the others arrive; in the same run another vehicle is SIGSTOPped for 18 s, beyond the
+# participant lease: its car makes its emergency stop over the stall instead of standing still
+# at speed, and its process rejoins the domain and is heard again). Mixed vendors.
 foreach(case owner vehicle)
   add_test(NAME Crash.Kill.${case}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_crash.py ${case} --vendor mixed

@@ -7,7 +7,12 @@
   vehicle: an agent's process dies mid-trip; the observer reports it silent (liveliness lost),
            no car behind it on its movement drives into where it came to rest (braking from
            its last state) while the others still treat it as an obstacle,
-           every other agent arrives, nothing collides.
+           every other agent arrives, nothing collides. Before, another vehicle's process is
+           stopped (SIGSTOP) for 18 s, longer than the participant lease (10 s), and let go
+           on: its car's motion over the stall stays physical in sim time (it makes its
+           emergency stop, no harder than a_max, rather than standing still at speed), it
+           says so in its log, it rejoins the domain with a new participant, the observer
+           hears it again within 6 s, and it arrives.
 
 The fleet's processes are stopped by their recorded PIDs whatever happens."""
 import argparse
@@ -52,14 +57,25 @@ t0 = time.time()
 proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                         start_new_session=True)
 killed_pid = None
+STALLED, STALL_AT, STALL_S = "vehicle-2", 12.0, 18.0
+REHEARD_S = 6.0  # after the stall: a new participant's discovery (the old one's was never repaired)
+stalled_pid, stall_seen, stall_done = None, None, args.case != "vehicle"
 try:
     seen_at = None
     while proc.poll() is None and time.time() - t0 < args.timeout:
-        if seen_at is None and (out / "pids").exists():
+        if (seen_at is None or stall_seen is None) and (out / "pids").exists():
             for line in (out / "pids").read_text().splitlines():
                 pid, name = line.split()
-                if name == victim:
+                if name == victim and seen_at is None:
                     seen_at, killed_pid = time.time(), int(pid)
+                if name == STALLED and stall_seen is None:
+                    stall_seen, stalled_pid = time.time(), int(pid)
+        if not stall_done and stall_seen is not None and time.time() - stall_seen >= STALL_AT:
+            os.kill(stalled_pid, signal.SIGSTOP)
+            print(f"SIGSTOP {STALLED} (pid {stalled_pid}) for {STALL_S} s")
+            time.sleep(STALL_S)
+            os.kill(stalled_pid, signal.SIGCONT)
+            stall_done = True
         if seen_at is not None and time.time() - seen_at >= args.kill_after and alive(killed_pid):
             os.kill(killed_pid, signal.SIGKILL)
             print(f"SIGKILL {victim} (pid {killed_pid}) {time.time() - t0:.1f} s after the start")
@@ -114,7 +130,7 @@ else:
     f.check(summary["missing_results"] == 1 and not summary["success"],
             "the summary reports the lost vehicle (missing result, run not a success)")
     last = max((s for s in trace if s["id"] == 1), key=lambda s: s["t"], default=None)
-    f.check(last is not None and last["state"] != "End", "vehicle 1 was on the road when killed")
+    f.check(last is not None and last["state"] != "end", "vehicle 1 was on the road when killed")
 
     if last is not None:
         # A car whose process dies brakes to a stop from its last state (its emergency stop,
@@ -140,5 +156,35 @@ else:
         if crossing:
             print(f"  note  crossing traffic already committed drove through the resting pose: {sorted(crossing)} "
                   "(not guaranteed without the range sensor, W5)")
+
+    # The stalled vehicle: its longest silence in the trace is the stall, and what it did over
+    # it must be physics (before, its car stood still in sim time while it said 9.5 m/s, and
+    # the car behind ran into it: a Krems run of 2026-12-18). Braking at a_max from its last
+    # state is the least it can have moved (2 m for the step between that state and the stall).
+    V_MAX = 10.0  # vehicle.v_max_mps
+    mine = sorted((s for s in trace if s["id"] == 2), key=lambda s: s["t"])
+    gaps = [(b["t"] - a["t"], a, b) for a, b in zip(mine, mine[1:])]
+    if mine and mine[-1]["state"] != "end":  # never heard again: silent to the end of the trace
+        gaps.append((max(s["t"] for s in trace) - mine[-1]["t"], mine[-1], None))
+    gap, before, after = max(gaps, key=lambda g: g[0], default=(0.0, None, None))
+    f.check(STALL_S - 1.0 <= gap <= STALL_S + REHEARD_S,
+            f"vehicle 2 fell silent while stopped and was heard again within {REHEARD_S:.0f} s "
+            f"({gap:.2f} s without a state, stopped {STALL_S:.0f} s)")
+    f.check(vehicles.get(2, {}).get("arrived", False), "the stalled vehicle arrived")
+    log = (out / "logs" / f"{STALLED}.log").read_text() if (out / "logs" / f"{STALLED}.log").exists() else ""
+    f.check("the control loop stalled" in log, "the stalled vehicle logged its stall")
+    f.check("rejoined the DDS domain with a new participant" in log,
+            "the stalled vehicle rejoined the domain (its peers had dropped its participant)")
+    if before is not None and after is not None and before["v"] > 1.0:
+        moved = after["s"] - before["s"]
+        v0 = before["v"]
+        braking = min(gap, v0 / A_MAX)  # it stands once stopped
+        least = v0 * braking - 0.5 * A_MAX * braking * braking - 2.0
+        f.check(least <= moved <= V_MAX * gap + 1.0,
+                f"over its {gap:.2f} s stall at {v0:.1f} m/s it moved {moved:.1f} m "
+                f"(physics: {least:.1f} to {V_MAX * gap + 1.0:.1f} m)")
+    else:
+        print(f"  note  vehicle 2 was at {before['v'] if before else '-'} m/s when stopped: "
+              "its displacement over the stall says nothing")
 print(f"{time.time() - t0:.0f} s")
 f.finish()

@@ -22,6 +22,45 @@ namespace
 {
 using namespace coopnav;
 
+// The longest control step: a later tick than this takes the car on in control periods.
+constexpr double kMaxStepS = 0.2;
+// A stall longer than this is not caught up beyond it (the car's picture is forgotten by then).
+constexpr double kMaxCatchUpS = 30.0;
+// A car its crossroad's owner has not listed as heard for this long (sim s; heartbeats come
+// at 2 Hz) makes its state and route writers anew; still unheard as long again, it rejoins.
+constexpr double kRenewUnheardAfterS = 5.0;
+
+/// Every DDS entity of the vehicle process, made anew (participant included) when it rejoins
+/// (runtime::StallWatch says why). In a vehicle that stood still, new endpoints on the old
+/// participant brought back some peers, not all; without the rejoin, the car behind once
+/// drove into the stalled car when its 30 s memory of the silent car ran out.
+struct Endpoints
+{
+  Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & on_itinerary,
+            const std::vector<std::string> & heard)
+  : participant(std::move(p)), state_pub(*participant), ack_pub(*participant),
+    release_pub(*participant), platoon_msgs(*participant, heard), states(*participant, heard),
+    routes(*participant, heard), orders(*participant), slots(*participant), ownership(*participant)
+  {
+    route_pub.emplace(*participant, on_itinerary);
+    platoon_pub.emplace(*participant, on_itinerary);
+  }
+
+  mw::ParticipantPtr participant;
+  mw::PartitionedPublisher<wire::VehicleState> state_pub;
+  // Route and platoon writers are made anew for the tiles of a new route (optional for that).
+  std::optional<mw::Publisher<wire::RouteAnnouncement>> route_pub;
+  mw::Publisher<wire::CoordinationAck> ack_pub;
+  mw::Publisher<wire::Release> release_pub;
+  std::optional<mw::Publisher<wire::PlatoonMessage>> platoon_pub;
+  mw::MovingSubscription<wire::PlatoonMessage> platoon_msgs;
+  mw::MovingSubscription<wire::VehicleState> states;
+  mw::MovingSubscription<wire::RouteAnnouncement> routes;
+  mw::Subscription<wire::CoordinationOrder> orders;
+  mw::Subscription<wire::SlotAssignment> slots;
+  mw::Subscription<wire::CrossroadOwnership> ownership;
+};
+
 vehicle::SensorLayerParams sensor_layer_params(const config::Config & cfg)
 {
   vehicle::SensorLayerParams p;
@@ -117,8 +156,9 @@ int run_vehicle(const config::Config & cfg)
     onboard.enable_sensor_layer(std::move(world), sensor_layer_params(cfg), seed);
   }
 
-  auto participant = mw::make_participant(
-    runtime::participant_config(cfg, name, runtime::Role::Vehicle, static_cast<int>(id)));
+  const auto participant_config =
+    runtime::participant_config(cfg, name, runtime::Role::Vehicle, static_cast<int>(id));
+  auto participant = mw::make_participant(participant_config);
   spdlog::info("{} on {} ({}): {} crossroads to pass, {:.0f} m, departs at t={:.1f} s, vendor {}",
                trip.dynamic_obstacle ? "dynamic obstacle" : "agent", cfg.get_string("map"), name,
                onboard.itinerary().crossroads().size(), onboard.itinerary().length_m(),
@@ -133,27 +173,17 @@ int run_vehicle(const config::Config & cfg)
   const auto & itinerary = onboard.itinerary();
   auto itinerary_tiles =
     loc ? loc->tiling.tiles_along(itinerary.points(), 0.0) : std::set<locality::Tile>{};
-  const mw::EndpointOptions on_itinerary{runtime::partitions_of(loc, itinerary_tiles)};
+  mw::EndpointOptions on_itinerary{runtime::partitions_of(loc, itinerary_tiles)};
   std::optional<locality::Neighbourhood> hood;
   if (loc) {
     hood.emplace(loc->tiling, loc->hearing_m);
     hood->update(itinerary.position(onboard.s_m()));
   }
   const auto heard = [&] { return hood ? hood->partitions() : std::vector<std::string>{}; };
-  mw::PartitionedPublisher<wire::VehicleState> state_pub(*participant);
-  // Route and platoon writers are made anew for the tiles of a new route (optional for that).
-  std::optional<mw::Publisher<wire::RouteAnnouncement>> route_pub;
-  route_pub.emplace(*participant, on_itinerary);
-  mw::Publisher<wire::CoordinationAck> ack_pub(*participant);
-  mw::Publisher<wire::Release> release_pub(*participant);
-  std::optional<mw::Publisher<wire::PlatoonMessage>> platoon_pub;
-  platoon_pub.emplace(*participant, on_itinerary);
-  mw::MovingSubscription<wire::PlatoonMessage> platoon_msgs(*participant, heard());
-  mw::MovingSubscription<wire::VehicleState> states(*participant, heard());
-  mw::MovingSubscription<wire::RouteAnnouncement> routes(*participant, heard());
-  mw::Subscription<wire::CoordinationOrder> orders(*participant);
-  mw::Subscription<wire::SlotAssignment> slots(*participant);
-  mw::Subscription<wire::CrossroadOwnership> ownership(*participant);
+  std::optional<Endpoints> ep;
+  ep.emplace(std::move(participant), on_itinerary, heard());
+  mw::TrafficStats traffic_before;  // of the participants before a rejoin
+  int rejoins = 0;
   // Discovery runs from here on. The deploy script sets sim time 0 once every process has had
   // time to start and discover the others; a process that made its endpoints only after that
   // (started late on a loaded host) departs only once discovery around it has settled.
@@ -170,9 +200,9 @@ int run_vehicle(const config::Config & cfg)
     }
     const std::string here = locality::Tiling::partition(loc->tiling.tile_of(itinerary.position(s_m)));
     keep.insert(here);
-    state_pub.retain(keep);
+    ep->state_pub.retain(keep);
     for (const auto & p : keep) {
-      state_pub.prepare(p);
+      ep->state_pub.prepare(p);
     }
     return here;
   };
@@ -188,48 +218,87 @@ int run_vehicle(const config::Config & cfg)
   const double state_period = 1.0 / cfg.get_double("fleet.state_rate_hz");
   const double max_trip_s = cfg.get_double("vehicle.max_trip_s");
   const double route_period = cfg.get_double("vehicle.route_period_s");
-  route_pub->publish(onboard.route_message(clock.now_s()));
+  ep->route_pub->publish(onboard.route_message(clock.now_s()));
   double next_route_s = clock.now_s() + route_period;
 
   double next_state_s = -1e300;
   std::uint32_t platoon_leader = wire::kNone;
   double late_leader_logged_s = -1e300;
   double last_s = ticker.next();
+  const double control_period = 1.0 / cfg.get_double("vehicle.control_rate_hz");
+  double car_time_s = last_s;  // the sim time the car has been simulated to
   bool announced_departure = false;
+  int writers_renewed = 0;
+  double renewed_s = -1e300;
+  int unheard_streak = 0;  // renewals since the owner last listed us
+  runtime::StallWatch stall_watch;
   bool dodging = false;
   std::uint32_t route_seq = onboard.route_seq();
   int result = runtime::kExitFailure;
   std::string outcome = "stopped";
+  const auto rejoin = [&](double now, const std::string & why) {
+    mw::add(traffic_before, ep->participant->stats());
+    ep.reset();  // the old participant leaves first
+    ep.emplace(mw::make_participant(participant_config), on_itinerary, heard());
+    ++rejoins;
+    state_partition(onboard.s_m());
+    ep->route_pub->publish(onboard.route_message(now));
+    next_route_s = now + route_period;
+    next_state_s = now;
+    spdlog::warn("t={:.2f} s: {}: rejoined the DDS domain with a new participant ({} times so far)",
+                 now, why, rejoins);
+  };
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
-    for (const auto & r : routes.take()) {
+    if (const auto stood = stall_watch.stood_still()) {
+      rejoin(clock.now_s(), fmt::format("the process stood still {:.1f} s (wall), long enough for its "
+                                        "peers to have dropped it", *stood));
+    }
+    if (onboard.departed() && !onboard.ended() && now - car_time_s > kMaxStepS) {
+      // The process did not run for a while (a Fast DDS vehicle of a Krems run stood 7 s on the
+      // loaded 2 cores, then moved on 0.2 s: its car had stopped dead in sim time, reporting
+      // 9.5 m/s, and the car behind ran into it). Time is shared: meanwhile the car made its
+      // emergency stop, which is what the others assume of a car that fell silent (a car that
+      // drove on under its laws instead cost so much CPU to catch up, 134 steps in 37 s of wall
+      // time, that the stalls cascaded). Bounded: beyond kMaxCatchUpS the car stands anyway.
+      const double stalled = now - car_time_s;
+      const double v_before = onboard.v_mps();
+      for (double t = std::max(car_time_s, now - kMaxCatchUpS); now - t > control_period + 1e-9;
+           t += control_period) {
+        onboard.brake_blind(t, control_period);
+      }
+      spdlog::warn("t={:.2f} s: the control loop stalled {:.2f} s; the car braked blind from "
+                   "{:.1f} to {:.1f} m/s meanwhile", now, stalled, v_before, onboard.v_mps());
+      last_s = now - control_period;
+    }
+    for (const auto & r : ep->routes.take()) {
       onboard.on_route(r);
     }
-    for (const auto & s : states.take()) {
+    for (const auto & s : ep->states.take()) {
       onboard.on_state(s, now);
     }
     // Heartbeats first: orders and slots are taken only from a crossroad's current owner.
-    for (const auto & h : ownership.take()) {
+    for (const auto & h : ep->ownership.take()) {
       onboard.on_ownership(h);
     }
-    for (const auto & o : orders.take()) {
+    for (const auto & o : ep->orders.take()) {
       if (auto ack = onboard.on_order(o, now)) {
-        ack_pub.publish(*ack);
+        ep->ack_pub.publish(*ack);
         spdlog::debug("order {} of crossroad {} from owner {}: ACK", o.order_seq, o.crossroad_id,
                       o.owner_id);
       }
     }
-    for (const auto & a : slots.take()) {
+    for (const auto & a : ep->slots.take()) {
       onboard.on_slots(a, now);
     }
-    for (const auto & m : platoon_msgs.take()) {
+    for (const auto & m : ep->platoon_msgs.take()) {
       onboard.on_platoon(m, now);
     }
     if (!settled) {
       const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - endpoints_made).count();
-      settled = discovery.update(elapsed, states.matched_writers(),
-                                 state_pub.matched_readers(state_partition(onboard.s_m())));
+      settled = discovery.update(elapsed, ep->states.matched_writers(),
+                                 ep->state_pub.matched_readers(state_partition(onboard.s_m())));
       if (settled) {
         const auto say = discovery.timed_out() ? spdlog::level::warn : spdlog::level::info;
         spdlog::log(say, "t={:.1f} s: process started late; DDS discovery {} after {:.1f} s wall "
@@ -246,18 +315,19 @@ int run_vehicle(const config::Config & cfg)
     }
     onboard.hold_departure(!settled);
     // The step takes the car from now to now + dt: its state is stamped with that instant.
-    const double dt = std::min(now - last_s, 0.2);
+    const double dt = std::min(now - last_s, kMaxStepS);
     onboard.step(now, dt);
     const double stepped = now + dt;
     last_s = now;
+    car_time_s = stepped;
     if (hood && hood->update(itinerary.position(onboard.s_m()))) {
-      states.set_partitions(hood->partitions());
-      routes.set_partitions(hood->partitions());
-      platoon_msgs.set_partitions(hood->partitions());
+      ep->states.set_partitions(hood->partitions());
+      ep->routes.set_partitions(hood->partitions());
+      ep->platoon_msgs.set_partitions(hood->partitions());
       spdlog::debug("t={:.1f} s: now reading {} tiles", now, hood->tiles().size());
     }
     for (const auto & r : onboard.take_releases()) {
-      release_pub.publish(r);
+      ep->release_pub.publish(r);
     }
     if (onboard.route_seq() != route_seq) {
       route_seq = onboard.route_seq();
@@ -272,14 +342,40 @@ int run_vehicle(const config::Config & cfg)
         const auto tiles = loc->tiling.tiles_along(itinerary.points(), 0.0);
         if (!std::includes(itinerary_tiles.begin(), itinerary_tiles.end(), tiles.begin(), tiles.end())) {
           itinerary_tiles.insert(tiles.begin(), tiles.end());
-          const mw::EndpointOptions on_new{runtime::partitions_of(loc, itinerary_tiles)};
-          route_pub.emplace(*participant, on_new);
-          platoon_pub.emplace(*participant, on_new);
+          on_itinerary = mw::EndpointOptions{runtime::partitions_of(loc, itinerary_tiles)};
+          ep->route_pub.emplace(*ep->participant, on_itinerary);
+          ep->platoon_pub.emplace(*ep->participant, on_itinerary);
         }
       }
-      route_pub->publish(onboard.route_message(now));
+      ep->route_pub->publish(onboard.route_message(now));
       next_route_s = now + route_period;
       next_state_s = now;  // the state with the new version follows at once (owners match the two)
+    }
+    const auto unheard = onboard.unheard_by_owner(now);
+    if (!unheard) {
+      unheard_streak = 0;
+    } else if (now - unheard->since_s >= kRenewUnheardAfterS && now - renewed_s >= kRenewUnheardAfterS) {
+      renewed_s = now;
+      const std::string why = fmt::format(
+        "owner {} has not heard us for {:.1f} s, {:.0f} m before the stop line of its crossroad {} "
+        "(its heartbeats do not list us)", unheard->owner, now - unheard->since_s, unheard->to_stop_m,
+        unheard->crossroad);
+      if (unheard_streak++ == 0) {
+        // An endpoint match that never came (a writer made while discovery was busy): new
+        // writers are discovered from scratch; if that does not do, the participant rejoins.
+        ++writers_renewed;
+        const int matched_before = ep->state_pub.matched_readers(state_partition(onboard.s_m()));
+        ep->state_pub.renew();
+        state_partition(onboard.s_m());
+        ep->route_pub.emplace(*ep->participant, on_itinerary);
+        ep->route_pub->publish(onboard.route_message(now));
+        next_route_s = now + route_period;
+        next_state_s = now;
+        spdlog::warn("t={:.1f} s: {}; state and route writers made anew ({} state readers matched "
+                     "before)", now, why, matched_before);
+      } else {
+        rejoin(now, why);
+      }
     }
     if (!onboard.cut_off().empty()) {
       outcome = "goal cut off: " + onboard.cut_off();
@@ -303,7 +399,7 @@ int run_vehicle(const config::Config & cfg)
       }
     }
     for (const auto & m : onboard.take_platoon_messages()) {
-      platoon_pub->publish(m);
+      ep->platoon_pub->publish(m);
       spdlog::debug("platoon event {} to {} (platoon {})", static_cast<int>(m.event), m.target_id,
                     m.platoon_id);
     }
@@ -327,17 +423,17 @@ int run_vehicle(const config::Config & cfg)
     // Routes are latched, but a reader can still lose one (fault injection, a reader made
     // after the writer's last sample was replaced): announced again every route_period_s.
     if (now >= next_route_s) {
-      route_pub->publish(onboard.route_message(now));
+      ep->route_pub->publish(onboard.route_message(now));
       next_route_s = now + route_period;
     }
     if (onboard.departed() && now >= next_state_s) {
-      state_pub.publish(onboard.state_message(stepped), state_partition(onboard.s_m()));
+      ep->state_pub.publish(onboard.state_message(stepped), state_partition(onboard.s_m()));
       next_state_s = now + state_period;
     }
     if (onboard.ended()) {
       // END is sent a few times: the state topic is best effort.
       for (int i = 0; i < 3; ++i) {
-        state_pub.publish(onboard.state_message(stepped), state_partition(onboard.s_m()));
+        ep->state_pub.publish(onboard.state_message(stepped), state_partition(onboard.s_m()));
       }
       result = runtime::kExitOk;
       outcome = "arrived";
@@ -363,7 +459,7 @@ int run_vehicle(const config::Config & cfg)
   }
   nlohmann::json j = {{"vehicle_id", id},
                       {"kind", trip.dynamic_obstacle ? "dynamic" : "agent"},
-                      {"vendor", mw::to_string(participant->vendor())},
+                      {"vendor", mw::to_string(ep->participant->vendor())},
                       {"outcome", outcome},
                       {"arrived", result == runtime::kExitOk},
                       {"departed", onboard.departed()},
@@ -381,6 +477,10 @@ int run_vehicle(const config::Config & cfg)
                       {"slot_tables_rejected", c.slot_tables_rejected},
                       {"heartbeats_rejected", c.heartbeats_rejected},
                       {"crossings", c.crossings},
+                      {"crossings_decided_together", c.crossings_decided_together},
+                      {"stop_lines_run", c.stop_lines_run},
+                      {"writers_renewed", writers_renewed},
+                      {"rejoins", rejoins},
                       {"crossroad_coordinations", c.crossroad_coordinations},
                       {"crossroads_ordered", c.crossroads_ordered},
                       {"coordination_time_s", c.coordination_time_s},
@@ -419,10 +519,11 @@ int run_vehicle(const config::Config & cfg)
                                                              ? onboard.sensor_layer()->escape_times_ms()
                                                              : std::vector<double>{}}}},
                       {"control_ticks_missed", ticker.missed()},
-                      {"neighbourhood_changes", states.changes()},
-                      {"state_writers", state_pub.writers()}};
+                      {"neighbourhood_changes", ep->states.changes()},
+                      {"state_writers", ep->state_pub.writers()}};
   runtime::write_output(cfg, "vehicles/" + name + ".json", j);
-  runtime::write_traffic_stats(cfg, name, participant->vendor(), participant->stats());
+  mw::add(traffic_before, ep->participant->stats());
+  runtime::write_traffic_stats(cfg, name, ep->participant->vendor(), traffic_before);
   return result;
 }
 

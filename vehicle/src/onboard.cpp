@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "coopnav/core/angles.hpp"
+#include "coopnav/kinematics/braking.hpp"
 #include "coopnav/platoon/l_psi.hpp"
 #include "coopnav/priority/travel_time.hpp"
 #include "coopnav/tiji/itinerary_corridor.hpp"
@@ -67,6 +68,9 @@ constexpr double kCdlEarlyS = 0.5;
 constexpr double kSlotPaceMarginS = 0.1;
 // A committed car drives at the laws' pace from this far before the region entry on [m].
 constexpr double kMaxEffortBeforeEntryM = 50.0;
+// A stop line closer than the braking distance plus this, once committed to the region before
+// it, is decided with that region [m].
+constexpr double kDecidedApartM = 1.0;
 // Below kCreepMps, a failed plan's acceleration is raised to at least kCreepAccelMps2 (the
 // laws' permitting), so that the best trajectory of a failed plan never holds a car still.
 constexpr double kCreepMps = 1.0;
@@ -617,14 +621,14 @@ priority::Travel Onboard::fastest_to_entry(const Pass & pass) const
 {
   // The speed laws hold the front to the envelope sqrt(v_limit^2 + 2 b d) at distance d
   // before the region (see speed_law), so this is the earliest arrival they allow.
-  return priority::fastest_travel(std::max(0.0, pass.where.entry_s_m - front()), v_,
+  return priority::fastest_travel(std::max(0.0, room_to(pass.where.entry_s_m)), v_,
                                   trip_.v_max_mps, params_.a_max_mps2, pass.v_limit_mps,
                                   params_.plan_brake_fraction * params_.a_max_mps2);
 }
 
 double Onboard::slot_pace_mps(const Pass & pass, double t_left_s) const
 {
-  const double to_entry = std::max(0.0, pass.where.entry_s_m - front());
+  const double to_entry = std::max(0.0, room_to(pass.where.entry_s_m));
   const double b = params_.plan_brake_fraction * params_.a_max_mps2;
   auto arrival = [&](double v) {
     return priority::fastest_travel(to_entry, v, trip_.v_max_mps, params_.a_max_mps2,
@@ -652,7 +656,7 @@ double Onboard::slot_pace_mps(const Pass & pass, double t_left_s) const
 
 double Onboard::clear_time_s(const Pass & pass) const
 {
-  const double through = std::min(pass.where.exit_s_m + params_.length_m - front(),
+  const double through = std::min(room_to(pass.where.exit_s_m + params_.length_m),
                                   pass.where.exit_s_m - pass.where.entry_s_m + params_.length_m);
   // No faster than the pass's turn bound at the entry: a turning car is not credited with a
   // full-speed approach its laws do not allow.
@@ -814,9 +818,9 @@ bool Onboard::spawn_clear(double now_s) const
     const double along = heading.dot(to_spawn);
     const double lateral = std::abs(heading.x() * to_spawn.y() - heading.y() * to_spawn.x());
     const double speed = std::max(0.0, st.v_mps);
-    const double stop_m = speed * speed / (2.0 * params_.a_max_mps2) + speed * params_.headway_s +
-                          speed * std::max(0.0, now_s - st.stamp_s) + params_.min_gap_m +
-                          st.length_m + params_.length_m;
+    const double stop_m = kinematics::braking_distance(speed, params_.a_max_mps2) +
+                          speed * params_.headway_s + speed * std::max(0.0, now_s - st.stamp_s) +
+                          params_.min_gap_m + st.length_m + params_.length_m;
     if (along > 0.0 && along < stop_m && lateral < kSameLaneLateralM) {
       return false;
     }
@@ -845,7 +849,7 @@ std::optional<Onboard::Leader> Onboard::leader(double now_s) const
     // somewhere up to its braking distance beyond where it was last heard: it stays ahead of
     // us until we are past that point, not only past its last pose.
     const bool silent = now_s - st.stamp_s > kSilentLeaderS;
-    const double reach = silent ? st.v_mps * st.v_mps / (2.0 * params_.a_max_mps2) : 0.0;
+    const double reach = silent ? kinematics::braking_distance(st.v_mps, params_.a_max_mps2) : 0.0;
     // Only ahead of us (a window also keeps a later pass of the same place out).
     const double s_other = itinerary_.project(p, s_ - 1.0 - reach,
                                               s_ + 2.0 * (params_.follow_range_m + st.length_m));
@@ -908,28 +912,65 @@ void Onboard::withdraw_missed_crossing(double now_s, double dt_s)
       v_ >= kCreepMps) {
     return;
   }
-  const double room = pass->where.entry_s_m - front() - v_ * dt_s;
-  if (room <= v_ * v_ / (2.0 * params_.a_max_mps2) ||
+  const double room = room_to(pass->where.entry_s_m) - v_ * dt_s;
+  if (room <= kinematics::braking_distance(v_, params_.a_max_mps2) ||
       now_s + clear_time_s(*pass) <= pass->slot->t_exit_s) {
     return;
   }
-  pass->committed = false;
-  --counters_.crossings;
-  ++counters_.slots_given_up;
-  release(*pass, now_s);
-  for (LaneExitGuard & g : lane_exit_guards_) {
-    if (g.hold_at_pass == pass->where.node) {
-      g.committed = false;  // decided with the crossing, so decided again with it
-      g.cleared = false;
+  // The crossings decided with it (see decided_with) are given back with it: the car is
+  // before all their regions.
+  for (Pass & p : passes_) {
+    if (&p < pass || p.done || !p.committed || front() >= p.where.entry_s_m) {
+      continue;
+    }
+    p.committed = false;
+    if (p.slot) {
+      --counters_.crossings;
+      ++counters_.slots_given_up;
+      release(p, now_s);
+    }
+    for (LaneExitGuard & g : lane_exit_guards_) {
+      if (g.hold_at_pass == p.where.node) {
+        g.committed = false;  // decided with the crossing, so decided again with it
+        g.cleared = false;
+      }
     }
   }
+}
+
+std::vector<Onboard::Pass *> Onboard::decided_with(Pass & open, double dt_s)
+{
+  // A stop line the car cannot stop before once it is committed to the region before it
+  // (two crossroads a few metres apart, measured along the corridor) would be run: such stop
+  // lines hold, or are passed, together. So does the next one where the corridor cuts across
+  // the region before, so that its stop line lies less than a car length past that region's
+  // entry along the corridor (the dogleg of Krems 149/139: 0.3 m): a car waiting there would
+  // straddle the entry, its bumper at the next region. Not more: a chain of four crossroads
+  // 2 m apart (Krems 5/169/18/4) never had four slots the car could meet at once, and the
+  // car stalled before the first; standing before one, a car can stop before the next.
+  std::vector<Pass *> together{&open};
+  for (auto it = passes_.begin() + (&open - passes_.data()) + 1; it != passes_.end(); ++it) {
+    if (it->done || it->committed) {
+      break;
+    }
+    const double stop_s = stop_point_s(it->where);
+    const double room = room_to(stop_s) - v_ * dt_s;
+    const bool stoppable = room >= kinematics::braking_distance(v_, params_.a_max_mps2) + kDecidedApartM;
+    const bool straddles = together.size() == 1 &&
+                           corridor_s_of(stop_s) - corridor_s_of(open.where.entry_s_m) < params_.length_m;
+    if (stoppable && !straddles) {
+      break;
+    }
+    together.push_back(&*it);
+  }
+  return together;
 }
 
 double Onboard::stop_law(double stop_s, double dt_s) const
 {
   // Largest speed from which a planned braking stops the front at stop_s, keeping the
   // distance covered before the next control step in reserve.
-  const double room = stop_s - front() - v_ * dt_s;
+  const double room = room_to(stop_s) - v_ * dt_s;
   if (room <= 0.0) {
     return 0.0;
   }
@@ -990,7 +1031,7 @@ bool Onboard::others_inside_or_coming(const Pass & pass, double now_s, double my
     if (!v.dynamic_obstacle()) {
       // A dynamic obstacle does not run into an agent that can no longer stop before the
       // region. A waiting agent is no reason to wait: it gives way to us (no deadlock).
-      const double stop_m = a->v_mps * a->v_mps / (2.0 * a_max) + 0.5 * a->v_mps + 2.0;
+      const double stop_m = kinematics::braking_distance(a->v_mps, a_max) + 0.5 * a->v_mps + 2.0;
       if (v.state->crossroad_id == pass.where.node && a->v_mps > 0.5 &&
           a->front_to_entry_m <= stop_m) {
         return true;
@@ -1058,7 +1099,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
 {
   double v_target = trip_.v_max_mps;
   // Turns: the curvature over the braking distance ahead bounds the speed.
-  const double look = v_ * v_ / (2.0 * params_.a_max_mps2) + 10.0;
+  const double look = kinematics::braking_distance(v_, params_.a_max_mps2) + 10.0;
   for (double ds = 0.0; ds <= look; ds += 2.0) {
     const double v_turn = turn_speed_mps(front() + ds);
     v_target = std::min(v_target, std::sqrt(v_turn * v_turn + 2.0 * params_.plan_brake_fraction *
@@ -1077,7 +1118,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   }
   if (lead) {
     const double stop_s = lead->rear_s - params_.min_gap_m - params_.headway_s * v_ +
-                          lead->v_mps * lead->v_mps / (2.0 * params_.a_max_mps2);
+                          kinematics::braking_distance(lead->v_mps, params_.a_max_mps2);
     v_target = std::min(v_target, stop_law(stop_s, dt_s));
   }
   platooning_.update(lead ? std::optional<CarAhead>(car_ahead(*lead)) : std::nullopt, now_s);
@@ -1090,13 +1131,13 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
     // may_enter, clear_time_s and the owners' slots assume it).
     const double b = params_.plan_brake_fraction * params_.a_max_mps2;
     v_target = std::min(v_target, std::sqrt(pass->v_limit_mps * pass->v_limit_mps +
-                                            2.0 * b * (pass->where.entry_s_m - front())));
+                                            2.0 * b * std::max(0.0, room_to(pass->where.entry_s_m))));
   }
   // The first crossroad not committed to decides, even while the car is still in the region
   // of the one before: on short lanes a clearing point can lie beyond the next stop line, and
   // that stop line must hold (the car then waits inside the first region, which keeps the
   // others out of it: slower, never unsafe).
-  const double brake_m = v_ * v_ / (2.0 * params_.plan_brake_fraction * params_.a_max_mps2);
+  const double brake_m = kinematics::braking_distance(v_, params_.plan_brake_fraction * params_.a_max_mps2);
   // Rule 8: where the corridor takes the body out of its lane on a street, the car goes in
   // only once nobody is, or will be, in its sweep while it is there; it holds before it (or
   // before the stop line of a crossroad in front of it, whose pass must then wait too).
@@ -1113,12 +1154,12 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
       g.committed = true;  // already past the hold (a trip that starts in the bend, a replan)
       continue;
     }
-    const double room = g.hold_front_s - front();
+    const double room = room_to(g.hold_front_s);
     if (room > brake_m + v_ * dt_s + 2.0) {
       continue;
     }
     const bool clear = lane_exit_clear(g, now_s, lead);
-    const bool can_stop = room - v_ * dt_s >= v_ * v_ / (2.0 * params_.a_max_mps2);
+    const bool can_stop = room - v_ * dt_s >= kinematics::braking_distance(v_, params_.a_max_mps2);
     if (clear || (g.cleared && !can_stop)) {
       g.cleared = true;
       g.committed = room <= kLaneExitCommitM || !can_stop;
@@ -1139,19 +1180,34 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   if (open) {
     Pass * pass = open;
     const double stop_s = stop_point_s(pass->where);
-    const bool deciding = stop_s - front() <= brake_m + v_ * dt_s + 2.0;
-    if (deciding && held_at_passes.count(pass->where.node) == 0 && may_enter(*pass, now_s, lead)) {
-      pass->committed = true;
-      // A guard that holds at this stop line is decided with it: a committed crossing is not
-      // stopped before its region (its slot would be missed).
-      for (LaneExitGuard & g : lane_exit_guards_) {
-        g.committed = g.committed || g.hold_at_pass == pass->where.node;
+    const bool deciding = room_to(stop_s) <= brake_m + v_ * dt_s + 2.0;
+    const std::vector<Pass *> together = decided_with(*pass, dt_s);
+    const bool enter = deciding && std::all_of(together.begin(), together.end(), [&](const Pass * p) {
+      return held_at_passes.count(p->where.node) == 0 && may_enter(*p, now_s, lead);
+    });
+    if (enter) {
+      for (Pass * p : together) {
+        p->committed = true;
+        // A guard that holds at this stop line is decided with it: a committed crossing is
+        // not stopped before its region (its slot would be missed).
+        for (LaneExitGuard & g : lane_exit_guards_) {
+          g.committed = g.committed || g.hold_at_pass == p->where.node;
+        }
+        if (p->slot) {
+          ++counters_.crossings;
+        }
       }
-      if (pass->slot) {
-        ++counters_.crossings;
+      if (together.size() > 1) {
+        ++counters_.crossings_decided_together;
       }
     } else {
       v_target = std::min(v_target, stop_law(stop_s, dt_s));
+      for (Pass * p : together) {
+        if (p != pass && p->slot && now_s > p->slot->t_entry_s + params_.entry_slack_s) {
+          ++counters_.slots_given_up;
+          release(*p, now_s);
+        }
+      }
       if (pass->slot && now_s > pass->slot->t_entry_s + params_.entry_slack_s) {
         ++counters_.slots_given_up;
         release(*pass, now_s);
@@ -1160,7 +1216,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
         // there then (+ 0.5 m/s), or, if higher, at the speed from which the fastest approach
         // the laws allow (full acceleration, then braking to the turn bound) gets there then.
         // The average alone would make every turning car late: it brakes before the region.
-        const double to_entry = std::max(0.0, pass->where.entry_s_m - front());
+        const double to_entry = std::max(0.0, room_to(pass->where.entry_s_m));
         const double t_left = pass->slot->t_entry_s - now_s;
         v_target = std::min(v_target, std::max(to_entry / t_left + 0.5, slot_pace_mps(*pass, t_left)));
       }
@@ -1233,8 +1289,8 @@ void Onboard::replan(double now_s, double v_target)
     const double v_g = pass->v_limit_mps;
     const double b = params_.plan_brake_fraction * params_.a_max_mps2;
     const double stop_s = stop_point_s(pass->where);
-    const double decide_s = stop_s - (v_g * v_g / (2.0 * b) + 1.0);
-    const double to_target = decide_s - front();
+    const double decide_s = stop_s - (kinematics::braking_distance(v_g, b) + 1.0);
+    const double to_target = room_to(decide_s);
     const double t_last = priority::fastest_travel(pass->where.entry_s_m - decide_s, v_g,
                                                    trip_.v_max_mps, params_.a_max_mps2, v_g, b)
                             .time_s;
@@ -1314,6 +1370,18 @@ double Onboard::rear_cs_for_front(double s_front_m) const
 {
   return corridor_s_of(s_front_m - 0.5 * params_.length_m) -
          (0.5 * params_.length_m - params_.rear_axle_offset_m);
+}
+
+double Onboard::room_to(double s_front_m) const
+{
+  // Where the corridor cuts a corner the itinerary's arc length runs ahead of the car's
+  // travel: at a dogleg between two crossroads 1 m apart (Krems 149/139) it jumps 4.2 m while
+  // the car moves 1 m, onto the second one's entry, and a stop point measured on the
+  // itinerary alone came too late (the CI collision of 2026-12-17). The corridor's measure is
+  // taken at the front bumper: the bumper reaches the cut before the body centre (s) does.
+  // Where the corridor is the longer way round (a U-turn loop) the itinerary's is the shorter.
+  const double bumper_cs = cs_ + params_.length_m - params_.rear_axle_offset_m;
+  return std::min(s_front_m - front(), corridor_s_of(s_front_m) - bumper_cs);
 }
 
 bool Onboard::dodge_window_clear(double range_m) const
@@ -1552,7 +1620,7 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
     if (now_s < next_escape_s_) {
       return;
     }
-    const double reach = v_ * v_ / (2.0 * params_.a_max_mps2) + kBlockWatchM;
+    const double reach = kinematics::braking_distance(v_, params_.a_max_mps2) + kBlockWatchM;
     block_ = sdl_->blockage(setup_.corridor(), std::max(0.0, cs_ - kBlockBehindM), cs_ + reach);
     if (!block_) {
       dodging_ = false;  // nothing blocks any more: back to the interrupted layer
@@ -1569,7 +1637,7 @@ void Onboard::sensor_layer_step(double now_s, const std::optional<Leader> & lead
     return;
   }
   if (retest) {
-    const double brake_m = v_ * v_ / (2.0 * params_.a_max_mps2);
+    const double brake_m = kinematics::braking_distance(v_, params_.a_max_mps2);
     const bool had_block = block_.has_value();
     block_ = sdl_->blockage(setup_.corridor(), cs_, cs_ + brake_m + kBlockWatchM);
     if (!block_) {
@@ -1684,10 +1752,11 @@ void Onboard::step(double now_s, double dt_s)
   }
 
   last_step_s_ = now_s;
+  const double front_before = front();
   const auto lead = leader(now_s);
   if (lead && lead->id != last_leader_id_) {
     const double gap = lead->rear_s - front();
-    const double stop = v_ * v_ / (2.0 * params_.a_max_mps2) + params_.min_gap_m;
+    const double stop = kinematics::braking_distance(v_, params_.a_max_mps2) + params_.min_gap_m;
     if (gap < stop) {
       ++counters_.leaders_found_late;
       const auto it = appeared_s_.find(lead->id);
@@ -1725,8 +1794,10 @@ void Onboard::step(double now_s, double dt_s)
   }
   for (auto & p : passes_) {
     if (!p.done && !p.committed && front() > p.where.entry_s_m) {
-      // Only reachable through a stop law overrun; recorded so the region is released.
+      // Only reachable through a stop law overrun (or a trip that starts in the region);
+      // recorded so the region is released.
       p.committed = true;
+      counters_.stop_lines_run += front_before <= p.where.entry_s_m ? 1 : 0;
     }
     if (!p.done && p.committed && rear() > p.where.exit_s_m) {
       p.done = true;
@@ -1749,6 +1820,17 @@ void Onboard::step(double now_s, double dt_s)
   counters_.platoon_time_s = platooning_.time_following_s(now_s + dt_s);
 }
 
+void Onboard::brake_blind(double now_s, double dt_s)
+{
+  if (!departed_ || ended_) {
+    return;
+  }
+  drive(now_s, dt_s, 0.0);
+  if (v_ < kStandstillMps) {
+    counters_.stopped_time_s += dt_s;
+  }
+}
+
 void Onboard::on_ownership(const wire::CrossroadOwnership & heartbeat)
 {
   if (params_.owners != 0 && heartbeat.owner_id >= params_.owners) {
@@ -1756,6 +1838,27 @@ void Onboard::on_ownership(const wire::CrossroadOwnership & heartbeat)
     return;
   }
   ownership_.update(heartbeat);
+}
+
+std::optional<Onboard::Unheard> Onboard::unheard_by_owner(double now_s)
+{
+  // Far enough out that a car renewing its writers is heard, and ordered, before it has to
+  // stop: the owner hears every tile within 150 m of its crossroads.
+  constexpr double kHearingCheckM = 80.0;
+  const Pass * pass = departed_ && !ended_ && !trip_.dynamic_obstacle ? next_open_pass() : nullptr;
+  std::optional<std::uint32_t> owner;
+  if (pass != nullptr && room_to(pass->where.stop_s_m) < kHearingCheckM) {
+    owner = ownership_.owner_of(pass->where.node, now_s);
+  }
+  if (!owner || ownership_.hears(*owner, id()) != false) {
+    unheard_.reset();  // heard, or nobody to be heard by (an ownerless crossroad holds us anyway)
+    return std::nullopt;
+  }
+  if (!unheard_ || unheard_->owner != *owner || unheard_->crossroad != pass->where.node) {
+    unheard_ = Unheard{*owner, pass->where.node, now_s, 0.0};
+  }
+  unheard_->to_stop_m = room_to(pass->where.stop_s_m);
+  return unheard_;
 }
 
 void Onboard::on_platoon(const wire::PlatoonMessage & msg, double now_s)
@@ -1812,7 +1915,7 @@ double Onboard::platoon_speed(const Leader & lead) const
   // platoon law tracks it smoothly and the car-following bound stays a backstop.
   const double a = params_.a_max_mps2;
   const double gap = params_.min_gap_m + params_.headway_s * v_ +
-                     v_ * v_ / (2.0 * a) * (1.0 / params_.plan_brake_fraction - 1.0) + 1.0;
+                     kinematics::braking_distance(v_, a) * (1.0 / params_.plan_brake_fraction - 1.0) + 1.0;
   platoon::Formation desired;
   desired.l_m = 0.5 * st.length_m + gap + params_.length_m - params_.rear_axle_offset_m -
                 params_.platoon_d_m;

@@ -12,6 +12,9 @@ bool OwnershipTable::update(const wire::CrossroadOwnership & heartbeat)
     return false;
   }
   last_seq_[heartbeat.owner_id] = heartbeat.seq;
+  auto & heard = heard_[heartbeat.owner_id];
+  heard = heartbeat.heard;
+  std::sort(heard.begin(), heard.end());  // an owner lists them ascending; not trusted to
   const double expires_s = heartbeat.stamp_s + std::max(0.0, heartbeat.lease_s);
   for (auto it = claims_.begin(); it != claims_.end();) {
     const bool named = std::find(heartbeat.crossroads.begin(), heartbeat.crossroads.end(),
@@ -25,6 +28,15 @@ bool OwnershipTable::update(const wire::CrossroadOwnership & heartbeat)
     }
   }
   return true;
+}
+
+std::optional<bool> OwnershipTable::hears(std::uint32_t owner, std::uint32_t vehicle) const
+{
+  const auto it = heard_.find(owner);
+  if (it == heard_.end()) {
+    return std::nullopt;
+  }
+  return std::binary_search(it->second.begin(), it->second.end(), vehicle);
 }
 
 std::optional<std::uint32_t> OwnershipTable::owner_of(std::uint32_t crossroad, double now_s) const

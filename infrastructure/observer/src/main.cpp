@@ -7,6 +7,7 @@
 #include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 
 #include "coopnav/middleware/pubsub.hpp"
@@ -18,6 +19,28 @@
 namespace
 {
 using namespace coopnav;
+
+/// Every DDS entity of the observer, made anew (participant included) when it rejoins after
+/// standing still (runtime::StallWatch says why): a dropped observer that is never given its
+/// peers' writers back records nothing, and "0 collisions" says nothing.
+struct Endpoints
+{
+  Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & everywhere)
+  : participant(std::move(p)), states(*participant, everywhere), routes(*participant, everywhere),
+    orders(*participant), acks(*participant), slots(*participant), releases(*participant),
+    ownership(*participant)
+  {
+  }
+
+  mw::ParticipantPtr participant;
+  mw::Subscription<wire::VehicleState> states;
+  mw::Subscription<wire::RouteAnnouncement> routes;
+  mw::Subscription<wire::CoordinationOrder> orders;
+  mw::Subscription<wire::CoordinationAck> acks;
+  mw::Subscription<wire::SlotAssignment> slots;
+  mw::Subscription<wire::Release> releases;
+  mw::Subscription<wire::CrossroadOwnership> ownership;
+};
 
 const char * state_name(wire::LayerState s)
 {
@@ -35,8 +58,8 @@ int run_observer(const config::Config & cfg)
 {
   runtime::Fleet fleet = runtime::load_fleet(cfg);
   const std::optional<runtime::Locality> loc = runtime::load_locality(cfg, *fleet.city);
-  auto participant =
-    mw::make_participant(runtime::participant_config(cfg, "observer", runtime::Role::Observer, 0));
+  const auto participant_config = runtime::participant_config(cfg, "observer", runtime::Role::Observer, 0);
+  auto participant = mw::make_participant(participant_config);
   spdlog::info("watching {} vehicles on {}, vendor {}", fleet.trips.size(), cfg.get_string("map"),
                mw::to_string(participant->vendor()));
   // The one reader of the whole fleet: every tile (docs/ARCHITECTURE.md), by one wildcard.
@@ -46,13 +69,11 @@ int run_observer(const config::Config & cfg)
     spdlog::info("locality: reads every tile of {} m (partition '{}')", loc->tiling.tile_m(),
                  locality::Tiling::all_tiles());
   }
-  mw::Subscription<wire::VehicleState> states(*participant, everywhere);
-  mw::Subscription<wire::RouteAnnouncement> routes(*participant, everywhere);
-  mw::Subscription<wire::CoordinationOrder> orders(*participant);
-  mw::Subscription<wire::CoordinationAck> acks(*participant);
-  mw::Subscription<wire::SlotAssignment> slots(*participant);
-  mw::Subscription<wire::Release> releases(*participant);
-  mw::Subscription<wire::CrossroadOwnership> ownership(*participant);
+  std::optional<Endpoints> ep;
+  ep.emplace(std::move(participant), everywhere);
+  mw::TrafficStats traffic_before;  // of the participants before a rejoin
+  int rejoins = 0;
+  runtime::StallWatch stall_watch;
 
   std::ofstream trace, protocol;
   const std::string out_dir = cfg.get_string("run.out_dir");
@@ -102,7 +123,16 @@ int run_observer(const config::Config & cfg)
   double first_t = 0.0, last_t = 0.0;
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
-    for (const auto & s : states.take()) {
+    if (const auto stood = stall_watch.stood_still()) {
+      mw::add(traffic_before, ep->participant->stats());
+      ep.reset();  // the old participant leaves first
+      ep.emplace(mw::make_participant(participant_config), everywhere);
+      ++rejoins;
+      spdlog::warn("t={:.2f} s: the process stood still {:.1f} s (wall), long enough for its peers to "
+                   "have dropped it: rejoined the DDS domain with a new participant ({} times so far)",
+                   clock.now_s(), *stood, rejoins);
+    }
+    for (const auto & s : ep->states.take()) {
       ++n_states;
       if (!monitor.update(s)) {
         continue;
@@ -128,7 +158,7 @@ int run_observer(const config::Config & cfg)
               << "\n";
       }
     }
-    for (const auto & r : routes.take()) {
+    for (const auto & r : ep->routes.take()) {
       ++n_routes;
       nlohmann::json stretches = nlohmann::json::array();
       for (const auto & s : r.stretches) {
@@ -147,19 +177,19 @@ int run_observer(const config::Config & cfg)
                             {"a_max_mps2", r.a_max_mps2},
                             {"vehicle_length_m", r.vehicle_length_m}});
     }
-    for (const auto & o : orders.take()) {
+    for (const auto & o : ep->orders.take()) {
       ++n_orders;
       record(now, "order", {{"crossroad", o.crossroad_id}, {"owner", o.owner_id},
                             {"order_seq", o.order_seq}, {"stamp_s", o.stamp_s},
                             {"ack_deadline_s", o.ack_deadline_s}, {"vehicles", o.vehicles}});
     }
-    for (const auto & a : acks.take()) {
+    for (const auto & a : ep->acks.take()) {
       ++n_acks;
       record(now, "ack", {{"vehicle", a.vehicle_id}, {"crossroad", a.crossroad_id},
                           {"owner", a.owner_id}, {"order_seq", a.order_seq},
                           {"stamp_s", a.stamp_s}, {"accepted", a.accepted}});
     }
-    for (const auto & a : slots.take()) {
+    for (const auto & a : ep->slots.take()) {
       ++n_slots;
       nlohmann::json list = nlohmann::json::array();
       for (const auto & s : a.slots) {
@@ -170,13 +200,13 @@ int run_observer(const config::Config & cfg)
       record(now, "slots", {{"crossroad", a.crossroad_id}, {"owner", a.owner_id},
                             {"order_seq", a.order_seq}, {"stamp_s", a.stamp_s}, {"slots", list}});
     }
-    for (const auto & r : releases.take()) {
+    for (const auto & r : ep->releases.take()) {
       ++n_releases;
       record(now, "release", {{"vehicle", r.vehicle_id}, {"crossroad", r.crossroad_id},
                               {"owner", r.owner_id}, {"order_seq", r.order_seq},
                               {"stamp_s", r.stamp_s}});
     }
-    for (const auto & h : ownership.take()) {
+    for (const auto & h : ep->ownership.take()) {
       if (owners.insert(h.owner_id).second) {
         spdlog::info("owner {} announces {} crossroads", h.owner_id, h.crossroads.size());
       }
@@ -209,7 +239,8 @@ int run_observer(const config::Config & cfg)
     static_collisions.push_back({{"t_s", c.t_s}, {"vehicle", c.vehicle}, {"obstacle", c.obstacle},
                                  {"xy", {c.x_m, c.y_m}}, {"agent", c.agent}});
   }
-  nlohmann::json j = {{"vendor", mw::to_string(participant->vendor())},
+  nlohmann::json j = {{"vendor", mw::to_string(ep->participant->vendor())},
+                      {"rejoins", rejoins},
                       {"vehicles_seen", seen.size()},
                       {"vehicle_ids_seen", seen},
                       {"vehicles_ended_seen", ended.size()},
@@ -231,7 +262,8 @@ int run_observer(const config::Config & cfg)
                       {"static_collisions", monitor.static_collisions().size()},
                       {"static_collision_list", static_collisions}};
   runtime::write_output(cfg, "observer.json", j);
-  runtime::write_traffic_stats(cfg, "observer", participant->vendor(), participant->stats());
+  mw::add(traffic_before, ep->participant->stats());
+  runtime::write_traffic_stats(cfg, "observer", ep->participant->vendor(), traffic_before);
   spdlog::info("stopping: {} vehicles seen, {} ended, {} collisions", seen.size(), ended.size(),
                monitor.collisions().size());
   return runtime::kExitOk;

@@ -503,6 +503,21 @@ TEST(CrossroadOwner, IgnoresCrossroadsItDoesNotOwnAndFarVehicles)
   EXPECT_GT(owner.heartbeat(2.0, 3.0).seq, h.seq);
 }
 
+TEST(CrossroadOwner, HeartbeatListsTheVehiclesItHearsNow)
+{
+  CrossroadOwner owner(kOwner, {kCrossroad}, OwnerParams{});
+  owner.on_route(route(3, 10));
+  owner.on_state(state(3, 1, 0.0, 60.0), 0.0);  // route and a state: heard
+  owner.on_route(route(1, 11));
+  owner.on_state(state(1, 1, 0.0, 50.0), 0.0);
+  owner.on_state(state(2, 1, 0.0, 50.0), 0.0);  // a state without its route: cannot be ordered
+  owner.on_route(route(4, 12));                   // a route, no state yet
+  EXPECT_EQ(owner.heartbeat(1.0, 3.0).heard, (std::vector<std::uint32_t>{1, 3}));
+  owner.on_state(state(3, 2, 1.5, 61.0), 1.5);
+  // Vehicle 1's last state is 2.5 s old: the owner no longer hears it.
+  EXPECT_EQ(owner.heartbeat(2.5, 3.0).heard, (std::vector<std::uint32_t>{3}));
+}
+
 TEST(CrossroadOwner, ReportsContactLostWithAVehicleNearOneOfItsCrossroadsAndRegained)
 {
   CrossroadOwner owner(kOwner, {kCrossroad}, OwnerParams{});

@@ -53,6 +53,27 @@ TEST(OwnershipTable, AnOwnerWithdrawsACrossroadByNotNamingIt)
   EXPECT_TRUE(t.owns(1, 4, 10.5));
 }
 
+TEST(OwnershipTable, AVehicleIsHeardWhileTheOwnersLatestHeartbeatListsIt)
+{
+  OwnershipTable t;
+  EXPECT_FALSE(t.hears(1, 3).has_value()) << "no heartbeat of owner 1 yet";
+  auto h = heartbeat(1, 1, 10.0, {3});
+  h.heard = {7, 3};  // not ascending: the table does not rely on the sender's order
+  ASSERT_TRUE(t.update(h));
+  EXPECT_EQ(t.hears(1, 3), true);
+  EXPECT_EQ(t.hears(1, 7), true);
+  EXPECT_EQ(t.hears(1, 5), false);
+  EXPECT_FALSE(t.hears(2, 3).has_value());
+  auto later = heartbeat(1, 2, 10.5, {3});
+  later.heard = {7};
+  t.update(later);
+  EXPECT_EQ(t.hears(1, 3), false);
+  auto stale = heartbeat(1, 1, 9.0, {3});
+  stale.heard = {3, 5};
+  EXPECT_FALSE(t.update(stale));
+  EXPECT_EQ(t.hears(1, 5), false) << "a stale heartbeat's list is not taken";
+}
+
 TEST(OwnershipTable, ANewerClaimOfAnotherOwnerTakesOver)
 {
   OwnershipTable t;

@@ -3,7 +3,9 @@
 
 // What the onboard tests play instead of the infrastructure: an owner of every crossroad and
 // a granter of slots.
+#include <algorithm>
 #include <cstdint>
+#include <map>
 #include <vector>
 
 #include "coopnav/map/city_map.hpp"
@@ -37,9 +39,12 @@ inline void own_city(Onboard & car, const map::CityMap & city, std::uint32_t own
   car.on_ownership(coopnav::testing::heartbeat(owner, 1, 0.0, crossroads, 1e9));
 }
 
-// A stand-in for the crossroad owners: once the car is within 40 m of its next crossroad and
-// holds no slot there, a slot opening at its earliest arrival (as an owner computes it, at
-// full acceleration) for 30 s. A slot given back is granted again the same way.
+// A stand-in for the crossroad owners: for every crossroad within 40 m ahead that the car
+// does not report holding a slot for (owners order every car in range, and a car decides two
+// crossroads a few metres apart together), a slot opening at its earliest arrival (as an owner
+// computes it, at full acceleration, along the itinerary) for 30 s. Like an owner's, a slot
+// stays as given until it has lapsed (the car entered neither within 2 s of its opening, or
+// gave it back): then it is granted again the same way.
 class SlotGranter
 {
 public:
@@ -52,28 +57,44 @@ public:
       if (to_entry <= 0.0) {
         continue;
       }
-      if (to_entry < 40.0 && held != pass.node) {
-        wire::SlotAssignment a;
-        a.crossroad_id = pass.node;
-        a.owner_id = 0;
-        a.order_seq = ++seq_;
-        a.stamp_s = now_s;
-        wire::Slot slot;
-        slot.vehicle_id = car.id();
-        slot.t_entry_s = now_s + priority::fastest_travel(to_entry, car.v_mps(),
-                                                          car.car_params().v_max_mps,
-                                                          car.car_params().a_max_mps2)
-                                   .time_s;
-        slot.t_exit_s = slot.t_entry_s + 30.0;
-        a.slots.push_back(slot);
-        car.on_slots(a, now_s);
+      if (to_entry >= 40.0) {
+        return;
       }
-      return;  // only the next crossroad
+      const auto given = opens_s_.find(pass.node);
+      if (held == pass.node || (given != opens_s_.end() && now_s <= given->second + kLapseS &&
+                                held != wire::kNone)) {
+        continue;
+      }
+      wire::SlotAssignment a;
+      a.crossroad_id = pass.node;
+      a.owner_id = 0;
+      a.order_seq = ++seq_;
+      a.stamp_s = now_s;
+      wire::Slot slot;
+      slot.vehicle_id = car.id();
+      slot.t_entry_s = now_s + priority::fastest_travel(to_entry, car.v_mps(),
+                                                        car.car_params().v_max_mps,
+                                                        car.car_params().a_max_mps2)
+                                 .time_s;
+      const auto late = opens_no_earlier_.find(pass.node);
+      if (late != opens_no_earlier_.end()) {
+        slot.t_entry_s = std::max(slot.t_entry_s, late->second);
+      }
+      slot.t_exit_s = slot.t_entry_s + 30.0;
+      a.slots.push_back(slot);
+      car.on_slots(a, now_s);
+      opens_s_[pass.node] = slot.t_entry_s;
     }
   }
 
+  /// The crossroad's slots open no earlier than t_s (another car's slot comes first).
+  void hold_back(std::uint32_t crossroad, double t_s) { opens_no_earlier_[crossroad] = t_s; }
+
 private:
+  static constexpr double kLapseS = 2.0;
   std::uint64_t seq_{0};
+  std::map<std::uint32_t, double> opens_s_;
+  std::map<std::uint32_t, double> opens_no_earlier_;
 };
 
 }  // namespace coopnav::vehicle::test

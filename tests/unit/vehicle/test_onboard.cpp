@@ -376,6 +376,57 @@ TEST(Onboard, OrdersAndSlotsOnlyFromTheCrossroadsOwner)
   EXPECT_FALSE(car.on_order(order(node, 4, {me}, 1), 3.5)) << "the lease lapsed at 3 s";
 }
 
+// A car near a crossroad whose owner's heartbeats do not list it among the vehicles it hears
+// knows it cannot be ordered there (its process then makes its writers anew); listed, it is
+// heard; a dynamic obstacle is ordered by nobody and watches nothing.
+TEST(Onboard, KnowsWhenTheCrossroadsOwnerDoesNotHearIt)
+{
+  const OnboardParams params;
+  auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, params);
+  const auto & first = car.itinerary().crossroads().front();
+  const std::uint32_t me = trip.vehicle_id;
+  auto unlisted = heartbeat(0, 1, 0.0, {first.node}, 1e9);
+  unlisted.heard = {me + 1};
+  car.on_ownership(unlisted);
+  EXPECT_FALSE(car.unheard_by_owner(0.0)) << "not departed: nothing published to be heard by";
+  std::optional<double> first_unheard;
+  double to_stop = 0.0;
+  for (int k = 0; k < static_cast<int>(20.0 / kDt); ++k) {
+    const double now = k * kDt;
+    car.step(now, kDt);
+    if (const auto u = car.unheard_by_owner(now + kDt)) {
+      EXPECT_EQ(u->owner, 0u);
+      EXPECT_EQ(u->crossroad, first.node);
+      EXPECT_LT(u->to_stop_m, 80.0);
+      if (!first_unheard) {
+        first_unheard = u->since_s;
+      }
+      EXPECT_DOUBLE_EQ(u->since_s, *first_unheard) << "unheard since the first look, not since now";
+      to_stop = u->to_stop_m;
+    }
+  }
+  ASSERT_TRUE(first_unheard);
+  EXPECT_LT(to_stop, 1.0) << "the car, never ordered, stands at the stop line";
+  auto listed = heartbeat(0, 2, 20.0, {first.node}, 1e9);
+  listed.heard = {me - 1, me, me + 1};
+  car.on_ownership(listed);
+  EXPECT_FALSE(car.unheard_by_owner(20.0));
+  auto dropped = heartbeat(0, 3, 21.0, {first.node}, 1e9);
+  car.on_ownership(dropped);
+  const auto again = car.unheard_by_owner(21.0);
+  ASSERT_TRUE(again);
+  EXPECT_DOUBLE_EQ(again->since_s, 21.0);
+
+  trip.dynamic_obstacle = true;
+  Onboard obstacle(grid3(), trip, params);
+  obstacle.on_ownership(unlisted);
+  for (int k = 0; k < static_cast<int>(10.0 / kDt); ++k) {
+    obstacle.step(k * kDt, kDt);
+    EXPECT_FALSE(obstacle.unheard_by_owner((k + 1) * kDt));
+  }
+}
+
 // A slot table older than the one taken (late or reordered), or one with an impossible slot,
 // changes nothing: the car enters in the slot of the newest sane table, never before.
 TEST(Onboard, StaleOrImpossibleSlotTablesAreIgnored)
@@ -725,6 +776,7 @@ TEST(OnboardCar, DrivesWholeTripsOnTheBuiltInCity)
     ASSERT_TRUE(run.arrived);
     EXPECT_GE(run.trip_s, run.free_flow_s - kDt) << "never faster than alone at top speed";
     EXPECT_EQ(run.bound_violations, 0);
+    EXPECT_EQ(run.counters.stop_lines_run, 0) << "entered a crossroad region it had not decided to";
     EXPECT_LT(run.counters.lateral_max_m, 0.3);
     EXPECT_LT(*std::max_element(run.lateral_m.begin(), run.lateral_m.end()), 0.3);
     EXPECT_GT(run.counters.plans, 0);
@@ -764,6 +816,7 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
     ASSERT_TRUE(run.arrived);
     EXPECT_GE(run.trip_s, run.free_flow_s - kDt) << "never faster than alone at top speed";
     EXPECT_EQ(run.bound_violations, 0);
+    EXPECT_EQ(run.counters.stop_lines_run, 0) << "entered a crossroad region it had not decided to";
     lateral.insert(lateral.end(), run.lateral_m.begin(), run.lateral_m.end());
     street_offset.insert(street_offset.end(), run.street_offset_m.begin(), run.street_offset_m.end());
     steering += run.max_abs_phi > 0.3 ? 1 : 0;
@@ -780,6 +833,7 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
     ASSERT_TRUE(run.arrived);
     EXPECT_GE(run.trip_s, run.free_flow_s - kDt);
     EXPECT_EQ(run.bound_violations, 0);
+    EXPECT_EQ(run.counters.stop_lines_run, 0) << "entered a crossroad region it had not decided to";
   }
   EXPECT_LT(quantile(lateral, 0.5), 0.05);
   EXPECT_LT(quantile(lateral, 0.95), 0.2);
@@ -796,6 +850,70 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
   EXPECT_LT(quantile(street_offset, 0.99), 0.8);
   EXPECT_LT(quantile(street_offset, 1.0), 1.6);
   EXPECT_GE(steering, 30);
+}
+
+// Krems crossroads 149 and 139 lie 1 m apart on a dogleg that the corridor cuts: the
+// itinerary arc length of the body jumps 4.2 m there while the car moves 1 m, from before
+// 149's region onto 139's entry. A car that has 149's slot but must wait for 139's (another
+// car crosses there first) cannot wait between the two: it would stand in 149's region, with
+// its front bumper nearest the polygon past 139's entry (measured: 1.25 m past, stopped at
+// 139's stop line). So it decides both together and waits before 149. Before, its stop law
+// for 139, measured along the itinerary alone, could come too late once in 149 (the CI
+// collision of 2026-12-17: the front counted as past 139's entry undecided).
+TEST(OnboardCar, DecidesTwoCrossroadsACarLengthApartTogether)
+{
+  const std::string path = coopnav::testing::shared_map("krems.osm");
+  if (path.empty()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const map::CityMap city = map::load_city(path);
+  scenario::ScenarioParams p;
+  p.vehicles = 50;
+  p.max_route_m = 800.0;
+  scenario::Trip trip = scenario::make_trips(city, p)[2];
+  trip.depart_s = 0.0;
+  const OnboardParams params;
+  Onboard car(city, trip, params);
+  own_all(car);
+  const auto & passes = car.itinerary().crossroads();
+  const auto at = [&](std::uint32_t node) {
+    return std::find_if(passes.begin(), passes.end(), [&](const auto & c) { return c.node == node; });
+  };
+  ASSERT_NE(at(149), passes.end()) << "the scenario changed: pick the trip through the dogleg";
+  ASSERT_EQ(std::next(at(149)), at(139));
+  const double entry_149 = at(149)->entry_s_m;
+  const double entry_139 = at(139)->entry_s_m;
+  ASSERT_LT(entry_139 - at(149)->exit_s_m, 2.0);
+  constexpr double kOpens = 90.0;  // alone, the car is at 149 after about 62 s
+  SlotGranter owner;
+  owner.hold_back(139, kOpens);
+  double front_before_slot = 0.0;
+  double bumper_waiting = 0.0;
+  double waited_s = 0.0;
+  for (int k = 0; k < static_cast<int>(400.0 / kDt) && !car.ended(); ++k) {
+    const double now = k * kDt;
+    owner.before_step(car, now);
+    car.step(now, kDt);
+    if (now + kDt >= kOpens || car.s_m() < entry_149 - 40.0) {
+      continue;
+    }
+    front_before_slot = std::max(front_before_slot, car.s_m() + 0.5 * params.length_m);
+    if (car.v_mps() < 0.05) {
+      const auto & st = car.car_state();
+      const double ahead = params.length_m - params.rear_axle_offset_m;
+      const core::Vec2 bumper{st.x_m + ahead * std::cos(st.theta_rad),
+                              st.y_m + ahead * std::sin(st.theta_rad)};
+      bumper_waiting = std::max(
+        bumper_waiting, car.itinerary().project(bumper, entry_149 - 40.0, entry_139 + 10.0));
+      waited_s += kDt;
+    }
+  }
+  EXPECT_TRUE(car.ended());
+  EXPECT_GT(waited_s, 10.0) << "it waits for 139's slot";
+  EXPECT_LT(bumper_waiting, entry_149) << "waiting, its bumper is out of both regions";
+  EXPECT_LT(front_before_slot, entry_139);
+  EXPECT_EQ(car.counters().stop_lines_run, 0);
+  EXPECT_GE(car.counters().crossings_decided_together, 1);
 }
 
 // A slot that opens later than the car could arrive: fixed-t_g Tiji (CDL) brings it at its

@@ -73,6 +73,8 @@ public:
     std::vector<wire::SlotAssignment> slots;
   };
   Outbox step(double now_s);
+  /// The crossroads we own, and the vehicles we hear now (fresh state and its route): a car
+  /// near one of ours that is not listed knows it cannot be ordered, and renews its writers.
   wire::CrossroadOwnership heartbeat(double now_s, double lease_s);
 
   const OwnerCounters & counters() const { return counters_; }

@@ -91,6 +91,12 @@ struct OnboardCounters
   int heartbeats_rejected{0};  ///< from an id that is no configured owner (OnboardParams::owners)
   int slots_given_up{0};    ///< slots not met and handed back
   int crossings{0};         ///< crossroads crossed with a slot
+  /// Commitments to two or more crossroads at once (a stop line the car could not stop
+  /// before once in the region before it; Onboard::decided_with).
+  int crossings_decided_together{0};
+  /// Regions the front entered without having decided to (a stop law that could not hold);
+  /// each is a fault of the laws, however it ends.
+  int stop_lines_run{0};
   /// Crossroads where it was coordinated with others (the thesis's "crossroad coordination":
   /// an order naming several vehicles, or a slot table with another slot within
   /// kConflictWindowS of ours). A crossing alone still needs a slot but is not counted.
@@ -235,6 +241,10 @@ public:
 
   /// Advances the car from now_s by dt_s.
   void step(double now_s, double dt_s);
+  /// Advances the car from now_s by dt_s under full braking along its plan, deciding nothing:
+  /// its emergency stop while its control loop stalled (what the others assume of a car that
+  /// fell silent).
+  void brake_blind(double now_s, double dt_s);
 
   bool departed() const { return departed_; }
   bool ended() const { return ended_; }
@@ -263,6 +273,19 @@ public:
     double heard_for_s{0.0}; ///< since its states (re)appeared in our traffic picture
   };
   const std::optional<LateLeader> & late_leader() const { return late_leader_; }
+  /// The owner of the next crossroad to coordinate, while the car's front is within
+  /// kHearingCheckM of its stop line and that owner's heartbeats do not list the car among
+  /// those it hears: it cannot order us, and without an order we wait at the stop line for
+  /// good (a Krems CI run: a late-started car stood there for the rest of the run). Watched
+  /// after each step; nullopt while the owner hears us, or no such crossroad is near.
+  struct Unheard
+  {
+    std::uint32_t owner{0};
+    std::uint32_t crossroad{0};
+    double since_s{0.0};    ///< unheard since (sim s)
+    double to_stop_m{0.0};  ///< from our front bumper to the stop line now
+  };
+  std::optional<Unheard> unheard_by_owner(double now_s);
   const Platooning & platooning() const { return platooning_; }
   const map::Itinerary & itinerary() const { return itinerary_; }
   double departure_s() const { return departure_s_; }
@@ -365,6 +388,9 @@ private:
   void reroute_around(std::size_t index, double now_s);
   double front() const { return s_ + 0.5 * params_.length_m; }
   double rear() const { return s_ - 0.5 * params_.length_m; }
+  /// How far the front still drives to reach itinerary arc length s: the shorter of the
+  /// itinerary's and the corridor's measure (negative once past it).
+  double room_to(double s_front_m) const;
   Pass * next_pass();
   /// The first pass neither committed to nor done: the next stop line that must hold.
   Pass * next_open_pass();
@@ -414,6 +440,10 @@ private:
   /// Its inverse: the corridor arc length where the corridor reaches itinerary arc length s.
   double corridor_s_of(double s_m) const;
   bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const;
+  /// `open` and the passes after it whose stop points the car could no longer stop before
+  /// once committed to `open` at its speed now, and the one after `open` if its stop point is
+  /// less than a car length past `open`'s entry along the corridor: decided together.
+  std::vector<Pass *> decided_with(Pass & open, double dt_s);
   /// The guards of the stretches where the corridor takes the body out of its lane.
   std::vector<LaneExitGuard> make_lane_exit_guards() const;
   /// Bodies of cars driving the lanes beside ours (tg adjacency) over their own lane exits
@@ -471,6 +501,7 @@ private:
   std::uint32_t last_leader_id_{wire::kNone};
   bool hold_departure_{false};
   std::optional<LateLeader> late_leader_;
+  std::optional<Unheard> unheard_;
   std::vector<wire::Release> releases_;
   OnboardCounters counters_;
   Platooning platooning_;

@@ -78,6 +78,23 @@ struct TopicCounters
 };
 using TrafficStats = std::map<std::string, TopicCounters>;  ///< by topic short name
 
+/// Adds `more` into `into`, topic by topic (a process that made its participant anew).
+inline void add(TrafficStats& into, const TrafficStats& more)
+{
+  for (const auto& [topic, c] : more) {
+    auto& t = into[topic];
+    t.sent += c.sent;
+    t.write_errors += c.write_errors;
+    t.received += c.received;
+    t.delivered += c.delivered;
+    t.dropped += c.dropped;
+    t.delayed += c.delayed;
+    t.duplicated += c.duplicated;
+    t.reordered += c.reordered;
+    t.invalid += c.invalid;
+  }
+}
+
 /// One DDS domain participant of one vendor.
 ///
 /// Thread-safety: not thread-safe; a process uses its participant from one thread (the

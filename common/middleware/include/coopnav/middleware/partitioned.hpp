@@ -38,6 +38,9 @@ public:
       it = keep.count(it->first) != 0 ? std::next(it) : writers_.erase(it);
     }
   }
+  /// Deletes every writer: the next prepare() or publish() makes it anew, with a new GUID that
+  /// every reader discovers afresh (the repair of a match that never happened).
+  void renew() { writers_.clear(); }
   std::size_t writers() const { return writers_.size(); }
   /// Readers matched by the writer of `partition` (0 if it has none).
   int matched_readers(const std::string& partition) const

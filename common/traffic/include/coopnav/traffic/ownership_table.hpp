@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <vector>
 
 #include "coopnav/wire/messages.hpp"
 
@@ -36,6 +37,10 @@ public:
 
   std::size_t crossroads_known() const { return claims_.size(); }
 
+  /// Whether `owner`'s latest heartbeat lists `vehicle` among those it hears; nullopt if no
+  /// heartbeat of that owner arrived yet.
+  std::optional<bool> hears(std::uint32_t owner, std::uint32_t vehicle) const;
+
 private:
   struct Claim
   {
@@ -45,6 +50,7 @@ private:
   };
   std::map<std::uint32_t, Claim> claims_;            // by crossroad
   std::map<std::uint32_t, std::uint64_t> last_seq_;  // by owner
+  std::map<std::uint32_t, std::vector<std::uint32_t>> heard_;  // by owner, ascending
 };
 
 }  // namespace coopnav::traffic
