@@ -13,6 +13,7 @@
 #include "coopnav/runtime/fleet.hpp"
 #include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/process.hpp"
+#include "coopnav/runtime/rejoining.hpp"
 #include "coopnav/traffic/ownership_table.hpp"
 
 namespace
@@ -21,7 +22,7 @@ namespace
 using namespace coopnav;
 
 /// Every DDS entity of the owner process, made anew (participant included) when it rejoins
-/// after standing still (runtime::StallWatch says why).
+/// after standing still (runtime::Rejoining says why).
 struct Endpoints
 {
   Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & heard, bool standby)
@@ -110,11 +111,9 @@ int run_infrastructure(const config::Config & cfg)
     spdlog::info("locality: reads {} tiles of {} m around its crossroads", near_mine.size(),
                  loc->tiling.tile_m());
   }
-  std::optional<Endpoints> ep;
-  ep.emplace(std::move(participant), heard, standby);
-  mw::TrafficStats traffic_before;  // of the participants before a rejoin
-  int rejoins = 0;
-  runtime::StallWatch stall_watch;
+  runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
+    return std::make_unique<Endpoints>(std::move(p), heard, standby);
+  });
 
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
@@ -128,15 +127,8 @@ int run_infrastructure(const config::Config & cfg)
   const double started_s = clock.now_s();
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
-    if (const auto stood = stall_watch.stood_still()) {
-      mw::add(traffic_before, ep->participant->stats());
-      ep.reset();  // the old participant leaves first
-      ep.emplace(mw::make_participant(participant_config), heard, standby);
-      ++rejoins;
+    if (ep.rejoin_if_stalled(clock.now_s())) {
       next_heartbeat = clock.now_s();  // announce our crossroads at once
-      spdlog::warn("t={:.2f} s: the process stood still {:.1f} s (wall), long enough for its peers to "
-                   "have dropped it: rejoined the DDS domain with a new participant ({} times so far)",
-                   clock.now_s(), *stood, rejoins);
     }
     if (ep->ownership) {
       for (const auto & h : ep->ownership->take()) {
@@ -206,7 +198,7 @@ int run_infrastructure(const config::Config & cfg)
                c.decisions, c.orders_evaluated);
   nlohmann::json j = {{"owner_id", index},
                       {"vendor", mw::to_string(ep->participant->vendor())},
-                      {"rejoins", rejoins},
+                      {"rejoins", ep.rejoins()},
                       {"standby", standby},
                       {"crossroads", owner.crossroads().size()},
                       {"taken_over", standby ? owner.crossroads().size() : 0},
@@ -227,8 +219,7 @@ int run_infrastructure(const config::Config & cfg)
                       {"contacts_lost", c.contacts_lost},
                       {"control_ticks_missed", ticker.missed()}};
   runtime::write_output(cfg, "infrastructure/" + name + ".json", j);
-  mw::add(traffic_before, ep->participant->stats());
-  runtime::write_traffic_stats(cfg, name, ep->participant->vendor(), traffic_before);
+  runtime::write_traffic_stats(cfg, name, ep->participant->vendor(), ep.traffic());
   return runtime::kExitOk;
 }
 

@@ -15,6 +15,7 @@
 #include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/planning_params.hpp"
 #include "coopnav/runtime/process.hpp"
+#include "coopnav/runtime/rejoining.hpp"
 #include "coopnav/vehicle/discovery_gate.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 
@@ -31,7 +32,7 @@ constexpr double kMaxCatchUpS = 30.0;
 constexpr double kRenewUnheardAfterS = 5.0;
 
 /// Every DDS entity of the vehicle process, made anew (participant included) when it rejoins
-/// (runtime::StallWatch says why). In a vehicle that stood still, new endpoints on the old
+/// (runtime::Rejoining says why). In a vehicle that stood still, new endpoints on the old
 /// participant brought back some peers, not all; without the rejoin, the car behind once
 /// drove into the stalled car when its 30 s memory of the silent car ran out.
 struct Endpoints
@@ -180,10 +181,9 @@ int run_vehicle(const config::Config & cfg)
     hood->update(itinerary.position(onboard.s_m()));
   }
   const auto heard = [&] { return hood ? hood->partitions() : std::vector<std::string>{}; };
-  std::optional<Endpoints> ep;
-  ep.emplace(std::move(participant), on_itinerary, heard());
-  mw::TrafficStats traffic_before;  // of the participants before a rejoin
-  int rejoins = 0;
+  runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
+    return std::make_unique<Endpoints>(std::move(p), on_itinerary, heard());
+  });
   // Discovery runs from here on. The deploy script sets sim time 0 once every process has had
   // time to start and discover the others; a process that made its endpoints only after that
   // (started late on a loaded host) departs only once discovery around it has settled.
@@ -231,28 +231,21 @@ int run_vehicle(const config::Config & cfg)
   int writers_renewed = 0;
   double renewed_s = -1e300;
   int unheard_streak = 0;  // renewals since the owner last listed us
-  runtime::StallWatch stall_watch;
   bool dodging = false;
   std::uint32_t route_seq = onboard.route_seq();
   int result = runtime::kExitFailure;
   std::string outcome = "stopped";
-  const auto rejoin = [&](double now, const std::string & why) {
-    mw::add(traffic_before, ep->participant->stats());
-    ep.reset();  // the old participant leaves first
-    ep.emplace(mw::make_participant(participant_config), on_itinerary, heard());
-    ++rejoins;
+  // After a rejoin: the state writers of the tiles ahead, and our route and state at once.
+  const auto announce_anew = [&](double now) {
     state_partition(onboard.s_m());
     ep->route_pub->publish(onboard.route_message(now));
     next_route_s = now + route_period;
     next_state_s = now;
-    spdlog::warn("t={:.2f} s: {}: rejoined the DDS domain with a new participant ({} times so far)",
-                 now, why, rejoins);
   };
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
-    if (const auto stood = stall_watch.stood_still()) {
-      rejoin(clock.now_s(), fmt::format("the process stood still {:.1f} s (wall), long enough for its "
-                                        "peers to have dropped it", *stood));
+    if (ep.rejoin_if_stalled(clock.now_s())) {
+      announce_anew(clock.now_s());
     }
     if (onboard.departed() && !onboard.ended() && now - car_time_s > kMaxStepS) {
       // The process did not run for a while (a Fast DDS vehicle of a Krems run stood 7 s on the
@@ -374,7 +367,8 @@ int run_vehicle(const config::Config & cfg)
         spdlog::warn("t={:.1f} s: {}; state and route writers made anew ({} state readers matched "
                      "before)", now, why, matched_before);
       } else {
-        rejoin(now, why);
+        ep.rejoin(now, why);
+        announce_anew(now);
       }
     }
     if (!onboard.cut_off().empty()) {
@@ -480,7 +474,7 @@ int run_vehicle(const config::Config & cfg)
                       {"crossings_decided_together", c.crossings_decided_together},
                       {"stop_lines_run", c.stop_lines_run},
                       {"writers_renewed", writers_renewed},
-                      {"rejoins", rejoins},
+                      {"rejoins", ep.rejoins()},
                       {"crossroad_coordinations", c.crossroad_coordinations},
                       {"crossroads_ordered", c.crossroads_ordered},
                       {"coordination_time_s", c.coordination_time_s},
@@ -522,8 +516,7 @@ int run_vehicle(const config::Config & cfg)
                       {"neighbourhood_changes", ep->states.changes()},
                       {"state_writers", ep->state_pub.writers()}};
   runtime::write_output(cfg, "vehicles/" + name + ".json", j);
-  mw::add(traffic_before, ep->participant->stats());
-  runtime::write_traffic_stats(cfg, name, ep->participant->vendor(), traffic_before);
+  runtime::write_traffic_stats(cfg, name, ep->participant->vendor(), ep.traffic());
   return result;
 }
 

@@ -15,13 +15,14 @@
 #include "coopnav/runtime/fleet.hpp"
 #include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/process.hpp"
+#include "coopnav/runtime/rejoining.hpp"
 
 namespace
 {
 using namespace coopnav;
 
 /// Every DDS entity of the observer, made anew (participant included) when it rejoins after
-/// standing still (runtime::StallWatch says why): a dropped observer that is never given its
+/// standing still (runtime::Rejoining says why): a dropped observer that is never given its
 /// peers' writers back records nothing, and "0 collisions" says nothing.
 struct Endpoints
 {
@@ -69,11 +70,9 @@ int run_observer(const config::Config & cfg)
     spdlog::info("locality: reads every tile of {} m (partition '{}')", loc->tiling.tile_m(),
                  locality::Tiling::all_tiles());
   }
-  std::optional<Endpoints> ep;
-  ep.emplace(std::move(participant), everywhere);
-  mw::TrafficStats traffic_before;  // of the participants before a rejoin
-  int rejoins = 0;
-  runtime::StallWatch stall_watch;
+  runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
+    return std::make_unique<Endpoints>(std::move(p), everywhere);
+  });
 
   std::ofstream trace, protocol;
   const std::string out_dir = cfg.get_string("run.out_dir");
@@ -123,15 +122,7 @@ int run_observer(const config::Config & cfg)
   double first_t = 0.0, last_t = 0.0;
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
-    if (const auto stood = stall_watch.stood_still()) {
-      mw::add(traffic_before, ep->participant->stats());
-      ep.reset();  // the old participant leaves first
-      ep.emplace(mw::make_participant(participant_config), everywhere);
-      ++rejoins;
-      spdlog::warn("t={:.2f} s: the process stood still {:.1f} s (wall), long enough for its peers to "
-                   "have dropped it: rejoined the DDS domain with a new participant ({} times so far)",
-                   clock.now_s(), *stood, rejoins);
-    }
+    ep.rejoin_if_stalled(clock.now_s());
     for (const auto & s : ep->states.take()) {
       ++n_states;
       if (!monitor.update(s)) {
@@ -240,7 +231,7 @@ int run_observer(const config::Config & cfg)
                                  {"xy", {c.x_m, c.y_m}}, {"agent", c.agent}});
   }
   nlohmann::json j = {{"vendor", mw::to_string(ep->participant->vendor())},
-                      {"rejoins", rejoins},
+                      {"rejoins", ep.rejoins()},
                       {"vehicles_seen", seen.size()},
                       {"vehicle_ids_seen", seen},
                       {"vehicles_ended_seen", ended.size()},
@@ -262,8 +253,7 @@ int run_observer(const config::Config & cfg)
                       {"static_collisions", monitor.static_collisions().size()},
                       {"static_collision_list", static_collisions}};
   runtime::write_output(cfg, "observer.json", j);
-  mw::add(traffic_before, ep->participant->stats());
-  runtime::write_traffic_stats(cfg, "observer", ep->participant->vendor(), traffic_before);
+  runtime::write_traffic_stats(cfg, "observer", ep->participant->vendor(), ep.traffic());
   spdlog::info("stopping: {} vehicles seen, {} ended, {} collisions", seen.size(), ended.size(),
                monitor.collisions().size());
   return runtime::kExitOk;

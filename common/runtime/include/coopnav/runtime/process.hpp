@@ -67,32 +67,6 @@ mw::Vendor resolve_vendor(const config::Config& cfg, Role role, int index);
 /// fault seed is mixed with role and index so processes draw independent fault streams.
 mw::ParticipantConfig participant_config(const config::Config& cfg, const std::string& name, Role role, int index);
 
-/// \brief Tells a main loop that stood still long enough for its peers to have dropped its
-/// participant, which then rejoins the domain with a new one (its endpoints made anew).
-///
-/// Peers drop a participant not announced for 10 s (the lease of both vendors here; announced
-/// every 3 s), so a loop that stood 6 s of wall time may have been dropped. Once dropped, a
-/// peer may take the participant back after the stall but not its endpoints: measured with a
-/// Fast DDS vehicle of a mixed fleet SIGSTOPped for 18 s, some peers never heard it again in
-/// 3 runs of 4. A new participant is a stranger to every peer, discovered from scratch.
-class StallWatch
-{
-public:
-  static constexpr double kRejoinAfterS = 6.0;
-
-  /// The wall seconds since the last call, if longer than kRejoinAfterS.
-  std::optional<double> stood_still()
-  {
-    const auto now = std::chrono::steady_clock::now();
-    const double stood = std::chrono::duration<double>(now - last_).count();
-    last_ = now;
-    return stood > kRejoinAfterS ? std::optional<double>(stood) : std::nullopt;
-  }
-
-private:
-  std::chrono::steady_clock::time_point last_{std::chrono::steady_clock::now()};
-};
-
 /// Writes this process's traffic counters to run.out_dir/stats/<name>.json (if out_dir set).
 void write_traffic_stats(const config::Config& cfg, const std::string& name, mw::Vendor vendor,
                          const mw::TrafficStats& stats);
