@@ -400,6 +400,7 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "infrastructure_processes": cfg["fleet.infrastructure"],
         "standby_owners": cfg["fleet.standby_owners"],
         "crossroads_taken_over": sum(o.get("taken_over", 0) for o in owners),
+        "crossroads_given_up": sum(o.get("given_up", 0) for o in owners),
         "processes_started": len(codes),
         "arrived": len(arrived),
         "arrived_dynamic": sum(1 for v in dynamic if v["arrived"]),
@@ -498,8 +499,9 @@ def print_table(s, out):
         ("map", s["map"]),
         ("vehicles (agents + dynamic)", f"{s['vehicles']} ({s['agents']} + {s['dynamic_obstacles']})"),
         ("infrastructure processes", f"{s['infrastructure_processes']}" +
-         (f" + {s['standby_owners']} standby ({s['crossroads_taken_over']} crossroads taken over)"
-          if s["standby_owners"] else "")),
+         (f" + {s['standby_owners']} standby" if s["standby_owners"] else "") +
+         (f" ({s['crossroads_taken_over']} crossroads taken over, {s['crossroads_given_up']} given up)"
+          if s["crossroads_taken_over"] or s["crossroads_given_up"] else "")),
         ("processes started", s["processes_started"]),
         ("agents arrived", f"{s['arrived']}/{s['agents']}"),
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),

@@ -21,18 +21,17 @@ namespace
 
 using namespace coopnav;
 
+constexpr double kRejoinDiscoveryS = 5.0;  // sim s
+
 /// Every DDS entity of the owner process, made anew (participant included) when it rejoins
 /// after standing still (runtime::Rejoining says why).
 struct Endpoints
 {
-  Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & heard, bool standby)
+  Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & heard)
   : participant(std::move(p)), order_pub(*participant), slot_pub(*participant),
     ownership_pub(*participant), states(*participant, heard), routes(*participant, heard),
-    acks(*participant), releases(*participant)
+    acks(*participant), releases(*participant), ownership(*participant)
   {
-    if (standby) {
-      ownership.emplace(*participant);  // a standby watches the owners' heartbeats
-    }
   }
 
   mw::ParticipantPtr participant;
@@ -43,7 +42,9 @@ struct Endpoints
   mw::Subscription<wire::RouteAnnouncement> routes;
   mw::Subscription<wire::CoordinationAck> acks;
   mw::Subscription<wire::Release> releases;
-  std::optional<mw::Subscription<wire::CrossroadOwnership>> ownership;
+  // Every owner hears the others: a standby to take over silent owners' crossroads, all of
+  // them to give up a crossroad that a higher id holds too.
+  mw::Subscription<wire::CrossroadOwnership> ownership;
 };
 
 double percentile(std::vector<double> v, double q)
@@ -112,7 +113,7 @@ int run_infrastructure(const config::Config & cfg)
                  loc->tiling.tile_m());
   }
   runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
-    return std::make_unique<Endpoints>(std::move(p), heard, standby);
+    return std::make_unique<Endpoints>(std::move(p), heard);
   });
 
   const core::SimClock clock = runtime::make_clock(cfg);
@@ -122,34 +123,66 @@ int run_infrastructure(const config::Config & cfg)
   const double lease_s = 4.0 * heartbeat_period * clock.time_scale();
   traffic::OwnershipTable table;
   std::map<std::uint32_t, double> ownerless_since;
-  const double takeover_after_s =
-    (1.0 + static_cast<double>(static_cast<int>(index) - owners)) * cfg.get_double("infrastructure.takeover_s");
-  const double started_s = clock.now_s();
+  int taken_over = 0;  // crossroads adopted
+  int given_up = 0;
+  // Standby j waits (1 + j) takeover_s; an owner taking back its own share waits for every
+  // standby first, so that it does not contend with one.
+  const double takeover_s = cfg.get_double("infrastructure.takeover_s");
+  const double takeover_after_s = standby ? (1.0 + static_cast<double>(static_cast<int>(index) - owners)) * takeover_s
+                                          : (1.0 + static_cast<double>(standbys)) * takeover_s;
+  // Nothing is taken over before every owner could have been heard: two leases from the
+  // start; after a rejoin, also the new participant's discovery (0.3 to 3 s measured, 12 cars).
+  double joined_s = clock.now_s();
+  double hear_all_after_s = 2.0 * lease_s;
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
-    if (ep.rejoin_if_stalled(clock.now_s())) {
-      next_heartbeat = clock.now_s();  // announce our crossroads at once
-    }
-    if (ep->ownership) {
-      for (const auto & h : ep->ownership->take()) {
-        if (h.owner_id != index) {
-          table.update(h);
+    if (const auto stood_wall_s = ep.rejoin_if_stalled(now)) {
+      joined_s = clock.now_s();  // `now` is the tick due before the stall
+      hear_all_after_s = 2.0 * lease_s + kRejoinDiscoveryS;
+      next_heartbeat = now;  // announce at once what we own
+      const double stood_s = *stood_wall_s * clock.time_scale();
+      if (stood_s > lease_s && !owner.crossroads().empty()) {
+        // Our claims lapsed at every reader while we stood still, and a standby may have taken
+        // the crossroads over; what we knew of them (orders, slots) is stale. They are taken
+        // back the way a standby takes them, once nobody has owned them for takeover_after_s.
+        const auto lapsed = owner.crossroads();
+        for (const auto id : lapsed) {
+          owner.give_up(id);
         }
+        given_up += static_cast<int>(lapsed.size());
+        spdlog::warn("t={:.2f} s: stood still {:.2f} s (sim), past our lease of {:.2f} s: gave up "
+                     "our {} crossroads (taken back once ownerless for {:.2f} s)", now,
+                     stood_s, lease_s, lapsed.size(), takeover_after_s);
       }
-      // Takes over what has had no owner for takeover_after_s, once every owner had two
-      // leases to be heard.
-      for (const auto id : watched) {
-        if (owner.owns(id) || table.owner_of(id, now)) {
-          ownerless_since.erase(id);
-          continue;
-        }
-        const double since = ownerless_since.try_emplace(id, now).first->second;
-        if (now - since >= takeover_after_s && now - started_s >= 2.0 * lease_s) {
-          owner.adopt(id);
-          ownerless_since.erase(id);
-          spdlog::warn("t={:.2f} s: crossroad {} had no owner for {:.2f} s: taken over", now, id, now - since);
-          next_heartbeat = now;  // announce it at once
-        }
+    }
+    for (const auto & h : ep->ownership.take()) {
+      if (h.owner_id != index) {
+        table.update(h);
+      }
+    }
+    // Two owners claiming one crossroad (one missed the other's heartbeats): it is the higher
+    // id's, for the vehicles too (traffic::OwnershipTable).
+    for (const auto id : std::vector<std::uint32_t>(owner.crossroads().begin(), owner.crossroads().end())) {
+      if (const auto other = table.owner_of(id, now); other && *other > index) {
+        owner.give_up(id);
+        ++given_up;
+        spdlog::warn("t={:.2f} s: crossroad {} is claimed by owner {} too (the higher id holds it): "
+                     "given up", now, id, *other);
+      }
+    }
+    // Takes over what has had no owner for takeover_after_s.
+    for (const auto id : watched) {
+      if (owner.owns(id) || table.owner_of(id, now)) {
+        ownerless_since.erase(id);
+        continue;
+      }
+      const double since = ownerless_since.try_emplace(id, now).first->second;
+      if (now - since >= takeover_after_s && now - joined_s >= hear_all_after_s) {
+        owner.adopt(id);
+        ++taken_over;
+        ownerless_since.erase(id);
+        spdlog::warn("t={:.2f} s: crossroad {} had no owner for {:.2f} s: taken over", now, id, now - since);
+        next_heartbeat = now;  // announce it at once
       }
     }
     for (const auto & r : ep->routes.take()) {
@@ -201,7 +234,8 @@ int run_infrastructure(const config::Config & cfg)
                       {"rejoins", ep.rejoins()},
                       {"standby", standby},
                       {"crossroads", owner.crossroads().size()},
-                      {"taken_over", standby ? owner.crossroads().size() : 0},
+                      {"taken_over", taken_over},
+                      {"given_up", given_up},
                       {"orders", c.orders},
                       {"acks", c.acks},
                       {"ack_timeouts", c.ack_timeouts},

@@ -120,7 +120,8 @@ foreach(vendor fastdds cyclonedds mixed)
 endforeach()
 
 # Crashes (W7): SIGKILL an owner mid-run (a standby takes its crossroads over within the
-# stated bound) and an agent mid-trip (it stays an obstacle where it would have come to rest;
+# stated bound; in the same run the other owner is SIGSTOPped for 18 s, past its lease: the
+# standby takes its crossroads too, and back it gives them up) and an agent mid-trip (it stays an obstacle where it would have come to rest;
 # the others arrive; in the same run another vehicle is SIGSTOPped for 18 s, beyond the
 # participant lease: its car makes its emergency stop over the stall instead of standing still
 # at speed, and its process rejoins the domain and is heard again). Mixed vendors.

@@ -3,7 +3,11 @@
 
   owner:   infrastructure-0 of two owners dies mid-run; the standby (fleet.standby_owners=1)
            takes its crossroads over within the stated bound (lease + takeover_s + one
-           heartbeat), every agent still arrives, nothing collides.
+           heartbeat), every agent still arrives, nothing collides. Before, the other owner,
+           infrastructure-1, is stopped (SIGSTOP) for 18 s, past its lease: the standby takes
+           its crossroads over too, and once let go on it gives them up (its claims lapsed,
+           what it knew of them is stale) and claims none of them again while the standby
+           holds them: no two owners.
   vehicle: an agent's process dies mid-trip; the observer reports it silent (liveliness lost),
            no car behind it on its movement drives into where it came to rest (braking from
            its last state) while the others still treat it as an obstacle,
@@ -57,9 +61,10 @@ t0 = time.time()
 proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                         start_new_session=True)
 killed_pid = None
-STALLED, STALL_AT, STALL_S = "vehicle-2", 12.0, 18.0
+# Stopped 12 s after it started (the fleet's sim time has begun), for 18 s.
+STALLED, STALL_AT, STALL_S = ("vehicle-2" if args.case == "vehicle" else "infrastructure-1"), 12.0, 18.0
 REHEARD_S = 6.0  # after the stall: a new participant's discovery (the old one's was never repaired)
-stalled_pid, stall_seen, stall_done = None, None, args.case != "vehicle"
+stalled_pid, stall_seen, stall_began, stall_done = None, None, None, False
 try:
     seen_at = None
     while proc.poll() is None and time.time() - t0 < args.timeout:
@@ -70,15 +75,17 @@ try:
                     seen_at, killed_pid = time.time(), int(pid)
                 if name == STALLED and stall_seen is None:
                     stall_seen, stalled_pid = time.time(), int(pid)
-        if not stall_done and stall_seen is not None and time.time() - stall_seen >= STALL_AT:
+        if stall_began is None and stall_seen is not None and time.time() - stall_seen >= STALL_AT:
             os.kill(stalled_pid, signal.SIGSTOP)
+            stall_began = time.time()
             print(f"SIGSTOP {STALLED} (pid {stalled_pid}) for {STALL_S} s")
-            time.sleep(STALL_S)
+        if stall_began is not None and not stall_done and time.time() - stall_began >= STALL_S:
             os.kill(stalled_pid, signal.SIGCONT)
             stall_done = True
         if seen_at is not None and time.time() - seen_at >= args.kill_after and alive(killed_pid):
             os.kill(killed_pid, signal.SIGKILL)
             print(f"SIGKILL {victim} (pid {killed_pid}) {time.time() - t0:.1f} s after the start")
+        if stall_done and killed_pid is not None and not alive(killed_pid):
             break
         time.sleep(0.2)
     output, _ = proc.communicate(timeout=max(1.0, args.timeout - (time.time() - t0)))
@@ -86,6 +93,8 @@ except subprocess.TimeoutExpired:
     os.killpg(proc.pid, signal.SIGKILL)
     output = "deploy/fleet did not finish in time"
 finally:
+    if stall_began is not None and not stall_done:
+        os.kill(stalled_pid, signal.SIGCONT)  # a stopped process does not act on SIGTERM
     left = stop_pids(fleet_pids(out))
 print(output[-4000:])
 f.check(killed_pid is not None and not alive(killed_pid), f"{victim} was killed")
@@ -105,21 +114,35 @@ trace = [json.loads(l) for l in (out / "trace.jsonl").read_text().splitlines()]
 
 if args.case == "owner":
     beats = [m for m in protocol if m["topic"] == "ownership"]
-    mine = {c for m in beats if m["owner"] == 0 for c in m["crossroads"]}
+    share = {o: {c for m in beats if m["owner"] == o for c in m["crossroads"]} for o in (0, 1)}
+    mine = share[0] | share[1]
     taken = {c for m in beats if m["owner"] == 2 for c in m["crossroads"]}
-    f.check(bool(mine) and mine == taken, f"the standby took over every crossroad of owner 0 "
-            f"({sorted(taken)} of {sorted(mine)})")
+    f.check(bool(share[0]) and bool(share[1]) and mine == taken,
+            f"the standby took over every crossroad of the killed and the stalled owner "
+            f"({sorted(taken)} of {sorted(share[0])} + {sorted(share[1])})")
     f.check(summary.get("crossroads_taken_over") == len(mine),
             f"summary counts {summary.get('crossroads_taken_over')} crossroads taken over")
     bound = LEASE_S + TAKEOVER_S + 0.5 + 0.5  # + one heartbeat period + a control step's margin
     worst = 0.0
-    for c in mine:
-        last_old = max(m["stamp_s"] for m in beats if m["owner"] == 0 and c in m["crossroads"])
-        first_new = min((m["stamp_s"] for m in beats if m["owner"] == 2 and c in m["crossroads"]),
-                        default=math.inf)
-        worst = max(worst, first_new - last_old)
+    for o, cs in share.items():
+        for c in cs:
+            # The standby's first claim after the owner's last before it fell silent.
+            first_new = min((m["stamp_s"] for m in beats if m["owner"] == 2 and c in m["crossroads"]),
+                            default=math.inf)
+            last_old = max((m["stamp_s"] for m in beats if m["owner"] == o and c in m["crossroads"]
+                            and m["stamp_s"] <= first_new), default=-math.inf)
+            worst = max(worst, first_new - last_old)
     f.check(worst <= bound, f"no crossroad without an owner's heartbeat for longer than {bound} s "
-            f"(worst gap {worst:.2f} s between owner 0's last heartbeat and the standby's first)")
+            f"(worst gap {worst:.2f} s between its owner's last heartbeat and the standby's first)")
+    # Owner 1 after its stall: its heartbeats stamped in the standby's time claim nothing.
+    standby_from = min((m["stamp_s"] for m in beats if m["owner"] == 2 and m["crossroads"]), default=math.inf)
+    reclaimed = sorted({c for m in beats if m["owner"] == 1 and m["stamp_s"] > standby_from
+                        for c in m["crossroads"]})
+    f.check(not reclaimed, f"the stalled owner claimed none of its crossroads again while the "
+            f"standby held them ({reclaimed})")
+    log1 = (out / "logs" / "infrastructure-1.log").read_text() if (out / "logs" / "infrastructure-1.log").exists() else ""
+    f.check("rejoined the DDS domain with a new participant" in log1 and "gave up our" in log1,
+            "the stalled owner rejoined and gave up its crossroads (its log says so)")
     after = [m for m in protocol if m["topic"] == "slots" and m["owner"] == 2 and m["slots"]]
     f.check(bool(after), f"the standby granted slots ({len(after)} slot tables)")
 else:

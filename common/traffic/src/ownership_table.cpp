@@ -23,7 +23,8 @@ bool OwnershipTable::update(const wire::CrossroadOwnership & heartbeat)
   }
   for (const auto crossroad : heartbeat.crossroads) {
     auto [it, fresh] = claims_.try_emplace(crossroad, Claim{heartbeat.owner_id, heartbeat.stamp_s, expires_s});
-    if (!fresh && (it->second.owner == heartbeat.owner_id || heartbeat.stamp_s > it->second.stamp_s)) {
+    if (!fresh && (it->second.owner == heartbeat.owner_id || heartbeat.owner_id > it->second.owner ||
+                   heartbeat.stamp_s > it->second.expires_s)) {
       it->second = Claim{heartbeat.owner_id, heartbeat.stamp_s, expires_s};
     }
   }

@@ -217,6 +217,28 @@ TEST_F(OwnerTwoAgents, AllAcksGiveTwoDisjointSlots)
   EXPECT_LE(a.slots[0].t_exit_s + params().priority.gap_s, a.slots[1].t_entry_s + kTol);
 }
 
+TEST_F(OwnerTwoAgents, AGivenUpCrossroadIsNeitherOrderedNorClaimedAndIsAdoptedAfresh)
+{
+  decided();
+  owner.give_up(kCrossroad);
+  EXPECT_FALSE(owner.owns(kCrossroad));
+  EXPECT_TRUE(owner.heartbeat(0.3, 2.0).crossroads.empty());
+  refresh(1.3);
+  auto out = owner.step(1.3);
+  EXPECT_TRUE(out.orders.empty()) << "no order for a crossroad given up";
+  EXPECT_TRUE(out.slots.empty()) << "its granted slots are not republished";
+  const auto rejected = owner.counters().rejected;
+  owner.on_ack(ack(1, 1, 1.3), 1.3);
+  EXPECT_EQ(owner.counters().rejected, rejected + 1) << "an ACK for it is rejected";
+  // Adopted again, it starts from what it hears: both cars are ordered afresh, no old slot.
+  owner.adopt(kCrossroad);
+  EXPECT_EQ(owner.heartbeat(1.4, 2.0).crossroads, (std::vector<std::uint32_t>{kCrossroad}));
+  out = owner.step(1.4);
+  ASSERT_EQ(out.orders.size(), 1u);
+  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{1, 2}));
+  EXPECT_TRUE(out.slots.empty());
+}
+
 TEST_F(OwnerTwoAgents, GrantedSlotsAreRepublishedUnchanged)
 {
   const auto a = decided();

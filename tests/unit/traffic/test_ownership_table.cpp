@@ -89,5 +89,23 @@ TEST(OwnershipTable, ANewerClaimOfAnotherOwnerTakesOver)
   EXPECT_TRUE(t.owns(1, 3, 11.6));
 }
 
+TEST(OwnershipTable, WhileTwoClaimsHoldTheCrossroadIsTheHigherOwnerIds)
+{
+  // Owner 1 stood still past its lease; standby 2 took crossroad 3 over. Back, owner 1 still
+  // heartbeats it until it hears the standby: its claims are newer, and must not win.
+  OwnershipTable t;
+  t.update(heartbeat(2, 1, 10.0, {3}));
+  t.update(heartbeat(1, 1, 10.5, {3, 4}));
+  EXPECT_TRUE(t.owns(2, 3, 10.5)) << "a lower id does not take a held crossroad, however new";
+  EXPECT_TRUE(t.owns(1, 4, 10.5)) << "an uncontested crossroad is its claimant's";
+  t.update(heartbeat(2, 2, 11.0, {3}));
+  t.update(heartbeat(1, 2, 11.5, {3, 4}));
+  EXPECT_TRUE(t.owns(2, 3, 11.5));
+  t.update(heartbeat(1, 3, 13.5, {3, 4}));  // the standby's lease ran out at 13.0
+  EXPECT_TRUE(t.owns(1, 3, 13.5)) << "a lapsed claim is anybody's";
+  t.update(heartbeat(2, 3, 13.6, {3}));
+  EXPECT_TRUE(t.owns(2, 3, 13.6)) << "a higher id takes a held crossroad";
+}
+
 }  // namespace
 }  // namespace coopnav::traffic::test

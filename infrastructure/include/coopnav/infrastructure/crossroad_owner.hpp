@@ -101,6 +101,14 @@ public:
     crossroads_.insert(crossroad);
     state_[crossroad];
   }
+  /// Gives a crossroad up (a higher owner id claims it too, or our claim lapsed while this
+  /// process stood still): we order and grant nothing there any more and forget its orders
+  /// and slots; adopt() would start it afresh.
+  void give_up(std::uint32_t crossroad)
+  {
+    crossroads_.erase(crossroad);
+    state_.erase(crossroad);
+  }
   const std::set<std::uint32_t> & crossroads() const { return crossroads_; }
 
 private:

@@ -82,16 +82,16 @@ public:
   }
 
   /// Rejoins if the loop stood still since the last call long enough for the peers to have
-  /// dropped this process (StallWatch); true if it did. Call it once per loop.
-  bool rejoin_if_stalled(double now_s)
+  /// dropped this process (StallWatch); if it did, the wall seconds it stood still. Call it
+  /// once per loop.
+  std::optional<double> rejoin_if_stalled(double now_s)
   {
     const auto stood = stall_watch_.stood_still();
-    if (!stood) {
-      return false;
+    if (stood) {
+      rejoin(now_s, fmt::format("the process stood still {:.1f} s (wall), long enough for its "
+                                "peers to have dropped it", *stood));
     }
-    rejoin(now_s, fmt::format("the process stood still {:.1f} s (wall), long enough for its peers "
-                              "to have dropped it", *stood));
-    return true;
+    return stood;
   }
 
   int rejoins() const { return rejoins_; }

@@ -16,9 +16,13 @@ namespace coopnav::traffic
 /// "Protocol invariants"): an order from anybody else is rejected, and a crossroad whose
 /// owner's lease has lapsed has no owner, so a car holds its stop line there.
 ///
-/// A claim on a crossroad is the latest heartbeat naming it (by stamp); it lasts until
+/// A claim on a crossroad is the latest heartbeat of its owner naming it; it lasts until
 /// stamp + lease_s. A later heartbeat of the same owner that no longer names the crossroad
-/// withdraws the claim; a later claim of another owner (a standby taking over) replaces it.
+/// withdraws the claim. Another owner's claim replaces it once it has lapsed (a standby taking
+/// over a silent owner's crossroads) or if that owner's id is higher: while two claims hold,
+/// the crossroad is the higher id's. Standbys have the higher ids, so an owner back from a
+/// stall, still claiming what a standby took over meanwhile, is not taken back by anybody
+/// (and gives the crossroads up itself once it hears the standby).
 class OwnershipTable
 {
 public:
