@@ -471,6 +471,7 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
         "orders_rejected": sum(v.get("orders_rejected", 0) for v in agents),
         "slot_tables_rejected": sum(v.get("slot_tables_rejected", 0) for v in agents),
         "heartbeats_rejected": sum(v.get("heartbeats_rejected", 0) for v in agents),
+        "owner_heartbeats_rejected": sum(o.get("heartbeats_rejected", 0) for o in owners),
         "owner_rejected": sum(o.get("rejected", 0) for o in owners),
         "orders": sum(o["orders"] for o in owners),
         "acks": sum(o["acks"] for o in owners),

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <optional>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "coopnav/infrastructure/crossroad_owner.hpp"
@@ -121,7 +122,9 @@ int run_infrastructure(const config::Config & cfg)
   const double heartbeat_period = 1.0 / cfg.get_double("infrastructure.heartbeat_hz");
   double next_heartbeat = -1e300;
   const double lease_s = 4.0 * heartbeat_period * clock.time_scale();
-  traffic::OwnershipTable table;
+  traffic::OwnershipTable table(static_cast<std::uint32_t>(owners + standbys));
+  std::set<std::uint32_t> foreign_owners;  // warned of once each
+  int heartbeats_rejected = 0;
   std::map<std::uint32_t, double> ownerless_since;
   int taken_over = 0;  // crossroads adopted
   int given_up = 0;
@@ -156,8 +159,12 @@ int run_infrastructure(const config::Config & cfg)
       }
     }
     for (const auto & h : ep->ownership.take()) {
-      if (h.owner_id != index) {
-        table.update(h);
+      if (h.owner_id != index && table.update(h) == traffic::OwnershipTable::Heard::Foreign) {
+        ++heartbeats_rejected;
+        if (foreign_owners.insert(h.owner_id).second) {
+          spdlog::warn("t={:.2f} s: ownership heartbeats from id {}, which is no configured owner "
+                       "(0 .. {}): ignored", now, h.owner_id, owners + standbys - 1);
+        }
       }
     }
     // Two owners claiming one crossroad (one missed the other's heartbeats): it is the higher
@@ -236,6 +243,7 @@ int run_infrastructure(const config::Config & cfg)
                       {"crossroads", owner.crossroads().size()},
                       {"taken_over", taken_over},
                       {"given_up", given_up},
+                      {"heartbeats_rejected", heartbeats_rejected},
                       {"orders", c.orders},
                       {"acks", c.acks},
                       {"ack_timeouts", c.ack_timeouts},

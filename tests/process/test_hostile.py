@@ -3,8 +3,8 @@
 times a second, orders and "everybody may go now" slot tables from an owner id that owns
 nothing, that id's heartbeat claiming every crossroad, impossible slots in the real owners'
 names, replays of owner 0's first heartbeat and an absurd far-away vehicle. The fleet must not
-care: every agent arrives, nothing collides, no process fails, and the vehicles counted what
-they refused. The peer is stopped by its PID."""
+care: every agent arrives, nothing collides, no process fails, and the vehicles and the owner
+counted what they refused. The peer is stopped by its PID."""
 import argparse
 import json
 import shutil
@@ -50,5 +50,10 @@ if s:
     f.check(s["orders_rejected"] > 0, f"orders of the foreign owner rejected ({s['orders_rejected']})")
     f.check(s["slot_tables_rejected"] > 0, f"foreign or impossible slot tables rejected ({s['slot_tables_rejected']})")
     f.check(s["heartbeats_rejected"] > 0, f"the foreign owner's heartbeats rejected ({s['heartbeats_rejected']})")
+    # A higher id wins a contested crossroad: a foreign id counted as an owner took every
+    # crossroad from the real one (CI of 2026-12-22: 9 given up, 0/7 arrived).
+    f.check(s["owner_heartbeats_rejected"] > 0 and s["crossroads_given_up"] == 0,
+            f"the real owner ignored them too ({s['owner_heartbeats_rejected']} rejected, "
+            f"{s['crossroads_given_up']} crossroads given up)")
     f.check(s["orders"] > 0 and s["acks"] > 0, f"the real owner's orders were answered ({s['orders']} / {s['acks']})")
 f.finish()

@@ -218,6 +218,7 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
   setup_(vehicle_corridor(itinerary_, params, car_params_), car_params_,
          onboard_budget(tiji, params)),
   plain_solver_(tiji::Solver(car_params_, without_splits(onboard_budget(tiji, params)))),
+  ownership_(params.owners),
   platooning_(trip.vehicle_id, !trip.dynamic_obstacle, params.platoon)
 {
   tiji_params_ = onboard_budget(tiji, params);
@@ -1833,11 +1834,9 @@ void Onboard::brake_blind(double now_s, double dt_s)
 
 void Onboard::on_ownership(const wire::CrossroadOwnership & heartbeat)
 {
-  if (params_.owners != 0 && heartbeat.owner_id >= params_.owners) {
+  if (ownership_.update(heartbeat) == traffic::OwnershipTable::Heard::Foreign) {
     ++counters_.heartbeats_rejected;
-    return;
   }
-  ownership_.update(heartbeat);
 }
 
 std::optional<Onboard::Unheard> Onboard::unheard_by_owner(double now_s)

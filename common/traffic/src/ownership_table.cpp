@@ -5,11 +5,14 @@
 namespace coopnav::traffic
 {
 
-bool OwnershipTable::update(const wire::CrossroadOwnership & heartbeat)
+OwnershipTable::Heard OwnershipTable::update(const wire::CrossroadOwnership & heartbeat)
 {
+  if (owners_ != 0 && heartbeat.owner_id >= owners_) {
+    return Heard::Foreign;
+  }
   const auto last = last_seq_.find(heartbeat.owner_id);
   if (last != last_seq_.end() && heartbeat.seq <= last->second) {
-    return false;
+    return Heard::Stale;
   }
   last_seq_[heartbeat.owner_id] = heartbeat.seq;
   auto & heard = heard_[heartbeat.owner_id];
@@ -28,7 +31,7 @@ bool OwnershipTable::update(const wire::CrossroadOwnership & heartbeat)
       it->second = Claim{heartbeat.owner_id, heartbeat.stamp_s, expires_s};
     }
   }
-  return true;
+  return Heard::Taken;
 }
 
 std::optional<bool> OwnershipTable::hears(std::uint32_t owner, std::uint32_t vehicle) const

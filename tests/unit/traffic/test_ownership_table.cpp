@@ -10,12 +10,13 @@ namespace
 {
 
 using coopnav::testing::heartbeat;
+using Heard = OwnershipTable::Heard;
 
 TEST(OwnershipTable, UnknownCrossroadHasNoOwner)
 {
   OwnershipTable t;
   EXPECT_FALSE(t.owner_of(3, 0.0));
-  ASSERT_TRUE(t.update(heartbeat(1, 1, 10.0, {3, 4})));
+  ASSERT_EQ(t.update(heartbeat(1, 1, 10.0, {3, 4})), Heard::Taken);
   EXPECT_FALSE(t.owner_of(5, 10.0));
   EXPECT_EQ(t.owner_of(3, 10.0), 1u);
   EXPECT_TRUE(t.owns(1, 4, 11.0));
@@ -36,11 +37,11 @@ TEST(OwnershipTable, ClaimLapsesWithItsLeaseAndARenewalRestoresIt)
 TEST(OwnershipTable, StaleDuplicatedOrReplayedHeartbeatsAreIgnored)
 {
   OwnershipTable t;
-  ASSERT_TRUE(t.update(heartbeat(1, 5, 10.0, {3})));
-  EXPECT_FALSE(t.update(heartbeat(1, 5, 10.0, {3})));  // duplicate
-  EXPECT_FALSE(t.update(heartbeat(1, 4, 9.5, {7})));   // late: would have claimed 7
+  ASSERT_EQ(t.update(heartbeat(1, 5, 10.0, {3})), Heard::Taken);
+  EXPECT_EQ(t.update(heartbeat(1, 5, 10.0, {3})), Heard::Stale);  // duplicate
+  EXPECT_EQ(t.update(heartbeat(1, 4, 9.5, {7})), Heard::Stale);   // late: would have claimed 7
   EXPECT_FALSE(t.owner_of(7, 10.0));
-  EXPECT_FALSE(t.update(heartbeat(1, 3, 30.0, {3})));  // replayed seq with a fresh stamp
+  EXPECT_EQ(t.update(heartbeat(1, 3, 30.0, {3})), Heard::Stale);  // replayed seq with a fresh stamp
   EXPECT_FALSE(t.owner_of(3, 20.0)) << "the replay did not extend the lease";
 }
 
@@ -59,7 +60,7 @@ TEST(OwnershipTable, AVehicleIsHeardWhileTheOwnersLatestHeartbeatListsIt)
   EXPECT_FALSE(t.hears(1, 3).has_value()) << "no heartbeat of owner 1 yet";
   auto h = heartbeat(1, 1, 10.0, {3});
   h.heard = {7, 3};  // not ascending: the table does not rely on the sender's order
-  ASSERT_TRUE(t.update(h));
+  ASSERT_EQ(t.update(h), Heard::Taken);
   EXPECT_EQ(t.hears(1, 3), true);
   EXPECT_EQ(t.hears(1, 7), true);
   EXPECT_EQ(t.hears(1, 5), false);
@@ -70,7 +71,7 @@ TEST(OwnershipTable, AVehicleIsHeardWhileTheOwnersLatestHeartbeatListsIt)
   EXPECT_EQ(t.hears(1, 3), false);
   auto stale = heartbeat(1, 1, 9.0, {3});
   stale.heard = {3, 5};
-  EXPECT_FALSE(t.update(stale));
+  EXPECT_EQ(t.update(stale), Heard::Stale);
   EXPECT_EQ(t.hears(1, 5), false) << "a stale heartbeat's list is not taken";
 }
 
@@ -105,6 +106,21 @@ TEST(OwnershipTable, WhileTwoClaimsHoldTheCrossroadIsTheHigherOwnerIds)
   EXPECT_TRUE(t.owns(1, 3, 13.5)) << "a lapsed claim is anybody's";
   t.update(heartbeat(2, 3, 13.6, {3}));
   EXPECT_TRUE(t.owns(2, 3, 13.6)) << "a higher id takes a held crossroad";
+}
+
+// The Hostile fleet test of 2026-12-22: a peer heartbeating every crossroad as owner 77 took
+// them all from the fleet's one owner, the higher id winning a contested crossroad.
+TEST(OwnershipTable, AnIdThatIsNoConfiguredOwnerTakesNothing)
+{
+  OwnershipTable t(2);  // owners 0 and 1
+  ASSERT_EQ(t.update(heartbeat(1, 1, 10.0, {3})), Heard::Taken);
+  EXPECT_EQ(t.update(heartbeat(77, 1, 10.5, {3, 4})), Heard::Foreign);
+  EXPECT_EQ(t.update(heartbeat(2, 1, 10.5, {3, 4})), Heard::Foreign) << "ids are 0 .. owners - 1";
+  EXPECT_TRUE(t.owns(1, 3, 10.5));
+  EXPECT_FALSE(t.owner_of(4, 10.5));
+  EXPECT_FALSE(t.hears(77, 5)) << "nor is what it hears kept";
+  OwnershipTable any;
+  EXPECT_EQ(any.update(heartbeat(77, 1, 10.5, {3})), Heard::Taken) << "0 owners: every id counts";
 }
 
 }  // namespace

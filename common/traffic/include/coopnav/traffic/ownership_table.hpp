@@ -23,12 +23,26 @@ namespace coopnav::traffic
 /// the crossroad is the higher id's. Standbys have the higher ids, so an owner back from a
 /// stall, still claiming what a standby took over meanwhile, is not taken back by anybody
 /// (and gives the crossroads up itself once it hears the standby).
+///
+/// Only the fleet's configured owners count: a higher id wins a contested crossroad, so a
+/// peer claiming crossroads under any id it likes would otherwise take them from every owner.
 class OwnershipTable
 {
 public:
-  /// Takes one heartbeat. False (and nothing changes) when it is stale: not newer, by seq,
-  /// than the last one heard from its owner (late, duplicated or replayed).
-  bool update(const wire::CrossroadOwnership & heartbeat);
+  /// What update() made of a heartbeat.
+  enum class Heard
+  {
+    Taken,
+    Stale,    ///< not newer, by seq, than the last one of its owner (late, duplicated, replayed)
+    Foreign,  ///< from an id that is no configured owner
+  };
+
+  /// `owners`: the configured owner ids are 0 .. owners - 1 (fleet.infrastructure +
+  /// fleet.standby_owners). 0 takes every id (a table under test alone).
+  explicit OwnershipTable(std::uint32_t owners = 0) : owners_(owners) {}
+
+  /// Takes one heartbeat; nothing changes unless it is Taken.
+  Heard update(const wire::CrossroadOwnership & heartbeat);
 
   /// The owner of `crossroad` at `now_s`, if a claim on it holds then.
   std::optional<std::uint32_t> owner_of(std::uint32_t crossroad, double now_s) const;
@@ -52,6 +66,7 @@ private:
     double stamp_s{0.0};
     double expires_s{0.0};
   };
+  std::uint32_t owners_;
   std::map<std::uint32_t, Claim> claims_;            // by crossroad
   std::map<std::uint32_t, std::uint64_t> last_seq_;  // by owner
   std::map<std::uint32_t, std::vector<std::uint32_t>> heard_;  // by owner, ascending
