@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """Fleet benchmark (not a test): the same fleet on each DDS vendor, one after the other, and
 the study's nine features side by side (MISSION.md "Evaluation"). Defaults are W4's
-acceptance run: 50 vehicles (25 % dynamic) on Krems, 2 infrastructure processes.
+acceptance run: 50 vehicles (25 % dynamic) on Krems, 2 infrastructure processes, routes up
+to 800 m and 480 s per run (as the Krems fleet tests: unbounded, the 50 routes drawn on Krems are 2.3 km median, 6.7 km
+at most, and 10 of 37 agents had arrived when the default 240 s ran out).
 
   tests/benchmark/fleet_vendors.py [--map ../shared/maps/krems.osm] [--vehicles 50]
                                    [--owners 2] [--vendors fastdds cyclonedds mixed]
+                                   [--max-route-m 800] [--timeout-s 480]
                                    [--out runs/fleet-vendors] [--set KEY=VALUE ...]
 
 Each run is `deploy/fleet run --no-build` (build first: deploy/fleet builds, tests/run too);
@@ -24,6 +27,8 @@ p.add_argument("--vehicles", type=int, default=50)
 p.add_argument("--owners", type=int, default=2)
 p.add_argument("--vendors", nargs="+", default=["fastdds", "cyclonedds", "mixed"],
                choices=["fastdds", "cyclonedds", "mixed"])
+p.add_argument("--max-route-m", type=float, default=800.0, help="fleet.max_route_m (0: no bound)")
+p.add_argument("--timeout-s", type=float, default=480.0, help="fleet.timeout_s of each run")
 p.add_argument("--out", default=str(REPO / "runs" / "fleet-vendors"))
 p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
 args = p.parse_args()
@@ -50,7 +55,8 @@ for vendor in args.vendors:
     out = Path(args.out) / vendor
     cmd = [str(REPO / "deploy" / "fleet"), "run", "--no-build", "--quiet", "--out", str(out),
            "--set", f"map={args.map}", "--set", f"fleet.vehicles={args.vehicles}",
-           "--set", f"fleet.infrastructure={args.owners}", "--set", f"dds.vendor={vendor}"]
+           "--set", f"fleet.infrastructure={args.owners}", "--set", f"dds.vendor={vendor}",
+           "--set", f"fleet.max_route_m={args.max_route_m}", "--set", f"fleet.timeout_s={args.timeout_s}"]
     for kv in args.set:
         cmd += ["--set", kv]
     print(f"running {vendor} ...", file=sys.stderr, flush=True)
@@ -64,7 +70,8 @@ for vendor in args.vendors:
     ok = ok and code == 0
     rows.append("| " + " | ".join([vendor] + [str(f(s)) for _, f in COLUMNS]) + " |")
 
-print(f"{args.vehicles} vehicles, {args.owners} infrastructure processes, map {args.map}\n")
+print(f"{args.vehicles} vehicles, {args.owners} infrastructure processes, map {args.map}, "
+      f"routes up to {args.max_route_m:g} m\n")
 print("| vendor | " + " | ".join(name for name, _ in COLUMNS) + " |")
 print("|---" * (len(COLUMNS) + 1) + "|")
 print("\n".join(rows))
