@@ -2,8 +2,9 @@
 """Fleet benchmark (not a test): the same fleet on each DDS vendor, one after the other, and
 the study's nine features side by side (MISSION.md "Evaluation"). Defaults are W4's
 acceptance run: 50 vehicles (25 % dynamic) on Krems, 2 infrastructure processes, routes up
-to 800 m and 480 s per run (as the Krems fleet tests: unbounded, the 50 routes drawn on Krems are 2.3 km median, 6.7 km
-at most, and 10 of 37 agents had arrived when the default 240 s ran out).
+to 800 m and 480 s per run, as the Krems fleet tests (unbounded, the 50 routes drawn on Krems
+are 2.3 km median and 6.7 km at most, and 10 of 37 agents had arrived when the default 240 s
+ran out).
 
   tests/benchmark/fleet_vendors.py [--map ../shared/maps/krems.osm] [--vehicles 50]
                                    [--owners 2] [--vendors fastdds cyclonedds mixed]
@@ -71,7 +72,7 @@ for vendor in args.vendors:
     rows.append("| " + " | ".join([vendor] + [str(f(s)) for _, f in COLUMNS]) + " |")
 
 print(f"{args.vehicles} vehicles, {args.owners} infrastructure processes, map {args.map}, "
-      f"routes up to {args.max_route_m:g} m\n")
+      + (f"routes up to {args.max_route_m:g} m\n" if args.max_route_m > 0 else "no route bound\n"))
 print("| vendor | " + " | ".join(name for name, _ in COLUMNS) + " |")
 print("|---" * (len(COLUMNS) + 1) + "|")
 print("\n".join(rows))
