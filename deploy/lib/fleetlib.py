@@ -54,6 +54,21 @@ def is_coopnav(pid):
         return False
 
 
+def pid_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    # A zombie is not alive: its parent just has not reaped it yet.
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
 def stop_pids(pids, grace=5.0):
     """SIGTERM, then SIGKILL after `grace`, each PID that is still a coopnav executable (the
     fleet's children live in sessions of their own: a driver that had to be killed leaves them
@@ -242,7 +257,32 @@ def per_vehicle_sets(repo, configs, sets, vehicle_sets, n):
     return out
 
 
-def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
+def network_profiles(cfg, vendor_args, network, out):
+    """{process name -> [--set args]}-maker for a fleet split across network namespaces: each
+    process gets the sized vendor files (dds_profiles) rewritten for its namespace."""
+    if cfg["security.enabled"]:
+        raise ConfigError("security.enabled: not supported with a fleet split across network namespaces")
+    given = dict(a.split("=", 1) for a in vendor_args if a != "--set")
+    for key in ("dds.fastdds_profiles", "dds.cyclonedds_uri"):
+        if key not in given:
+            raise ConfigError(f"network namespaces: needs {key}=builtin (the run writes each namespace's "
+                              f"vendor file), not '{cfg[key]}'")
+    cyclone = Path(given["dds.cyclonedds_uri"].removeprefix("file://")).read_text()
+    fast = Path(given["dds.fastdds_profiles"]).read_text()
+    try:
+        files = network.vendor_files(cyclone, fast, out / "dds")
+    except Exception as e:  # netns.NetnsError: the shipped files lost what is rewritten
+        raise ConfigError(str(e))
+
+    def args_of(name):
+        cpath, fpath = files[network.role_of(name)]
+        return ["--set", f"dds.fastdds_profiles={fpath}", "--set", f"dds.cyclonedds_uri=file://{cpath}"]
+    return args_of
+
+
+def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=None):
+    """One fleet, every process started by PID and stopped by PID; the summary. `network`, a
+    netns.NetworkSplit already created, places each process in its namespace."""
     cfg = effective_config(repo, configs, sets)
     own_sets = per_vehicle_sets(repo, configs, sets, list(vehicle_sets), cfg["fleet.vehicles"])
     out = Path(out).resolve()
@@ -256,9 +296,15 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
     # before the clock is set.
     vendor_args = dds_profiles(repo, cfg, out, n + k + 1)
     own_dds = security_profiles(cfg, out, vendor_args, n, k)
+    if network is not None:
+        placed = network_profiles(cfg, vendor_args, network, out)
+        own_dds = {name: placed(name) for name in
+                   ["observer"] + [f"infrastructure-{j}" for j in range(k)] + [f"vehicle-{i}" for i in range(n)]}
+        vendor_args = []
+    prefix = network.exec_prefix if network is not None else (lambda _name: [])
     # Sim time 0 once every process had time to start and discover the others (secure
     # participants also run a PKI-DH handshake with each peer first).
-    allowance = 2.0 + (n + k + 1) * spacing + 0.02 * n + (2.0 if own_dds else 0.0)
+    allowance = 2.0 + (n + k + 1) * spacing + 0.02 * n + (2.0 if cfg["security.enabled"] else 0.0)
     epoch = time.time() + allowance
     base = []
     for c in configs:
@@ -284,18 +330,19 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
     config_error = None
     try:
         # The observer loads the map and draws the trips first: bad input stops the run here.
-        observer = fleet.start("observer", [str(bindir / "coopnav-observer")] + base + own_dds.get("observer", []))
+        observer = fleet.start("observer", prefix("observer") + [str(bindir / "coopnav-observer")] + base +
+                               own_dds.get("observer", []))
         while time.time() - t_start < 1.0 + 0.002 * n and observer.poll() is None:
             time.sleep(0.05)
         if observer.poll() == 2:
             raise ConfigError(last_line(out / "logs" / "observer.log"))
         for i in range(k):
-            fleet.start(f"infrastructure-{i}", [str(bindir / "coopnav-infrastructure")] + base +
+            fleet.start(f"infrastructure-{i}", prefix(f"infrastructure-{i}") + [str(bindir / "coopnav-infrastructure")] + base +
                         ["--set", f"infrastructure.id={i}"] + own_dds.get(f"infrastructure-{i}", []))
             time.sleep(spacing)
         for i in range(n):
             extra = [a for s in own_sets.get(i, []) for a in ("--set", s)]
-            fleet.start(f"vehicle-{i}", [str(bindir / "coopnav-vehicle")] + base +
+            fleet.start(f"vehicle-{i}", prefix(f"vehicle-{i}") + [str(bindir / "coopnav-vehicle")] + base +
                         ["--set", f"vehicle.id={i}"] + own_dds.get(f"vehicle-{i}", []) + extra,
                         niceness=cfg["fleet.vehicle_niceness"])
             time.sleep(spacing)
@@ -336,6 +383,8 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=()):
     t_end = time.time()
     codes = {name: p.returncode for name, p in fleet.children.items()}
     summary = summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, bool(interrupted))
+    if network is not None:
+        summary["network"] = network.stats()
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 

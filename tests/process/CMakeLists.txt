@@ -119,6 +119,18 @@ foreach(vendor fastdds cyclonedds mixed)
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE LABELS "process;fleet;soak")
 endforeach()
 
+# Network-level faults (W7): the fleet split across network namespaces the test makes (owners
+# and observer in one, vehicles in two more, veth to a bridge), mixed vendors; the same under tc
+# netem (SKIPPED on a kernel without sch_netem, such as the development VMs'); and SIGTERM or
+# SIGKILL of the driver leaves no namespace or process behind. Needs root (CI is).
+foreach(case split netem cleanup)
+  add_test(NAME Netns.${case}
+           COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_netns.py ${case}
+                   --out ${CMAKE_BINARY_DIR}/test-output/netns-${case})
+  set_tests_properties(Netns.${case} PROPERTIES
+    ENVIRONMENT "${PROC_ENV}" TIMEOUT 480 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet;soak;netns")
+endforeach()
+
 # Crashes (W7): SIGKILL an owner mid-run (a standby takes its crossroads over within the
 # stated bound; in the same run the other owner is SIGSTOPped for 18 s, past its lease: the
 # standby takes its crossroads too, and back it gives them up) and an agent mid-trip (it stays an obstacle where it would have come to rest;

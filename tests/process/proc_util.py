@@ -9,7 +9,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "deploy" / "lib"))
-from fleetlib import stop_pids  # noqa: E402,F401  (the tests stop fleets as deploy/fleet does)
+from fleetlib import stop_pids, pid_alive as alive  # noqa: E402,F401  (as deploy/fleet does)
 BUILD = Path(os.environ.get("COOPNAV_BUILD_DIR", REPO / "build"))
 BIN = BUILD / "bin"
 EXECUTABLES = ["coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", "coopnav-config",
@@ -39,21 +39,6 @@ def test_domain():
         else:
             _claimed_domain = (100 + 4 * (os.getpid() % 33), None)
     return _claimed_domain[0]
-
-
-def alive(pid):
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    # A zombie is not alive: its parent just has not reaped it yet.
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().split(")")[-1].split()[0] != "Z"
-    except OSError:
-        return False
 
 
 def run(argv, timeout=60, env=None):
