@@ -62,10 +62,11 @@ int run_infrastructure(const config::Config & cfg)
   const auto index = static_cast<std::uint32_t>(cfg.get_int("infrastructure.id"));
   const int owners = static_cast<int>(cfg.get_int("fleet.infrastructure"));
   const int standbys = static_cast<int>(cfg.get_int("fleet.standby_owners"));
-  if (static_cast<int>(index) >= owners + standbys) {
+  const std::uint32_t owner_ids = runtime::owner_id_count(cfg);
+  if (index >= owner_ids) {
     throw config::ConfigError("infrastructure.id: " + std::to_string(index) +
                               " is not below fleet.infrastructure + fleet.standby_owners (" +
-                              std::to_string(owners + standbys) + ")");
+                              std::to_string(owner_ids) + ")");
   }
   const bool standby = static_cast<int>(index) >= owners;
   const std::string name = "infrastructure-" + std::to_string(index);
@@ -122,7 +123,7 @@ int run_infrastructure(const config::Config & cfg)
   const double heartbeat_period = 1.0 / cfg.get_double("infrastructure.heartbeat_hz");
   double next_heartbeat = -1e300;
   const double lease_s = 4.0 * heartbeat_period * clock.time_scale();
-  traffic::OwnershipTable table(static_cast<std::uint32_t>(owners + standbys));
+  traffic::OwnershipTable table(owner_ids);
   std::set<std::uint32_t> foreign_owners;  // warned of once each
   int heartbeats_rejected = 0;
   std::map<std::uint32_t, double> ownerless_since;
@@ -163,7 +164,7 @@ int run_infrastructure(const config::Config & cfg)
         ++heartbeats_rejected;
         if (foreign_owners.insert(h.owner_id).second) {
           spdlog::warn("t={:.2f} s: ownership heartbeats from id {}, which is no configured owner "
-                       "(0 .. {}): ignored", now, h.owner_id, owners + standbys - 1);
+                       "(0 .. {}): ignored", now, h.owner_id, owner_ids - 1);
         }
       }
     }

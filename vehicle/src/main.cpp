@@ -127,8 +127,7 @@ int run_vehicle(const config::Config & cfg)
 
   const kinematics::CarParams car = runtime::car_params(cfg);
   vehicle::OnboardParams params;
-  params.owners =
-    static_cast<std::uint32_t>(cfg.get_int("fleet.infrastructure") + cfg.get_int("fleet.standby_owners"));
+  params.owners = runtime::owner_id_count(cfg);
   params.length_m = car.length_m;
   params.width_m = car.width_m;
   params.rear_axle_offset_m = car.rear_axle_offset_m;

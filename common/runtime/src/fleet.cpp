@@ -19,6 +19,11 @@ constexpr double kLongestStepS = 0.2;  // the vehicle process's longest control 
 
 }  // namespace
 
+std::uint32_t owner_id_count(const config::Config & cfg)
+{
+  return static_cast<std::uint32_t>(cfg.get_int("fleet.infrastructure") + cfg.get_int("fleet.standby_owners"));
+}
+
 Fleet load_fleet(const config::Config & cfg)
 {
   Fleet fleet;

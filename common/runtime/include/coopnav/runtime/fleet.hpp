@@ -2,6 +2,7 @@
 #define COOPNAV__RUNTIME__FLEET_HPP_
 
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +31,10 @@ struct Fleet
 /// naming `map`, `fleet.*` or `obstacles.*`
 /// when the map cannot be loaded or the fleet cannot be placed on it (exit code 2).
 Fleet load_fleet(const config::Config & cfg);
+
+/// How many owner ids the fleet has: the fleet.infrastructure owners, then the
+/// fleet.standby_owners standbys (ids 0 .. count - 1). Heartbeats from any other id are foreign.
+std::uint32_t owner_id_count(const config::Config & cfg);
 
 /// Paces a loop in simulation time: each next() sleeps until the next tick of the fleet
 /// clock (or a stop request) and returns the simulation time then. If the process falls
