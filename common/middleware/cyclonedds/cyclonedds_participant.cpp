@@ -34,7 +34,9 @@ public:
                                                                          : DDS_DURABILITY_VOLATILE);
     dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, q.depth);
     dds_qset_deadline(qos_, to_duration(q.deadline_s));
-    dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, to_duration(q.liveliness_lease_s));
+    // The same kind as the Fast DDS backend (mw::Qos::liveliness_lease_s): a reader that
+    // requests more than a writer offers does not match it, across vendors too.
+    dds_qset_liveliness(qos_, DDS_LIVELINESS_MANUAL_BY_TOPIC, to_duration(q.liveliness_lease_s));
     // Cyclone defaults to unlimited instances; keep it so (Fast needs an explicit limit).
     dds_qset_resource_limits(qos_, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   }

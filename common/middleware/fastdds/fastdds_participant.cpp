@@ -52,11 +52,10 @@ void apply_common(const Qos& q, EndpointQos& out)
   out.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   out.history().depth = q.depth;
   out.deadline().period = to_duration(q.deadline_s);
-  out.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  // MANUAL_BY_TOPIC: every sample asserts its writer (mw::Qos::liveliness_lease_s says why
+  // not AUTOMATIC); the announcement period is then unused.
+  out.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   out.liveliness().lease_duration = to_duration(q.liveliness_lease_s);
-  if (q.liveliness_lease_s > 0.0) {
-    out.liveliness().announcement_period = to_duration(q.liveliness_lease_s / 3.0);
-  }
   // Fast's default max_instances is 10 and silently drops instance 11 and up (DDS-NOTES).
   out.resource_limits().max_instances = q.max_instances;
   out.resource_limits().max_samples_per_instance = q.depth;

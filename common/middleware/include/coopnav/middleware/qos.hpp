@@ -16,7 +16,11 @@ struct Qos
   Durability durability{Durability::Volatile};
   int depth{1};                    ///< KEEP_LAST depth, per instance
   double deadline_s{0.0};          ///< 0 = infinite; wall seconds between samples of an instance
-  double liveliness_lease_s{0.0};  ///< 0 = infinite; AUTOMATIC liveliness lease [wall s]
+  /// 0 = infinite; else MANUAL_BY_TOPIC liveliness with this lease [wall s]: a writer is alive
+  /// while it writes at least once per lease. Not AUTOMATIC: Fast DDS asserts automatic
+  /// liveliness with a reliable message to every participant of the domain, partitions or
+  /// not, every announcement period (about 150 datagrams/s per process at 103 processes).
+  double liveliness_lease_s{0.0};
   int max_instances{4096};         ///< keyed instances a reader tracks (one per vehicle/crossroad)
 };
 
@@ -26,7 +30,8 @@ namespace qos
 
 /// Periodic vehicle state: the newest sample supersedes older ones, so a lost sample is
 /// cheaper to skip than to repair. Best effort, depth 1. The deadline flags a silent
-/// vehicle; the liveliness lease detects a killed process (both work across vendors).
+/// vehicle; the liveliness lease (renewed by the samples themselves) detects a killed or
+/// stalled process (both work across vendors).
 Qos periodic_state();
 
 /// Coordination traffic (orders, ACKs, slots, releases, platoon messages): every sample
