@@ -168,6 +168,11 @@ def dds_profiles(repo, cfg, out, participants):
 SECURE_DOMAIN_MAX = securitylib.DOMAIN_MAX
 
 
+def process_names(n, k):
+    """deploy/fleet's names of a fleet's processes (logs, PID file, identities, namespaces)."""
+    return ["observer"] + [f"infrastructure-{j}" for j in range(k)] + [f"vehicle-{i}" for i in range(n)]
+
+
 def security_profiles(cfg, out, vendor_args, n, k):
     """security.enabled: {process name: [--set args]} giving each process its identity in
     its own copy of the sized vendor file (dds_profiles), or {} when security is off.
@@ -188,7 +193,7 @@ def security_profiles(cfg, out, vendor_args, n, k):
                           f"vendor configuration with its identity), not '{cfg[key]}'")
     sized = [a.split("=", 1)[1] for a in vendor_args if a.startswith(key + "=")]
     base_text = Path(sized[0].removeprefix("file://")).read_text()
-    names = ["observer"] + [f"infrastructure-{j}" for j in range(k)] + [f"vehicle-{i}" for i in range(n)]
+    names = process_names(n, k)
     try:
         if cfg["security.dir"]:
             folder = Path(cfg["security.dir"]).resolve()
@@ -260,8 +265,6 @@ def per_vehicle_sets(repo, configs, sets, vehicle_sets, n):
 def network_profiles(cfg, vendor_args, network, out):
     """{process name -> [--set args]}-maker for a fleet split across network namespaces: each
     process gets the sized vendor files (dds_profiles) rewritten for its namespace."""
-    if cfg["security.enabled"]:
-        raise ConfigError("security.enabled: not supported with a fleet split across network namespaces")
     given = dict(a.split("=", 1) for a in vendor_args if a != "--set")
     for key in ("dds.fastdds_profiles", "dds.cyclonedds_uri"):
         if key not in given:
@@ -294,12 +297,13 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
     spacing = cfg["fleet.start_spacing_s"]
     # Vendor files (and under security.enabled the PKI, which takes a while on a busy host)
     # before the clock is set.
+    if network is not None and cfg["security.enabled"]:
+        raise ConfigError("security.enabled: not supported with a fleet split across network namespaces")
     vendor_args = dds_profiles(repo, cfg, out, n + k + 1)
     own_dds = security_profiles(cfg, out, vendor_args, n, k)
     if network is not None:
         placed = network_profiles(cfg, vendor_args, network, out)
-        own_dds = {name: placed(name) for name in
-                   ["observer"] + [f"infrastructure-{j}" for j in range(k)] + [f"vehicle-{i}" for i in range(n)]}
+        own_dds = {name: placed(name) for name in process_names(n, k)}
         vendor_args = []
     prefix = network.exec_prefix if network is not None else (lambda _name: [])
     # Sim time 0 once every process had time to start and discover the others (secure

@@ -28,18 +28,28 @@ class NetnsError(Exception):
     """The namespaces cannot be made here (not root, no iproute2, a kernel without them)."""
 
 
-def _ip(*args, check=True):
-    p = subprocess.run(["ip", *args], capture_output=True, text=True)
+def _run(argv, check=True):
+    p = subprocess.run(argv, capture_output=True, text=True)
     if check and p.returncode != 0:
-        raise NetnsError(f"ip {' '.join(args)}: {p.stderr.strip() or p.returncode}")
+        raise NetnsError(f"{' '.join(argv)}: {p.stderr.strip() or p.returncode}")
     return p
+
+
+def _ip(*args, check=True):
+    return _run(["ip", *args], check)
 
 
 def _tc(ns, *args, check=True):
-    p = subprocess.run(["tc", "-n", ns, *args], capture_output=True, text=True)
-    if check and p.returncode != 0:
-        raise NetnsError(f"tc -n {ns} {' '.join(args)}: {p.stderr.strip() or p.returncode}")
-    return p
+    return _run(["tc", "-n", ns, *args], check)
+
+
+def _missing_rights_or_tools():
+    if os.geteuid() != 0:
+        return "network namespaces need root"
+    for tool in ("ip", "tc"):
+        if shutil.which(tool) is None:
+            return f"'{tool}' (iproute2) is not installed"
+    return None
 
 
 def unavailable_reason(netem=False):
@@ -47,11 +57,9 @@ def unavailable_reason(netem=False):
     Probed by making a namespace with a veth and a bridge (a container may refuse them even
     to root) and putting netem on its lo: some kernels, this project's development VMs' among
     them, are built without sch_netem."""
-    if os.geteuid() != 0:
-        return "network namespaces need root"
-    for tool in ("ip", "tc"):
-        if shutil.which(tool) is None:
-            return f"'{tool}' (iproute2) is not installed"
+    missing = _missing_rights_or_tools()
+    if missing:
+        return missing
     ns = f"{PREFIX}{os.getpid()}-probe"
     try:
         _ip("netns", "add", ns)
@@ -128,7 +136,9 @@ class NetworkSplit:
         return ["ip", "netns", "exec", self.ns(self.role_of(process_name))]
 
     def create(self):
-        reason = unavailable_reason()
+        # Not the full probe of unavailable_reason(): callers ran it once before their runs, and
+        # a failing `ip` below names its cause anyway.
+        reason = _missing_rights_or_tools()
         if reason:
             raise NetnsError(reason)
         remove_stale()
