@@ -4,8 +4,9 @@ set(PROC_ENV "COOPNAV_BUILD_DIR=${CMAKE_BINARY_DIR}")
 set(PROC_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Trips up to 500 m: the built-in city's longest (675 m) set the run's length alone (119 s of
-# 124 s), 40 s more per vendor than the others need.
-foreach(vendor fastdds cyclonedds mixed)
+# 124 s), 40 s more per vendor than the others need. Mixed vendors in one fleet are the Krems
+# obstacle fleet below (and Soak, Crash, Protocol), which keeps CI's time.
+foreach(vendor fastdds cyclonedds)
   add_test(NAME Fleet.TwentyVehicles.${vendor}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor ${vendor}
                    --set fleet.max_route_m=500
@@ -32,26 +33,12 @@ add_test(NAME Fleet.KremsObstacles.mixed
                  --set fleet.vehicles=50 --set fleet.infrastructure=2 --set fleet.max_route_m=800
                  --set fleet.timeout_s=480 --timeout 560
                  --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-obstacles-mixed)
-# DISABLED (ctest lists it as not run): not reliable on 2 cores. Session 13 fixed the dogleg
-# collision of session 12's CI run (crossings decided together) and a car stopped dead by a
-# stalled control loop; the test then passed in one fresh-clone CI run and failed in the next:
-# Fast DDS vehicle 42 waited at crossroad 100's stop line for the rest of the run: its owner
-# (Fast DDS owner 0) never ordered it (docs/PERFORMANCE.md, "Two crossroads a car length apart;
-# stalled control loops"). Session 14 added the owners' heard list (a car its owner does not
-# hear renews its writers, then rejoins) and the rejoin after a stall; four runs on it here passed
-# (seeds 1, 1, 2, 5; an idle machine) but that CI failure was not reproduced, so it stays off. Run it by hand: the
-# test_fleet.py line above, or ctest -R Fleet.KremsObstacles with the DISABLED property removed.
-set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES DISABLED TRUE
+# Disabled from session 12 to 18 (a collision or a car never ordered in one CI run of two, on
+# real-time factors of 0.86-0.94); since the liveliness change (81074b8) the fleet runs at
+# 0.996-0.999 here and passed 4 of 4 (seeds 1, 1, 2, 3; docs/PERFORMANCE.md, "The Krems obstacle
+# fleet at real time").
+set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
-
-# The real OSM city without obstacles (skipped where ../shared/maps is absent): 20 vehicles, 2 owners.
-add_test(NAME Fleet.Krems.mixed
-         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor mixed
-                 --map ${COOPNAV_SHARED_MAPS_DIR}/krems.osm
-                 --set fleet.infrastructure=2 --set fleet.max_route_m=800
-                 --out ${CMAKE_BINARY_DIR}/test-output/fleet-krems-mixed)
-set_tests_properties(Fleet.Krems.mixed PROPERTIES
-  ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
 
 # Protocol: an agent that never hears orders is treated as a dynamic obstacle (mixed vendors).
 add_test(NAME Protocol.SilentAgentIsTreatedAsDynamicObstacle
