@@ -6,8 +6,9 @@
      Loopback only: UDPv4 on 127.0.0.1 (no shared-memory transport, so mixed fleets with
      Cyclone use the same data path), discovery by initial unicast peers on 127.0.0.1 for up
      to 400 participants per host (the default of 4 breaks fleets; DDS-NOTES; mutation_tries raised
-     with it), plus Fast's
-     SPDP multicast, which the whitelist keeps on lo. -->
+     with it; they are how Fast finds Cyclone, which does no multicast here), plus Fast's SPDP
+     multicast, which the whitelist keeps on lo. A fleet of Fast DDS processes only gets a copy
+     without the initial peers (deploy/lib/fleetlib.py): multicast alone finds every Fast peer. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
@@ -27,6 +28,13 @@
           <transport_id>coopnav_udp_loopback</transport_id>
         </userTransports>
         <builtin>
+          <!-- Announce to every discovered Fast DDS participant with one multicast datagram
+               (they all listen on the SPDP multicast locator) instead of one unicast datagram
+               each: the default (true) made discovery O(N^2) datagrams every announcement;
+               101 idle participants sent 7441 datagrams/s with it, 4108 without
+               (tests/benchmark/discovery.py --hold). Cyclone peers announce no multicast
+               locator here and still get unicast. -->
+          <avoid_builtin_multicast>false</avoid_builtin_multicast>
           <discovery_config>
             <leaseDuration><sec>10</sec></leaseDuration>
             <leaseAnnouncement><sec>3</sec></leaseAnnouncement>

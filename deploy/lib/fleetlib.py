@@ -6,6 +6,7 @@ that none is left behind.
 """
 import json
 import os
+import re
 import signal
 import statistics
 import subprocess
@@ -140,26 +141,46 @@ class Fleet:
 PROFILE_MARGIN = 8  # participant indices beyond the fleet's (tools, a restarted process)
 
 
-def dds_profiles(repo, cfg, out, participants):
+FAST_INITIAL_PEERS = re.compile(r"\n *<initialPeersList>.*?</initialPeersList>", re.S)
+
+
+def fleet_vendors(cfg, own_sets):
+    """The DDS vendors a fleet's processes use: dds.vendor (both for mixed) and any vehicle's own."""
+    named = {cfg["dds.vendor"]} | {a.split("=", 1)[1].strip() for extra in own_sets.values()
+                                   for a in extra if a.split("=", 1)[0].strip() == "dds.vendor"}
+    return {"fastdds", "cyclonedds"} if "mixed" in named else named
+
+
+def dds_profiles(repo, cfg, out, participants, fast_multicast_only=False):
     """The vendor XML of deploy/dds/ with its participant-index range sized to this fleet.
 
     Unicast discovery on loopback probes every index of the range (Fast: initial peers,
     Cyclone: MaxAutoParticipantIndex), so the shipped 400 costs a fleet of 20 twenty times
-    the discovery traffic it needs. A configuration that names its own files is kept."""
+    the discovery traffic it needs. fast_multicast_only (a fleet without Cyclone processes)
+    drops Fast's initial peers: SPDP multicast finds every Fast participant, and the initial
+    peers cost one unicast datagram per index at every announcement (101 idle participants:
+    4108 -> 951 datagrams/s, median discovery 8.4 -> 0.9 s; tests/benchmark/discovery.py).
+    A configuration that names its own files is kept."""
     size = participants + PROFILE_MARGIN
     folder = out / "dds"
     folder.mkdir(parents=True, exist_ok=True)
 
-    def sized_copy(name, tag):
+    def sized_copy(name, tag, edit=lambda text: text):
         text = (repo / "deploy" / "dds" / name).read_text()
         shipped = f"<{tag}>400</{tag}>"
         assert shipped in text, f"deploy/dds/{name} changed"
-        (folder / name).write_text(text.replace(shipped, f"<{tag}>{size}</{tag}>"))
+        (folder / name).write_text(edit(text.replace(shipped, f"<{tag}>{size}</{tag}>")))
         return folder / name
+
+    def without_initial_peers(text):
+        assert FAST_INITIAL_PEERS.search(text), "deploy/dds/fastdds.xml changed: no initialPeersList"
+        return FAST_INITIAL_PEERS.sub("", text)
 
     args = []
     if cfg["dds.fastdds_profiles"] == "builtin":
-        args += ["--set", f"dds.fastdds_profiles={sized_copy('fastdds.xml', 'maxInitialPeersRange')}"]
+        fast = sized_copy("fastdds.xml", "maxInitialPeersRange",
+                          without_initial_peers if fast_multicast_only else (lambda text: text))
+        args += ["--set", f"dds.fastdds_profiles={fast}"]
     if cfg["dds.cyclonedds_uri"] == "builtin":
         args += ["--set", f"dds.cyclonedds_uri=file://{sized_copy('cyclonedds.xml', 'MaxAutoParticipantIndex')}"]
     return args
@@ -299,7 +320,9 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
     # before the clock is set.
     if network is not None and cfg["security.enabled"]:
         raise ConfigError("security.enabled: not supported with a fleet split across network namespaces")
-    vendor_args = dds_profiles(repo, cfg, out, n + k + 1)
+    # Namespaces keep unicast discovery (netns.vendor_files rewrites the peers per namespace).
+    vendor_args = dds_profiles(repo, cfg, out, n + k + 1,
+                               fast_multicast_only=network is None and fleet_vendors(cfg, own_sets) == {"fastdds"})
     own_dds = security_profiles(cfg, out, vendor_args, n, k)
     if network is not None:
         placed = network_profiles(cfg, vendor_args, network, out)

@@ -4,8 +4,13 @@ each its own participant, on one vendor; reports how long until every observer h
 the owner's latched heartbeat (discovery + endpoint matching + transient-local delivery).
 
   tests/benchmark/discovery.py --vendor fastdds --observers 104 [--range 400] [--timeout 120]
+                               [--hold 20] [--fastdds-xml FILE]
 
---range sets the participant-index range of the vendor XML (deploy/dds/*.xml ships 400;
+--hold S then keeps the participants up for S seconds and adds the host's UDP datagrams sent
+per second over that window (/proc/net/snmp: what discovery and the owner's heartbeat cost
+once everything is matched; run it on an otherwise idle machine). --fastdds-xml replaces
+deploy/dds/fastdds.xml (its maxInitialPeersRange still set by --range), for A/B runs of
+discovery settings. --range sets the participant-index range of the vendor XML (deploy/dds/*.xml ships 400;
 deploy/fleet sizes it to the fleet). Prints one Markdown table row. Processes are stopped
 by PID, whatever happens."""
 import argparse
@@ -25,10 +30,20 @@ p.add_argument("--observers", type=int, default=104)
 p.add_argument("--range", type=int, default=400)
 p.add_argument("--timeout", type=float, default=120.0)
 p.add_argument("--domain", type=int, default=60 + os.getpid() % 40)
+p.add_argument("--hold", type=float, default=0.0)
+p.add_argument("--fastdds-xml", type=Path, default=REPO / "deploy/dds/fastdds.xml")
 args = p.parse_args()
 
+
+
+def udp_datagrams_sent():
+    """UDP OutDatagrams of this network namespace, where every participant of the run is."""
+    lines = [l.split() for l in Path("/proc/net/snmp").read_text().splitlines() if l.startswith("Udp:")]
+    return int(lines[1][lines[0].index("OutDatagrams")])
+
+
 tmp = Path(tempfile.mkdtemp(prefix="coopnav-discovery-"))
-fast = (REPO / "deploy/dds/fastdds.xml").read_text().replace(
+fast = args.fastdds_xml.read_text().replace(
     "<maxInitialPeersRange>400<", f"<maxInitialPeersRange>{args.range}<")
 cyc = (REPO / "deploy/dds/cyclonedds.xml").read_text().replace(
     "<MaxAutoParticipantIndex>400<", f"<MaxAutoParticipantIndex>{args.range}<")
@@ -59,8 +74,13 @@ try:
         time.sleep(0.2)
     times = sorted(matched.values())
     med = times[len(times) // 2] if times else float("nan")
-    print(f"| {args.vendor} | {args.observers + 1} | {args.range} | {len(matched)}/{len(logs)} | "
-          f"{med:.1f} | {times[-1] if times else float('nan'):.1f} | {t_started - t0:.1f} |")
+    row = (f"| {args.vendor} | {args.observers + 1} | {args.range} | {len(matched)}/{len(logs)} | "
+           f"{med:.1f} | {times[-1] if times else float('nan'):.1f} | {t_started - t0:.1f} |")
+    if args.hold > 0:
+        sent0, t_hold = udp_datagrams_sent(), time.monotonic()
+        time.sleep(args.hold)
+        row += f" {(udp_datagrams_sent() - sent0) / (time.monotonic() - t_hold):.0f} |"
+    print(row)
 finally:
     for pr in procs:
         if pr.poll() is None:
