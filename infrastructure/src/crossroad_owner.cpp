@@ -220,7 +220,12 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
   }
   std::vector<priority::Candidate> candidates;
   std::map<std::uint32_t, std::pair<double, double>> region;  // x1, x2 per vehicle
-  const auto here = picture_.approaching(id, params_.approach_distance_m, now_s);
+  auto here = picture_.approaching(id, params_.approach_distance_m, now_s);
+  // Nearest to the region first, so that a queue's leader is a candidate before its followers.
+  std::stable_sort(here.begin(), here.end(), [](const auto & x, const auto & y) {
+    return x.front_to_entry_m < y.front_to_entry_m;
+  });
+  std::map<std::uint32_t, std::size_t> candidate_of;  // vehicle id -> index in candidates
   for (const auto & a : here) {
     const auto & v = *picture_.find(a.vehicle_id);
     const double v_max = v.route->v_max_mps;
@@ -247,7 +252,8 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
     if (!uncontrolled && !acked) {
       continue;  // holds a slot already
     }
-    if (uncontrolled && !traffic::first_in_lane(a, here)) {
+    const traffic::Approach * ahead = traffic::car_ahead_in_lane(a, here);
+    if (uncontrolled && ahead != nullptr) {
       continue;  // queued behind another car: it cannot come before that one
     }
     // Earliest arrival, no faster than the car's turn bound at the entry: the vehicles' speed
@@ -263,6 +269,25 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
                         kCrossingPadS;
     cand.cross_from_rest_s = priority::fastest_travel(through, 0.0, v_cross, a_max).time_s + kCrossingPadS;
     cand.rest_s = std::max(0.0, v.route->length_m - a.stretch->s_exit_m) / v_max;
+    // An agent queued behind another car enters after it, whatever its own distance says: a
+    // car that departed between a slot holder and the region would otherwise wait for the
+    // holder's slot while the holder waits behind it (seen at N = 100 on Krems).
+    if (ahead != nullptr) {
+      const auto leader = candidate_of.find(ahead->vehicle_id);
+      const auto granted = c.granted.find(ahead->vehicle_id);
+      if (leader != candidate_of.end()) {
+        const priority::Candidate & l = candidates[leader->second];
+        cand.t_free_s = std::max(cand.t_free_s, l.t_free_s + l.cross_free_s + params_.priority.gap_s);
+        if (!l.dynamic_obstacle) {
+          cand.behind_id = l.id;
+        }
+      } else if (granted != c.granted.end()) {
+        cand.t_free_s = std::max(cand.t_free_s, granted->second.slot.t_exit_s + params_.priority.gap_s);
+      } else {
+        continue;  // its leader is not ordered now: neither is it
+      }
+    }
+    candidate_of[a.vehicle_id] = candidates.size();
     candidates.push_back(cand);
     region[a.vehicle_id] = {a.stretch->s_entry_m, a.stretch->s_exit_m};
   }

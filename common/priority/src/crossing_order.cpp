@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 #include <numeric>
 
 namespace coopnav::priority
@@ -39,15 +40,29 @@ Evaluation evaluate(const std::vector<const Candidate *> & sigma, std::vector<In
                     std::vector<SlotPlan> slots, double max_t, std::size_t chi,
                     const Params & params)
 {
+  std::map<std::uint32_t, double> exit_of;  // the agents of sigma placed so far
   for (const Candidate * c : sigma) {
-    double entry = earliest_free_entry(c->t_free_s, c->cross_free_s, busy, params.gap_s);
+    double t_min = c->t_free_s;
+    if (c->behind_id) {
+      const auto ahead = exit_of.find(*c->behind_id);
+      if (ahead == exit_of.end()) {
+        if (std::any_of(sigma.begin(), sigma.end(),
+                        [&](const Candidate * o) { return o->id == *c->behind_id; })) {
+          return {};  // it would overtake the car ahead of it: not an order at all
+        }
+      } else {
+        t_min = std::max(t_min, ahead->second + params.gap_s);
+      }
+    }
+    double entry = earliest_free_entry(t_min, c->cross_free_s, busy, params.gap_s);
     bool delayed = entry > c->t_free_s + params.delay_tolerance_s;
     if (delayed) {
       // A slowed vehicle may arrive from rest: reserve the longer crossing.
-      entry = earliest_free_entry(c->t_free_s, c->cross_from_rest_s, busy, params.gap_s);
+      entry = earliest_free_entry(t_min, c->cross_from_rest_s, busy, params.gap_s);
     }
     const double exit = entry + (delayed ? c->cross_from_rest_s : c->cross_free_s);
     busy.push_back({entry, exit});
+    exit_of[c->id] = exit;
     slots.push_back({c->id, static_cast<std::uint32_t>(slots.size()), entry, exit, delayed, false});
     max_t = std::max(max_t, exit + c->rest_s);
     chi += delayed ? 1 : 0;
@@ -70,6 +85,20 @@ Decision choose_crossing_order(const std::vector<Candidate> & candidates,
   };
   std::sort(dynamic.begin(), dynamic.end(), by_arrival);
   std::sort(agents.begin(), agents.end(), by_arrival);
+  // A car comes after the one it is behind in the arrival order too, so that the permuted
+  // head never holds a car whose leader is left in the unpermuted tail.
+  for (std::size_t moves = 0, i = 0; i < agents.size() && moves <= agents.size() * agents.size();) {
+    const auto leader = !agents[i]->behind_id ? agents.end()
+                        : std::find_if(agents.begin() + static_cast<long>(i) + 1, agents.end(),
+                                       [&](const Candidate * o) { return o->id == *agents[i]->behind_id; });
+    if (leader == agents.end()) {
+      ++i;
+      continue;
+    }
+    std::rotate(agents.begin() + static_cast<long>(i), agents.begin() + static_cast<long>(i) + 1,
+                leader + 1);
+    ++moves;
+  }
 
   // Dynamic obstacles do not obey: their free windows are facts the agents plan around.
   std::vector<Interval> base_busy = busy;

@@ -6,16 +6,23 @@
 namespace coopnav::traffic
 {
 
-bool first_in_lane(const Approach & a, const std::vector<Approach> & others)
+const Approach * car_ahead_in_lane(const Approach & a, const std::vector<Approach> & others)
 {
+  const Approach * ahead = nullptr;
   for (const auto & o : others) {
     if (o.vehicle_id != a.vehicle_id && !o.inside && o.stretch && a.stretch &&
         o.stretch->crossroad_id == a.stretch->crossroad_id &&
-        o.stretch->in_edge == a.stretch->in_edge && o.front_to_entry_m < a.front_to_entry_m) {
-      return false;
+        o.stretch->in_edge == a.stretch->in_edge && o.front_to_entry_m < a.front_to_entry_m &&
+        (ahead == nullptr || o.front_to_entry_m > ahead->front_to_entry_m)) {
+      ahead = &o;
     }
   }
-  return true;
+  return ahead;
+}
+
+bool first_in_lane(const Approach & a, const std::vector<Approach> & others)
+{
+  return car_ahead_in_lane(a, others) == nullptr;
 }
 
 double KnownVehicle::s_at(double t_s) const

@@ -455,6 +455,74 @@ TEST(CrossroadOwner, DynamicObstacleGetsNoOrder)
   EXPECT_EQ(owner.counters().orders, 0u);
 }
 
+// Two agents queued on one in-lane: 2 stands 18 m before the entry, 1 comes up behind it at
+// 10 m/s from 28 m. Alone, 1 would be at the entry first (2.8 s against 4.2 s from rest), but
+// it cannot overtake 2: 2 crosses first and 1 after it.
+TEST(CrossroadOwner, AQueuedAgentIsNeverOrderedBeforeTheCarAheadOfIt)
+{
+  OwnerParams p;
+  CrossroadOwner owner(kOwner, {kCrossroad}, p);
+  owner.on_route(route(1, 10));
+  owner.on_route(route(2, 10));
+  owner.on_state(state(1, 1, 0.0, 70.0, 10.0), 0.0);
+  owner.on_state(state(2, 1, 0.0, 80.0), 0.0);
+  auto out = owner.step(0.0);
+  ASSERT_EQ(out.orders.size(), 1u);
+  owner.on_ack(ack(1, out.orders[0].order_seq, 0.05), 0.05);
+  owner.on_ack(ack(2, out.orders[0].order_seq, 0.05), 0.05);
+  out = owner.step(0.1);
+  ASSERT_EQ(out.slots.size(), 1u);
+  const wire::Slot * s1 = slot_of(out.slots[0], 1);
+  const wire::Slot * s2 = slot_of(out.slots[0], 2);
+  ASSERT_TRUE(s1 && s2);
+  EXPECT_LT(s2->t_entry_s, s1->t_entry_s);
+  EXPECT_GE(s1->t_entry_s, s2->t_exit_s + p.priority.gap_s - kTol);
+}
+
+// The deadlock seen at N = 100 on Krems: 1 holds a slot, then 2 departs between it and the
+// region. 2's slot comes after 1's (granted slots stand), 1 cannot meet its slot behind 2 and
+// gives it back; ordered again, 1 goes after 2, not into the gap its old slot left before 2's.
+TEST(CrossroadOwner, AnAgentThatGaveItsSlotBackBehindANewcomerIsOrderedAfterIt)
+{
+  OwnerParams p;
+  CrossroadOwner owner(kOwner, {kCrossroad}, p);
+  owner.on_route(route(1, 10));
+  owner.on_state(state(1, 1, 0.0, 60.0, 10.0), 0.0);
+  auto out = owner.step(0.0);
+  ASSERT_EQ(out.orders.size(), 1u);
+  owner.on_ack(ack(1, out.orders[0].order_seq, 0.05), 0.05);
+  out = owner.step(0.1);
+  ASSERT_EQ(out.slots.size(), 1u);
+  const std::uint64_t first_grant = out.slots[0].order_seq;
+  // 2 appears standing 16 m before the entry, in front of 1 (so its slot comes after 1's).
+  owner.on_route(route(2, 10));
+  owner.on_state(state(2, 1, 0.2, 82.0), 0.2);
+  owner.on_state(state(1, 2, 0.2, 62.0, 10.0), 0.2);
+  out = owner.step(0.2);
+  ASSERT_EQ(out.orders.size(), 1u);
+  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{2}));
+  owner.on_ack(ack(2, out.orders[0].order_seq, 0.25), 0.25);
+  out = owner.step(0.3);
+  ASSERT_EQ(out.slots.size(), 1u);
+  ASSERT_TRUE(slot_of(out.slots[0], 2));
+  // 1 gives its slot back and is ordered again.
+  owner.on_release(release(1, first_grant));
+  EXPECT_EQ(owner.counters().releases, 1u);
+  // Close behind 2 at 8 m/s: on its own it would reach the region in time to cross in the
+  // gap before 2's slot, which it cannot.
+  owner.on_state(state(1, 3, 0.4, 75.0, 8.0), 0.4);
+  out = owner.step(0.4);
+  ASSERT_EQ(out.orders.size(), 1u);
+  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{1}));
+  owner.on_ack(ack(1, out.orders[0].order_seq, 0.45), 0.45);
+  out = owner.step(0.5);
+  ASSERT_EQ(out.slots.size(), 1u);
+  const wire::Slot * s1 = slot_of(out.slots[0], 1);
+  const wire::Slot * s2 = slot_of(out.slots[0], 2);
+  ASSERT_TRUE(s1 && s2);
+  EXPECT_GE(s1->t_entry_s, s2->t_exit_s + p.priority.gap_s - kTol);
+}
+
 TEST(CrossroadOwner, AgentSlotAvoidsTheDynamicObstacleWindow)
 {
   OwnerParams p;

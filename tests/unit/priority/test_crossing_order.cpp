@@ -345,6 +345,42 @@ TEST(PriorityCrossingOrder, HandComputedEarlierArrivalGoesFirst)
   expect_valid_decision(d, cs, {}, p);
 }
 
+TEST(PriorityCrossingOrder, AnAgentBehindAnotherNeverEntersBeforeIt)
+{
+  // The previous problem, with 1 queued behind 2 in its lane: A first is the cheaper order
+  // (13 against 17) but would overtake, so B, A it is, with A after B's exit + gap.
+  Params p;
+  p.gap_s = 0.5;
+  p.delay_tolerance_s = 0.2;
+  Candidate a = agent(1, 0.0, 2.0, 3.0, 10.0);
+  a.behind_id = 2;
+  const std::vector<Candidate> cs{agent(2, 0.5, 2.0, 3.0, 0.0), a};
+  const Decision d = choose_crossing_order(cs, {}, p);
+  ASSERT_EQ(d.slots.size(), 2u);
+  EXPECT_EQ(d.slots[0].id, 2u);
+  EXPECT_EQ(d.slots[1].id, 1u);
+  EXPECT_GE(d.slots[1].t_entry_s, d.slots[0].t_exit_s + p.gap_s - kTol);
+  EXPECT_NEAR(d.cost, 17.0, kTol);
+  EXPECT_EQ(d.orders_evaluated, 2u);
+}
+
+TEST(PriorityCrossingOrder, AQueueStaysInOrderAcrossThePermutedHead)
+{
+  // Only 2 permuted: 5 arrives first on its own, but it is behind 9, which would be in the
+  // unpermuted tail by arrival. The queue 9 -> 5 still crosses in its order, every slot apart.
+  Params p;
+  p.max_permuted = 2;
+  std::vector<Candidate> cs{agent(9, 3.0, 1.0, 2.0, 0.0), agent(5, 0.0, 1.0, 2.0, 0.0),
+                            agent(7, 1.0, 1.0, 2.0, 0.0), agent(8, 2.0, 1.0, 2.0, 0.0)};
+  cs[1].behind_id = 9;
+  const Decision d = choose_crossing_order(cs, {}, p);
+  const auto ids = agent_ids(d);
+  ASSERT_EQ(ids.size(), 4u);
+  const auto pos = [&](std::uint32_t id) { return std::find(ids.begin(), ids.end(), id) - ids.begin(); };
+  EXPECT_LT(pos(9), pos(5));
+  expect_valid_decision(d, cs, {}, p);
+}
+
 TEST(PriorityCrossingOrder, GammaTwoWeighsTheSlowedVehicles)
 {
   // Two agents, both free at 0 and 2 s long: one of them is always delayed, so gamma2 only

@@ -271,7 +271,7 @@ TEST(TrafficPicture, ApproachingFiltersByRange)
   EXPECT_TRUE(pic.approaching(42, 1000.0, 0.0).empty());
 }
 
-TEST(TrafficPicture, FirstInLane)
+TEST(TrafficPicture, FirstInLaneAndTheCarAhead)
 {
   TrafficPicture pic;
   pic.update(route(1, 1, 1));
@@ -294,6 +294,10 @@ TEST(TrafficPicture, FirstInLane)
   ASSERT_TRUE(later[0].inside);
   EXPECT_TRUE(first_in_lane(later[1], later));
   EXPECT_FALSE(first_in_lane(later[3], later));
+  // The car directly ahead of 4 is 2 (not the one in the region, nor another lane's).
+  ASSERT_NE(car_ahead_in_lane(later[3], later), nullptr);
+  EXPECT_EQ(car_ahead_in_lane(later[3], later)->vehicle_id, 2u);
+  EXPECT_EQ(car_ahead_in_lane(later[1], later), nullptr);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace coopnav::priority
@@ -17,6 +18,9 @@ struct Candidate
   double cross_free_s{0.0};      ///< time inside the region when entering at t_free
   double cross_from_rest_s{0.0}; ///< time inside when it had to stop before entering
   double rest_s{0.0};            ///< from the region exit to the goal at v_max
+  /// The agent candidate directly ahead of this one in its lane: no order lets this one
+  /// enter before that one (it cannot overtake it), whatever its own t_free says.
+  std::optional<std::uint32_t> behind_id;
 };
 
 /// A time interval during which the region is taken [s].
@@ -59,7 +63,8 @@ struct Decision
 /// Dynamic obstacles keep their free windows and come first; every order sigma of the agents
 /// is evaluated: each agent in turn enters at the earliest time >= its t_free at which the
 /// region is free (of `busy`, of the vehicles before it, with gap_s on both sides), and
-/// T_k = exit + rest. The order of least Upsilon wins; ties keep the lower ids first.
+/// T_k = exit + rest. The order of least Upsilon wins; ties keep the lower ids first. Orders
+/// where an agent comes before the one it is behind_id of are not taken.
 Decision choose_crossing_order(const std::vector<Candidate> & candidates,
                                const std::vector<Interval> & busy, const Params & params);
 

@@ -58,8 +58,11 @@ struct Approach
   double v_mps{0.0};
 };
 
-/// True if nobody in `others` is ahead of `a` on the same in-lane of the same crossroad
-/// (outside the region): only the first car of a queue can reach the region next.
+/// The car directly ahead of `a` on the same in-lane of the same crossroad (outside the
+/// region), or nullptr: only the first car of a queue can reach the region next.
+const Approach * car_ahead_in_lane(const Approach & a, const std::vector<Approach> & others);
+
+/// True if nobody in `others` is ahead of `a` on its in-lane (car_ahead_in_lane is nullptr).
 bool first_in_lane(const Approach & a, const std::vector<Approach> & others);
 
 /// The picture a process keeps of the fleet. Stale or duplicated samples (seq not newer than
