@@ -88,6 +88,23 @@ const wire::Slot * slot_of(const wire::SlotAssignment & a, std::uint32_t vehicle
   return nullptr;
 }
 
+// One round for one vehicle at t: the order lists only it, it ACKs at once; the slot table.
+wire::SlotAssignment ordered_alone(CrossroadOwner & owner, std::uint32_t vehicle, double t)
+{
+  auto out = owner.step(t);
+  if (out.orders.size() != 1u || out.orders[0].vehicles != std::vector<std::uint32_t>{vehicle}) {
+    ADD_FAILURE() << "expected one order for vehicle " << vehicle << " at t = " << t;
+    return {};
+  }
+  owner.on_ack(ack(vehicle, out.orders[0].order_seq, t + 0.05), t + 0.05);
+  out = owner.step(t + 0.1);
+  if (out.slots.size() != 1u) {
+    ADD_FAILURE() << "expected one slot table after vehicle " << vehicle << "'s ACK";
+    return {};
+  }
+  return out.slots[0];
+}
+
 // Standing still, the earliest entry from d metres before it (d below the 25 m the car
 // needs to reach 10 m/s at 2 m/s^2): d = a t^2 / 2.
 double from_rest_s(double d) { return std::sqrt(2.0 * d / 2.0); }
@@ -488,37 +505,20 @@ TEST(CrossroadOwner, AnAgentThatGaveItsSlotBackBehindANewcomerIsOrderedAfterIt)
   CrossroadOwner owner(kOwner, {kCrossroad}, p);
   owner.on_route(route(1, 10));
   owner.on_state(state(1, 1, 0.0, 60.0, 10.0), 0.0);
-  auto out = owner.step(0.0);
-  ASSERT_EQ(out.orders.size(), 1u);
-  owner.on_ack(ack(1, out.orders[0].order_seq, 0.05), 0.05);
-  out = owner.step(0.1);
-  ASSERT_EQ(out.slots.size(), 1u);
-  const std::uint64_t first_grant = out.slots[0].order_seq;
+  const std::uint64_t first_grant = ordered_alone(owner, 1, 0.0).order_seq;
   // 2 appears standing 16 m before the entry, in front of 1 (so its slot comes after 1's).
   owner.on_route(route(2, 10));
   owner.on_state(state(2, 1, 0.2, 82.0), 0.2);
   owner.on_state(state(1, 2, 0.2, 62.0, 10.0), 0.2);
-  out = owner.step(0.2);
-  ASSERT_EQ(out.orders.size(), 1u);
-  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{2}));
-  owner.on_ack(ack(2, out.orders[0].order_seq, 0.25), 0.25);
-  out = owner.step(0.3);
-  ASSERT_EQ(out.slots.size(), 1u);
-  ASSERT_TRUE(slot_of(out.slots[0], 2));
-  // 1 gives its slot back and is ordered again.
+  ASSERT_TRUE(slot_of(ordered_alone(owner, 2, 0.2), 2));
+  // 1 gives its slot back and is ordered again, close behind 2 at 8 m/s: on its own it would
+  // reach the region in time to cross in the gap before 2's slot, which it cannot.
   owner.on_release(release(1, first_grant));
   EXPECT_EQ(owner.counters().releases, 1u);
-  // Close behind 2 at 8 m/s: on its own it would reach the region in time to cross in the
-  // gap before 2's slot, which it cannot.
   owner.on_state(state(1, 3, 0.4, 75.0, 8.0), 0.4);
-  out = owner.step(0.4);
-  ASSERT_EQ(out.orders.size(), 1u);
-  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{1}));
-  owner.on_ack(ack(1, out.orders[0].order_seq, 0.45), 0.45);
-  out = owner.step(0.5);
-  ASSERT_EQ(out.slots.size(), 1u);
-  const wire::Slot * s1 = slot_of(out.slots[0], 1);
-  const wire::Slot * s2 = slot_of(out.slots[0], 2);
+  const auto table = ordered_alone(owner, 1, 0.4);
+  const wire::Slot * s1 = slot_of(table, 1);
+  const wire::Slot * s2 = slot_of(table, 2);
   ASSERT_TRUE(s1 && s2);
   EXPECT_GE(s1->t_entry_s, s2->t_exit_s + p.priority.gap_s - kTol);
 }
