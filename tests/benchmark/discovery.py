@@ -4,13 +4,14 @@ each its own participant, on one vendor; reports how long until every observer h
 the owner's latched heartbeat (discovery + endpoint matching + transient-local delivery).
 
   tests/benchmark/discovery.py --vendor fastdds --observers 104 [--range 400] [--timeout 120]
-                               [--hold 20] [--fastdds-xml FILE]
+                               [--hold 20] [--fastdds-xml FILE] [--cyclonedds-xml FILE]
 
 --hold S then keeps the participants up for S seconds and adds the host's UDP datagrams sent
 per second over that window (/proc/net/snmp: what discovery and the owner's heartbeat cost
 once everything is matched; run it on an otherwise idle machine). --fastdds-xml replaces
-deploy/dds/fastdds.xml (its maxInitialPeersRange still set by --range), for A/B runs of
-discovery settings. --range sets the participant-index range of the vendor XML (deploy/dds/*.xml ships 400;
+deploy/dds/fastdds.xml (its maxInitialPeersRange still set by --range) and --cyclonedds-xml
+deploy/dds/cyclonedds.xml (its MaxAutoParticipantIndex likewise), for A/B runs of discovery
+settings. --range sets the participant-index range of the vendor XML (deploy/dds/*.xml ships 400;
 deploy/fleet sizes it to the fleet). Prints one Markdown table row. Processes are stopped
 by PID, whatever happens."""
 import argparse
@@ -32,6 +33,7 @@ p.add_argument("--timeout", type=float, default=120.0)
 p.add_argument("--domain", type=int, default=60 + os.getpid() % 40)
 p.add_argument("--hold", type=float, default=0.0)
 p.add_argument("--fastdds-xml", type=Path, default=REPO / "deploy/dds/fastdds.xml")
+p.add_argument("--cyclonedds-xml", type=Path, default=REPO / "deploy/dds/cyclonedds.xml")
 args = p.parse_args()
 
 
@@ -45,7 +47,7 @@ def udp_datagrams_sent():
 tmp = Path(tempfile.mkdtemp(prefix="coopnav-discovery-"))
 fast = args.fastdds_xml.read_text().replace(
     "<maxInitialPeersRange>400<", f"<maxInitialPeersRange>{args.range}<")
-cyc = (REPO / "deploy/dds/cyclonedds.xml").read_text().replace(
+cyc = args.cyclonedds_xml.read_text().replace(
     "<MaxAutoParticipantIndex>400<", f"<MaxAutoParticipantIndex>{args.range}<")
 (tmp / "fastdds.xml").write_text(fast)
 (tmp / "cyclonedds.xml").write_text(cyc)
