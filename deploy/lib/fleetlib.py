@@ -165,11 +165,12 @@ def dds_profiles(repo, cfg, out, participants, fast_multicast_only=False):
     folder = out / "dds"
     folder.mkdir(parents=True, exist_ok=True)
 
-    def sized_copy(name, tag, edit=lambda text: text):
+    def sized_copy(name, tag, edit=None):
         text = (repo / "deploy" / "dds" / name).read_text()
         shipped = f"<{tag}>400</{tag}>"
         assert shipped in text, f"deploy/dds/{name} changed"
-        (folder / name).write_text(edit(text.replace(shipped, f"<{tag}>{size}</{tag}>")))
+        text = text.replace(shipped, f"<{tag}>{size}</{tag}>")
+        (folder / name).write_text(edit(text) if edit else text)
         return folder / name
 
     def without_initial_peers(text):
@@ -179,7 +180,7 @@ def dds_profiles(repo, cfg, out, participants, fast_multicast_only=False):
     args = []
     if cfg["dds.fastdds_profiles"] == "builtin":
         fast = sized_copy("fastdds.xml", "maxInitialPeersRange",
-                          without_initial_peers if fast_multicast_only else (lambda text: text))
+                          without_initial_peers if fast_multicast_only else None)
         args += ["--set", f"dds.fastdds_profiles={fast}"]
     if cfg["dds.cyclonedds_uri"] == "builtin":
         args += ["--set", f"dds.cyclonedds_uri=file://{sized_copy('cyclonedds.xml', 'MaxAutoParticipantIndex')}"]

@@ -6,7 +6,7 @@ the owner's latched heartbeat (discovery + endpoint matching + transient-local d
   tests/benchmark/discovery.py --vendor fastdds --observers 104 [--range 400] [--timeout 120]
                                [--hold 20] [--fastdds-xml FILE] [--cyclonedds-xml FILE]
 
---hold S then keeps the participants up for S seconds and adds the host's UDP datagrams sent
+--hold S then keeps the participants up for S seconds and adds the UDP datagrams sent
 per second over that window (/proc/net/snmp: what discovery and the owner's heartbeat cost
 once everything is matched; run it on an otherwise idle machine). --fastdds-xml replaces
 deploy/dds/fastdds.xml (its maxInitialPeersRange still set by --range) and --cyclonedds-xml
@@ -35,7 +35,6 @@ p.add_argument("--hold", type=float, default=0.0)
 p.add_argument("--fastdds-xml", type=Path, default=REPO / "deploy/dds/fastdds.xml")
 p.add_argument("--cyclonedds-xml", type=Path, default=REPO / "deploy/dds/cyclonedds.xml")
 args = p.parse_args()
-
 
 
 def udp_datagrams_sent():
