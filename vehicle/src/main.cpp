@@ -16,6 +16,7 @@
 #include "coopnav/runtime/planning_params.hpp"
 #include "coopnav/runtime/process.hpp"
 #include "coopnav/runtime/rejoining.hpp"
+#include "coopnav/scenario/scenario.hpp"
 #include "coopnav/vehicle/discovery_gate.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 
@@ -163,6 +164,14 @@ int run_vehicle(const config::Config & cfg)
                trip.dynamic_obstacle ? "dynamic obstacle" : "agent", cfg.get_string("map"), name,
                onboard.itinerary().crossroads().size(), onboard.itinerary().length_m(),
                trip.depart_s, mw::to_string(participant->vendor()));
+  if (scenario::has_short_dead_end_turn(*fleet.city, trip.route)) {
+    // Drawn trips avoid this; a pinned one (fleet.trips) or a start lane with no other way on
+    // may not.
+    spdlog::warn("the route turns round in a dead end shorter than {:.0f} m: the U-turn loop puts "
+                 "the car back on its lane only near the next crossroad's stop line, across the "
+                 "centre line where cars turn into the dead end (scenario::kMinDeadEndStubM)",
+                 scenario::kMinDeadEndStubM);
+  }
 
   // Who hears whom (docs/ARCHITECTURE.md): the state goes into the tile the car is in, the
   // route and platoon messages into every tile of the itinerary; the car reads the tiles near

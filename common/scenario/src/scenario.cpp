@@ -57,10 +57,10 @@ constexpr double kLastResort = -1e13;
 
 // Preference: a route in [min_route_m, max_route_m]; else the longest one below the minimum;
 // else (everything is too long) the shortest one found; a route with a U-turn or a turn loop
-// at a crossroad only if nothing else starts here.
+// at a crossroad, or a turn in a short dead end, only if nothing else starts here.
 double route_rank(const map::CityMap & city, const ScenarioParams & params, const map::Route & r)
 {
-  if (has_u_turn(city.tg(), r) || has_turn_loop(city, r)) {
+  if (has_u_turn(city.tg(), r) || has_turn_loop(city, r) || has_short_dead_end_turn(city, r)) {
     return kLastResort - r.cost_m;  // some lanes only lead on through one
   }
   if (too_long(params, r)) {
@@ -179,6 +179,19 @@ bool has_turn_loop(const map::CityMap & city, const map::Route & route)
   return false;
 }
 
+bool has_short_dead_end_turn(const map::CityMap & city, const map::Route & route)
+{
+  const auto & tg = city.tg();
+  for (std::size_t i = 1; i < route.edges.size(); ++i) {
+    if (tg.node(route.nodes[i]).is_dead_end() &&
+        std::min(tg.edge(route.edges[i - 1]).length_m, tg.edge(route.edges[i]).length_m) <
+          kMinDeadEndStubM) {
+      return true;
+    }
+  }
+  return false;
+}
+
 std::vector<std::uint32_t> parse_node_path(const std::string & text)
 {
   const ScenarioError bad("expected TG node ids joined by '-', e.g. 3-4-5");
@@ -250,8 +263,8 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
       trip.v_max_mps *= f + (1.0 - f) * draw.unit();
     }
     // Start lanes come from the shuffled cycle. A lane from which every route drawn is longer
-    // than max_route_m (a long lane onto a one-way arterial, say), or needs a U-turn or a turn
-    // loop, gives way to the next lane of the cycle, up to kStartLaneTries lanes; the best
+    // than max_route_m (a long lane onto a one-way arterial, say), or needs a U-turn, a turn
+    // loop or a turn in a short dead end, gives way to the next lane of the cycle, up to kStartLaneTries lanes; the best
     // route of all of them is kept.
     std::optional<DrawnRoute> chosen;
     for (int tries = 0; tries < kStartLaneTries; ++tries) {

@@ -318,6 +318,50 @@ TEST(Scenario, DrawnTripsAvoidTurnLoopsAtCrossroads)
   }
 }
 
+TEST(Scenario, DrawnTripsAvoidTurningRoundInShortDeadEnds)
+{
+  if (!krems()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  // The check itself: turning round in Krems's shortest dead end is flagged, in its longest not.
+  const auto & tg = krems()->tg();
+  std::vector<std::uint32_t> into_dead_ends;
+  for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
+    if (tg.node(tg.edge(e).to).is_dead_end()) {
+      into_dead_ends.push_back(e);
+    }
+  }
+  ASSERT_FALSE(into_dead_ends.empty());
+  const auto by_length = [&](std::uint32_t a, std::uint32_t b) { return tg.edge(a).length_m < tg.edge(b).length_m; };
+  const auto turn_round_after = [&](std::uint32_t in) {
+    const std::uint32_t dead_end = tg.edge(in).to;
+    map::Route r;
+    r.edges = {in, tg.node(dead_end).out_edges.front()};
+    r.nodes = {tg.edge(in).from, dead_end, tg.edge(r.edges[1]).to};
+    return r;
+  };
+  const auto shortest = *std::min_element(into_dead_ends.begin(), into_dead_ends.end(), by_length);
+  const auto longest = *std::max_element(into_dead_ends.begin(), into_dead_ends.end(), by_length);
+  ASSERT_LT(tg.edge(shortest).length_m, kMinDeadEndStubM);
+  EXPECT_TRUE(has_short_dead_end_turn(*krems(), turn_round_after(shortest)));
+  EXPECT_FALSE(has_short_dead_end_turn(*krems(), turn_round_after(longest)));
+  EXPECT_FALSE(has_short_dead_end_turn(grid3(), map::Route{{0, 1, 2}, {0, 2}, 0.0}));
+  // The fleets: CI's 50 cars, and the N = 100 bench fleet whose agent 55 turned round in a
+  // 15.4 m stub into a car turning in (seed 1).
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    for (const auto & t : krems_fleet(seed)) {
+      EXPECT_FALSE(has_short_dead_end_turn(*krems(), t.route)) << "seed " << seed << " vehicle " << t.vehicle_id;
+    }
+  }
+  ScenarioParams bench;
+  bench.vehicles = 100;
+  bench.max_route_m = 300.0;
+  bench.seed = 1;
+  for (const auto & t : make_trips(*krems(), bench)) {
+    EXPECT_FALSE(has_short_dead_end_turn(*krems(), t.route)) << "N = 100, vehicle " << t.vehicle_id;
+  }
+}
+
 TEST(Scenario, NoVehicles)
 {
   ScenarioParams p;

@@ -53,7 +53,8 @@ struct Trip
 /// The trips of the whole fleet, index = vehicle id. Deterministic for (map, params): every
 /// process computes the same list. Start lanes are all different while there are at least
 /// as many lanes as vehicles; routes U-turn or make a turn loop (has_turn_loop) at a
-/// crossroad only where no start lane tried leads elsewhere (at a dead end they must).
+/// crossroad, or turn round in a short dead end (has_short_dead_end_turn), only where no start
+/// lane tried leads elsewhere (at a dead end they must turn round).
 /// Route lengths are kept in [min_route_m, max_route_m] where a draw allows it; a start lane
 /// from which every route drawn is longer than max_route_m, or U-turns or loops, gives way
 /// to the next lanes of the cycle (up to 8), and the best route of those is kept.
@@ -67,6 +68,19 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
 /// wider than the junction, whose sweep reaches over where other lanes' cars wait. Drawn
 /// trips take such a route only where their start lane allows no other (as U-turns).
 bool has_turn_loop(const map::CityMap & city, const map::Route & route);
+
+/// Shortest dead-end stub a drawn trip turns round in [m]. The car's U-turn there is a
+/// forward-only loop (tiji::CorridorOptions::u_turn_radius_m, 4.7 m for the fleet's car) that
+/// starts about 8 m before the dead end and puts the car back on its lane only about 13 m after
+/// it; the crossroad at the stub's mouth stops it 6-8 m before the node. On a shorter stub the
+/// car reaches that stop line still across the centre line, where cars turning into the stub
+/// pass (measured on Krems: a 15.4 m stub, car centre 1.6 m off its lane at the stop line, a
+/// collision with a car turning in; docs/PERFORMANCE.md "A U-turn in a short dead end").
+constexpr double kMinDeadEndStubM = 25.0;
+
+/// True if `route` turns round at a dead end whose lanes (in or out) are shorter than
+/// kMinDeadEndStubM. Drawn trips take such a route only where their start lane allows no other.
+bool has_short_dead_end_turn(const map::CityMap & city, const map::Route & route);
 
 /// Reads a pinned route "3-4-5" (TG node ids joined by '-', no spaces) into its node ids.
 /// \throws ScenarioError saying what is wrong with the text (not naming any key).
