@@ -21,6 +21,10 @@ constexpr double kTurnBrakeFraction = 0.8;
 // tile within locality.hearing_m, 150 m, of our crossroads); further out it may not be.
 constexpr double kContactLostAfterS = 2.0;
 constexpr double kContactRangeM = 100.0;
+// Below this speed a car can stop within a few centimetres, and a committed car that slow
+// before the region gives its slot back anyway (Onboard::withdraw_missed_crossing): its slot
+// can be taken back without it being inside when it ends.
+constexpr double kRevocableBelowMps = 1.0;
 }  // namespace
 
 CrossroadOwner::CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t> crossroads,
@@ -150,6 +154,7 @@ CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
         ++it;
       }
     }
+    revoke_slots_before_the_car_ahead(id, c, now_s);
     for (auto it = c.first_order_seq.begin(); it != c.first_order_seq.end();) {
       const auto * v = picture_.find(it->first);
       it = (v && picture_.approach(*v, id, now_s)) ? std::next(it) : c.first_order_seq.erase(it);
@@ -210,6 +215,33 @@ CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
     }
   }
   return out;
+}
+
+void CrossroadOwner::revoke_slots_before_the_car_ahead(std::uint32_t id, Crossroad & c, double now_s)
+{
+  if (c.granted.size() < 2) {
+    return;
+  }
+  // A slot that comes before the slot of the agent ahead in the same in-lane cannot be used:
+  // the car stands behind that agent. It arises when the one ahead gave its slot back and was
+  // ordered again, after the slots already granted (N = 100 on Krems, crossroads 34 and 35: two
+  // queues, each follower first, each leader last, nobody moved for minutes). Only a car that
+  // stands or creeps is revoked: it can stop, and it is not committed. It is ordered again,
+  // now behind its leader.
+  const auto here = picture_.approaching(id, params_.approach_distance_m, now_s);
+  for (const auto & a : here) {
+    const auto mine = c.granted.find(a.vehicle_id);
+    if (a.inside || a.v_mps >= kRevocableBelowMps || mine == c.granted.end()) {
+      continue;
+    }
+    const traffic::Approach * ahead = traffic::car_ahead_in_lane(a, here);
+    const auto theirs = ahead ? c.granted.find(ahead->vehicle_id) : c.granted.end();
+    if (theirs != c.granted.end() && theirs->second.slot.t_entry_s > mine->second.slot.t_entry_s) {
+      c.granted.erase(mine);
+      c.changed = true;
+      ++counters_.revoked;
+    }
+  }
 }
 
 void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)

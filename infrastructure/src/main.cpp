@@ -234,8 +234,8 @@ int run_infrastructure(const config::Config & cfg)
   }
   const auto & c = owner.counters();
   spdlog::info("stopping: {} orders, {} ACKs, {} ACK timeouts, {} slots, {} releases, {} expired, "
-               "{} rejected, {} decisions ({} orders evaluated)",
-               c.orders, c.acks, c.ack_timeouts, c.slots, c.releases, c.expired, c.rejected,
+               "{} revoked, {} rejected, {} decisions ({} orders evaluated)",
+               c.orders, c.acks, c.ack_timeouts, c.slots, c.releases, c.expired, c.revoked, c.rejected,
                c.decisions, c.orders_evaluated);
   nlohmann::json j = {{"owner_id", index},
                       {"vendor", mw::to_string(ep->participant->vendor())},
@@ -256,6 +256,7 @@ int run_infrastructure(const config::Config & cfg)
                       {"slots", c.slots},
                       {"releases", c.releases},
                       {"expired", c.expired},
+                      {"revoked", c.revoked},
                       {"round_trip_s_median", percentile(c.round_trips_s, 0.5)},
                       {"round_trip_s_p99", percentile(c.round_trips_s, 0.99)},
                       {"round_trips", c.round_trips_s.size()},

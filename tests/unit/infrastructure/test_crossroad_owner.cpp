@@ -523,6 +523,81 @@ TEST(CrossroadOwner, AnAgentThatGaveItsSlotBackBehindANewcomerIsOrderedAfterIt)
   EXPECT_GE(s1->t_entry_s, s2->t_exit_s + p.priority.gap_s - kTol);
 }
 
+// The deadlock seen at N = 100 on Krems (crossroads 34 and 35): 1 stands first in the lane,
+// 2 behind it. 1 gives its slot back and is ordered again after 2's slot, which stands. 2
+// cannot use that slot before 1 has gone, so the owner takes it back and orders 2 again,
+// now behind 1; otherwise 1 waits for 2's slot to pass, and 2 behind 1 gives it back for
+// ever, ahead of 1's every time.
+TEST(CrossroadOwner, ASlotBeforeTheSlotOfTheCarAheadInLaneIsTakenBack)
+{
+  OwnerParams p;
+  CrossroadOwner owner(kOwner, {kCrossroad}, p);
+  owner.on_route(route(1, 10));
+  owner.on_route(route(2, 10));
+  owner.on_state(state(1, 1, 0.0, 90.0), 0.0);  // 8 m before the entry
+  owner.on_state(state(2, 1, 0.0, 82.0), 0.0);  // 16 m, behind 1
+  auto out = owner.step(0.0);
+  ASSERT_EQ(out.orders.size(), 1u);
+  const std::uint64_t first = out.orders[0].order_seq;
+  owner.on_ack(ack(1, first, 0.05), 0.05);
+  owner.on_ack(ack(2, first, 0.05), 0.05);
+  out = owner.step(0.1);
+  ASSERT_EQ(out.slots.size(), 1u);
+  ASSERT_TRUE(slot_of(out.slots[0], 1) && slot_of(out.slots[0], 2));
+  const double slot2_entry = slot_of(out.slots[0], 2)->t_entry_s;
+  // 1 did not set off (something held it) and gives its slot back; by now it cannot be
+  // through before 2's slot, so its new one comes after it.
+  const double t = slot2_entry - 1.0;
+  owner.on_state(state(1, 2, t, 90.0), t);
+  owner.on_state(state(2, 2, t, 82.0), t);
+  owner.on_release(release(1, first));
+  const auto again = ordered_alone(owner, 1, t);
+  const wire::Slot * s1 = slot_of(again, 1);
+  ASSERT_TRUE(s1);
+  ASSERT_GT(s1->t_entry_s, slot2_entry);
+  EXPECT_EQ(owner.counters().revoked, 0u);
+  // The next step takes 2's slot back (2 stands behind 1) and orders it again...
+  out = owner.step(t + 0.2);
+  EXPECT_EQ(owner.counters().revoked, 1u);
+  ASSERT_EQ(out.slots.size(), 1u);
+  EXPECT_EQ(slot_of(out.slots[0], 2), nullptr);
+  EXPECT_NE(slot_of(out.slots[0], 1), nullptr);
+  ASSERT_EQ(out.orders.size(), 1u);
+  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{2}));
+  // ... and its new slot is behind 1's.
+  owner.on_ack(ack(2, out.orders[0].order_seq, t + 0.25), t + 0.25);
+  out = owner.step(t + 0.3);
+  ASSERT_EQ(out.slots.size(), 1u);
+  const wire::Slot * s2 = slot_of(out.slots[0], 2);
+  ASSERT_TRUE(s2);
+  EXPECT_GE(s2->t_entry_s, slot_of(out.slots[0], 1)->t_exit_s + p.priority.gap_s - kTol);
+}
+
+// A moving car's slot is never taken back: it may be committed.
+TEST(CrossroadOwner, AMovingCarKeepsItsSlotBeforeTheCarAhead)
+{
+  OwnerParams p;
+  CrossroadOwner owner(kOwner, {kCrossroad}, p);
+  owner.on_route(route(1, 10));
+  owner.on_route(route(2, 10));
+  owner.on_state(state(1, 1, 0.0, 90.0), 0.0);
+  owner.on_state(state(2, 1, 0.0, 82.0), 0.0);
+  auto out = owner.step(0.0);
+  ASSERT_EQ(out.orders.size(), 1u);
+  const std::uint64_t first = out.orders[0].order_seq;
+  owner.on_ack(ack(1, first, 0.05), 0.05);
+  owner.on_ack(ack(2, first, 0.05), 0.05);
+  out = owner.step(0.1);
+  const double slot2_entry = slot_of(out.slots[0], 2)->t_entry_s;
+  const double t = slot2_entry - 1.0;
+  owner.on_state(state(1, 2, t, 90.0), t);
+  owner.on_state(state(2, 2, t, 84.0, 3.0), t);  // creeping up at 3 m/s
+  owner.on_release(release(1, first));
+  ASSERT_TRUE(slot_of(ordered_alone(owner, 1, t), 1));
+  out = owner.step(t + 0.2);
+  EXPECT_EQ(owner.counters().revoked, 0u);
+}
+
 TEST(CrossroadOwner, AgentSlotAvoidsTheDynamicObstacleWindow)
 {
   OwnerParams p;

@@ -45,6 +45,9 @@ struct OwnerCounters
   std::uint64_t slots{0};             ///< agent slots granted
   std::uint64_t releases{0};
   std::uint64_t expired{0};           ///< slots dropped without a Release
+  /// Slots taken back from a standing car because the agent ahead of it in its lane holds a
+  /// later one (CrossroadOwner::step).
+  std::uint64_t revoked{0};
   std::vector<double> round_trips_s;  ///< order sent -> last ACK, per complete round
   /// Vehicles near or in one of our crossroads whose states stopped (see Contact).
   std::uint64_t contacts_lost{0};
@@ -54,8 +57,10 @@ struct OwnerCounters
 /// without the middleware. Per crossroad it watches the approaching vehicles, sends an order
 /// to the agents that near it without a slot, collects their ACKs, evaluates the crossing
 /// order over all k! permutations (dynamic obstacles first) and publishes the slots. Every
-/// slot granted stays valid until released or expired; later slots are placed around it, so
-/// a vehicle never sees its slot moved.
+/// slot granted stays valid until released or expired, with one exception: the slot of a car
+/// that stands or creeps behind an agent in its lane whose slot comes later is taken back
+/// (it could not be used; the car can stop). Later slots are placed around the granted ones,
+/// so a vehicle never sees its slot moved.
 class CrossroadOwner
 {
 public:
@@ -138,6 +143,7 @@ private:
   };
 
   void decide(std::uint32_t id, Crossroad & c, double now_s);
+  void revoke_slots_before_the_car_ahead(std::uint32_t id, Crossroad & c, double now_s);
   void watch_contacts(double now_s);
   wire::SlotAssignment assignment(std::uint32_t id, const Crossroad & c, double now_s) const;
 
