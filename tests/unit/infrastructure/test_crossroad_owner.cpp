@@ -105,6 +105,26 @@ wire::SlotAssignment ordered_alone(CrossroadOwner & owner, std::uint32_t vehicle
   return out.slots[0];
 }
 
+// One round for every vehicle the order at t lists (there must be one), each ACKing at once;
+// the slot table.
+wire::SlotAssignment ordered_together(CrossroadOwner & owner, double t)
+{
+  auto out = owner.step(t);
+  if (out.orders.size() != 1u) {
+    ADD_FAILURE() << "expected one order at t = " << t;
+    return {};
+  }
+  for (const auto v : out.orders[0].vehicles) {
+    owner.on_ack(ack(v, out.orders[0].order_seq, t + 0.05), t + 0.05);
+  }
+  out = owner.step(t + 0.1);
+  if (out.slots.size() != 1u) {
+    ADD_FAILURE() << "expected one slot table after the ACKs of t = " << t;
+    return {};
+  }
+  return out.slots[0];
+}
+
 // Standing still, the earliest entry from d metres before it (d below the 25 m the car
 // needs to reach 10 m/s at 2 m/s^2): d = a t^2 / 2.
 double from_rest_s(double d) { return std::sqrt(2.0 * d / 2.0); }
@@ -483,14 +503,9 @@ TEST(CrossroadOwner, AQueuedAgentIsNeverOrderedBeforeTheCarAheadOfIt)
   owner.on_route(route(2, 10));
   owner.on_state(state(1, 1, 0.0, 70.0, 10.0), 0.0);
   owner.on_state(state(2, 1, 0.0, 80.0), 0.0);
-  auto out = owner.step(0.0);
-  ASSERT_EQ(out.orders.size(), 1u);
-  owner.on_ack(ack(1, out.orders[0].order_seq, 0.05), 0.05);
-  owner.on_ack(ack(2, out.orders[0].order_seq, 0.05), 0.05);
-  out = owner.step(0.1);
-  ASSERT_EQ(out.slots.size(), 1u);
-  const wire::Slot * s1 = slot_of(out.slots[0], 1);
-  const wire::Slot * s2 = slot_of(out.slots[0], 2);
+  const auto table = ordered_together(owner, 0.0);
+  const wire::Slot * s1 = slot_of(table, 1);
+  const wire::Slot * s2 = slot_of(table, 2);
   ASSERT_TRUE(s1 && s2);
   EXPECT_LT(s2->t_entry_s, s1->t_entry_s);
   EXPECT_GE(s1->t_entry_s, s2->t_exit_s + p.priority.gap_s - kTol);
@@ -528,36 +543,44 @@ TEST(CrossroadOwner, AnAgentThatGaveItsSlotBackBehindANewcomerIsOrderedAfterIt)
 // cannot use that slot before 1 has gone, so the owner takes it back and orders 2 again,
 // now behind 1; otherwise 1 waits for 2's slot to pass, and 2 behind 1 gives it back for
 // ever, ahead of 1's every time.
+// 1 stands 8 m before the entry, 2 behind it 16 m out, on in-lane 10; both are granted. Then 1,
+// which did not set off (something held it), gives its slot back 1 s before 2's slot starts,
+// and 2 is reported at s2 (m/s v2). Returns that time; 1 is not ordered again yet.
+namespace
+{
+double leader_gives_back_before_its_follower(CrossroadOwner & owner, double s2, double v2)
+{
+  owner.on_route(route(1, 10));
+  owner.on_route(route(2, 10));
+  owner.on_state(state(1, 1, 0.0, 90.0), 0.0);
+  owner.on_state(state(2, 1, 0.0, 82.0), 0.0);
+  const auto table = ordered_together(owner, 0.0);
+  if (!slot_of(table, 1) || !slot_of(table, 2)) {
+    ADD_FAILURE() << "expected slots for 1 and 2";
+    return 0.0;
+  }
+  const double t = slot_of(table, 2)->t_entry_s - 1.0;
+  owner.on_state(state(1, 2, t, 90.0), t);
+  owner.on_state(state(2, 2, t, s2, v2), t);
+  owner.on_release(release(1, table.order_seq));
+  return t;
+}
+}  // namespace
+
 TEST(CrossroadOwner, ASlotBeforeTheSlotOfTheCarAheadInLaneIsTakenBack)
 {
   OwnerParams p;
   CrossroadOwner owner(kOwner, {kCrossroad}, p);
-  owner.on_route(route(1, 10));
-  owner.on_route(route(2, 10));
-  owner.on_state(state(1, 1, 0.0, 90.0), 0.0);  // 8 m before the entry
-  owner.on_state(state(2, 1, 0.0, 82.0), 0.0);  // 16 m, behind 1
-  auto out = owner.step(0.0);
-  ASSERT_EQ(out.orders.size(), 1u);
-  const std::uint64_t first = out.orders[0].order_seq;
-  owner.on_ack(ack(1, first, 0.05), 0.05);
-  owner.on_ack(ack(2, first, 0.05), 0.05);
-  out = owner.step(0.1);
-  ASSERT_EQ(out.slots.size(), 1u);
-  ASSERT_TRUE(slot_of(out.slots[0], 1) && slot_of(out.slots[0], 2));
-  const double slot2_entry = slot_of(out.slots[0], 2)->t_entry_s;
-  // 1 did not set off (something held it) and gives its slot back; by now it cannot be
-  // through before 2's slot, so its new one comes after it.
-  const double t = slot2_entry - 1.0;
-  owner.on_state(state(1, 2, t, 90.0), t);
-  owner.on_state(state(2, 2, t, 82.0), t);
-  owner.on_release(release(1, first));
+  const double t = leader_gives_back_before_its_follower(owner, 82.0, 0.0);
+  const double slot2_entry = t + 1.0;
+  // By now 1 cannot be through before 2's slot, so its new one comes after it.
   const auto again = ordered_alone(owner, 1, t);
   const wire::Slot * s1 = slot_of(again, 1);
   ASSERT_TRUE(s1);
   ASSERT_GT(s1->t_entry_s, slot2_entry);
   EXPECT_EQ(owner.counters().revoked, 0u);
   // The next step takes 2's slot back (2 stands behind 1) and orders it again...
-  out = owner.step(t + 0.2);
+  auto out = owner.step(t + 0.2);
   EXPECT_EQ(owner.counters().revoked, 1u);
   ASSERT_EQ(out.slots.size(), 1u);
   EXPECT_EQ(slot_of(out.slots[0], 2), nullptr);
@@ -602,25 +625,10 @@ TEST(CrossroadOwner, EachSlotGivenBackUnusedMakesTheNextOneLonger)
 // A moving car's slot is never taken back: it may be committed.
 TEST(CrossroadOwner, AMovingCarKeepsItsSlotBeforeTheCarAhead)
 {
-  OwnerParams p;
-  CrossroadOwner owner(kOwner, {kCrossroad}, p);
-  owner.on_route(route(1, 10));
-  owner.on_route(route(2, 10));
-  owner.on_state(state(1, 1, 0.0, 90.0), 0.0);
-  owner.on_state(state(2, 1, 0.0, 82.0), 0.0);
-  auto out = owner.step(0.0);
-  ASSERT_EQ(out.orders.size(), 1u);
-  const std::uint64_t first = out.orders[0].order_seq;
-  owner.on_ack(ack(1, first, 0.05), 0.05);
-  owner.on_ack(ack(2, first, 0.05), 0.05);
-  out = owner.step(0.1);
-  const double slot2_entry = slot_of(out.slots[0], 2)->t_entry_s;
-  const double t = slot2_entry - 1.0;
-  owner.on_state(state(1, 2, t, 90.0), t);
-  owner.on_state(state(2, 2, t, 84.0, 3.0), t);  // creeping up at 3 m/s
-  owner.on_release(release(1, first));
+  CrossroadOwner owner(kOwner, {kCrossroad}, OwnerParams{});
+  const double t = leader_gives_back_before_its_follower(owner, 84.0, 3.0);  // 2 creeps up at 3 m/s
   ASSERT_TRUE(slot_of(ordered_alone(owner, 1, t), 1));
-  out = owner.step(t + 0.2);
+  owner.step(t + 0.2);
   EXPECT_EQ(owner.counters().revoked, 0u);
 }
 
