@@ -25,10 +25,6 @@ constexpr double kContactRangeM = 100.0;
 // before the region gives its slot back anyway (Onboard::withdraw_missed_crossing): its slot
 // can be taken back without it being inside when it ends.
 constexpr double kRevocableBelowMps = 1.0;
-// Per slot given back unused on the same approach, the next one is this much longer, up to
-// kMaxGivenBackPads times.
-constexpr double kGivenBackPadS = 0.5;
-constexpr int kMaxGivenBackPads = 4;
 }  // namespace
 
 CrossroadOwner::CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t> crossroads,
@@ -105,12 +101,6 @@ void CrossroadOwner::on_release(const wire::Release & release)
   c.granted.erase(it);
   c.changed = true;
   ++counters_.releases;
-  // Given back before the car reached the region: the slot did not fit the car (see decide).
-  const auto * v = picture_.find(release.vehicle_id);
-  const auto a = v && v->state ? picture_.approach(*v, release.crossroad_id, v->received_s) : std::nullopt;
-  if (a && !a->inside && a->front_to_entry_m > 0.0) {
-    ++c.given_back[release.vehicle_id];
-  }
 }
 
 void CrossroadOwner::watch_contacts(double now_s)
@@ -168,10 +158,6 @@ CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
     for (auto it = c.first_order_seq.begin(); it != c.first_order_seq.end();) {
       const auto * v = picture_.find(it->first);
       it = (v && picture_.approach(*v, id, now_s)) ? std::next(it) : c.first_order_seq.erase(it);
-    }
-    for (auto it = c.given_back.begin(); it != c.given_back.end();) {
-      const auto * v = picture_.find(it->first);
-      it = (v && picture_.approach(*v, id, now_s)) ? std::next(it) : c.given_back.erase(it);
     }
     if (c.pending) {
       const bool complete = c.pending->acks.size() == c.pending->vehicles.size();
@@ -314,16 +300,6 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
                                                  v_cross, a_max).time_s +
                         kCrossingPadS;
     cand.cross_from_rest_s = priority::fastest_travel(through, 0.0, v_cross, a_max).time_s + kCrossingPadS;
-    // Each slot this car gave back on this approach makes its next one longer: the model above
-    // is not the car's own (it does not know, say, the turn bound of a crossroad the car must
-    // pass first), and a car that cannot be out by t_exit gives back every slot sized the same
-    // way (N = 100 on Krems: agent 22, alone at crossroads 288 and 87, 89 slots short by 0.1 s).
-    const auto back = c.given_back.find(a.vehicle_id);
-    if (back != c.given_back.end()) {
-      const double pad = kGivenBackPadS * std::min(back->second, kMaxGivenBackPads);
-      cand.cross_free_s += pad;
-      cand.cross_from_rest_s += pad;
-    }
     cand.rest_s = std::max(0.0, v.route->length_m - a.stretch->s_exit_m) / v_max;
     // An agent queued behind another car enters after it, whatever its own distance says: a
     // car that departed between a slot holder and the region would otherwise wait for the

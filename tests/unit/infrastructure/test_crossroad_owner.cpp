@@ -596,32 +596,6 @@ TEST(CrossroadOwner, ASlotBeforeTheSlotOfTheCarAheadInLaneIsTakenBack)
   EXPECT_GE(s2->t_entry_s, slot_of(out.slots[0], 1)->t_exit_s + p.priority.gap_s - kTol);
 }
 
-// A car that gives its slot back before it reaches the region gets a longer one next time,
-// so that a car the owner's model sizes a little short does not give back every slot (N = 100
-// on Krems: agent 22, alone, gave 89 back); the extra stops growing after a few.
-TEST(CrossroadOwner, EachSlotGivenBackUnusedMakesTheNextOneLonger)
-{
-  OwnerParams p;
-  CrossroadOwner owner(kOwner, {kCrossroad}, p);
-  owner.on_route(route(1, 10));
-  std::vector<double> lengths;
-  double t = 0.0;
-  for (std::uint64_t round = 1; round <= 7; ++round) {
-    owner.on_state(state(1, round, t, 90.0), t);  // standing 8 m before the entry every time
-    const auto table = ordered_alone(owner, 1, t);
-    const wire::Slot * s = slot_of(table, 1);
-    ASSERT_TRUE(s) << "round " << round;
-    lengths.push_back(s->t_exit_s - s->t_entry_s);
-    owner.on_release(release(1, table.order_seq));
-    t += 0.5;
-  }
-  for (std::size_t k = 1; k <= 4; ++k) {
-    EXPECT_NEAR(lengths[k] - lengths[k - 1], 0.5, 1e-6) << "after " << k << " given back";
-  }
-  EXPECT_NEAR(lengths[6], lengths[4], 1e-6);  // at most 4 x 0.5 s
-  EXPECT_EQ(owner.counters().releases, 7u);
-}
-
 // A moving car's slot is never taken back: it may be committed.
 TEST(CrossroadOwner, AMovingCarKeepsItsSlotBeforeTheCarAhead)
 {

@@ -138,8 +138,6 @@ private:
     /// order since then still shows the vehicle is coordinating (a late ACK of a timed-out
     /// round must not restart the exchange forever when round trips exceed the timeout).
     std::map<std::uint32_t, std::uint64_t> first_order_seq;
-    /// Slots each vehicle gave back before reaching the region on its current approach.
-    std::map<std::uint32_t, int> given_back;
     double last_published_s{-1e300};
     bool changed{false};
   };
