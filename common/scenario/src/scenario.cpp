@@ -264,8 +264,8 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
     }
     // Start lanes come from the shuffled cycle. A lane from which every route drawn is longer
     // than max_route_m (a long lane onto a one-way arterial, say), or needs a U-turn, a turn
-    // loop or a turn in a short dead end, gives way to the next lane of the cycle, up to kStartLaneTries lanes; the best
-    // route of all of them is kept.
+    // loop or a turn in a short dead end, gives way to the next lane of the cycle, up to
+    // kStartLaneTries lanes; the best route of all of them is kept.
     std::optional<DrawnRoute> chosen;
     for (int tries = 0; tries < kStartLaneTries; ++tries) {
       const std::uint32_t start = lanes[next_lane++ % lanes.size()];
