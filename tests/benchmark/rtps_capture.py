@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+"""What a fleet's UDP traffic on loopback is made of (a benchmark tool, not a test).
+
+  tests/benchmark/rtps_capture.py --seconds 10 [--out capture.pcap]   # capture, then sort
+  tests/benchmark/rtps_capture.py --read capture.pcap                 # sort a capture
+
+Capturing needs tcpdump and root (tcpdump is not a coopnav dependency: apt-get install
+tcpdump); it takes the first 160 bytes of every datagram on `lo`, which hold the RTPS header
+and the first submessages. Each RTPS datagram is sorted by its first submessage that names
+an endpoint (DATA, DATA_FRAG, HEARTBEAT, ACKNACK, GAP, NACK_FRAG, HEARTBEAT_FRAG; the INFO_*
+ones before it only set context) and by the writer it names:
+
+  SPDP      participant announcements (entity 0x000100c2 / its reader 0x000100c7)
+  SEDP      endpoint announcements (publications 0x000003c2, subscriptions 0x000004c2)
+  WLP       the participant-message (liveliness) writer 0x000200c2
+  builtin   any other builtin entity (type lookup, security, ...)
+  user      an application writer
+
+Prints one Markdown table: datagrams per (kind of writer, submessage), their share, and the
+rate over the capture's span. Datagrams that are not RTPS (or are cut before a submessage)
+count as "other". Written in plain Python on the pcap format (24-byte file header, 16-byte
+record headers) because the only parser on the host would be tcpdump's text output, which
+does not decode RTPS.
+"""
+import argparse
+import collections
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+SUBMESSAGES = {0x06: "ACKNACK", 0x07: "HEARTBEAT", 0x08: "GAP", 0x12: "NACK_FRAG",
+               0x13: "HEARTBEAT_FRAG", 0x15: "DATA", 0x16: "DATA_FRAG"}
+WRITERS = {0x000100c2: "SPDP", 0x000003c2: "SEDP", 0x000004c2: "SEDP", 0x000200c2: "WLP"}
+READERS = {0x000100c7: "SPDP", 0x000003c7: "SEDP", 0x000004c7: "SEDP", 0x000200c7: "WLP"}
+LINKTYPE_NULL, LINKTYPE_ETHERNET, LINKTYPE_LINUX_SLL, LINKTYPE_RAW = 0, 1, 113, 101
+
+
+def payloads(path):
+    """(timestamp s, UDP payload) of every IPv4 UDP datagram in a pcap file."""
+    data = Path(path).read_bytes()
+    if len(data) < 24:
+        raise ValueError(f"{path}: not a pcap file (too short)")
+    magic = data[:4]
+    if magic in (b"\xd4\xc3\xb2\xa1", b"\x4d\x3c\xb2\xa1"):
+        endian, nano = "<", magic == b"\x4d\x3c\xb2\xa1"
+    elif magic in (b"\xa1\xb2\xc3\xd4", b"\xa1\xb2\x3c\x4d"):
+        endian, nano = ">", magic == b"\xa1\xb2\x3c\x4d"
+    else:
+        raise ValueError(f"{path}: not a pcap file (magic {magic.hex()}; pcapng is not read: tcpdump -w writes pcap)")
+    linktype = struct.unpack(endian + "I", data[20:24])[0]
+    link_len = {LINKTYPE_NULL: 4, LINKTYPE_ETHERNET: 14, LINKTYPE_LINUX_SLL: 16, LINKTYPE_RAW: 0}.get(linktype)
+    if link_len is None:
+        raise ValueError(f"{path}: link type {linktype} is not read (capture on lo)")
+    off = 24
+    while off + 16 <= len(data):
+        sec, frac, caplen, _ = struct.unpack(endian + "IIII", data[off:off + 16])
+        frame = data[off + 16:off + 16 + caplen]
+        off += 16 + caplen
+        ip = frame[link_len:]
+        if len(ip) < 20 or ip[0] >> 4 != 4 or ip[9] != 17:
+            continue
+        ihl = (ip[0] & 0x0F) * 4
+        yield sec + frac / (1e9 if nano else 1e6), ip[ihl + 8:]
+
+
+def classify(udp):
+    """(kind of writer, submessage) of one datagram's payload."""
+    if len(udp) < 20 or udp[:4] != b"RTPS":
+        return "other", "-"
+    off = 20
+    while off + 4 <= len(udp):
+        sid, flags = udp[off], udp[off + 1]
+        length = struct.unpack("<H" if flags & 1 else ">H", udp[off + 2:off + 4])[0]
+        body = udp[off + 4:]
+        name = SUBMESSAGES.get(sid)
+        if name:
+            ids = body[4:12] if name in ("DATA", "DATA_FRAG") else body[0:8]
+            if len(ids) < 8:
+                return "cut", name
+            reader, writer = struct.unpack(">II", ids)
+            if writer in WRITERS:
+                return WRITERS[writer], name
+            if reader in READERS:
+                return READERS[reader], name
+            builtin = (writer & 0xC0) == 0xC0 or (reader & 0xC0) == 0xC0
+            return ("builtin" if builtin else "user"), name
+        if length == 0:
+            break
+        off += 4 + length
+    return "cut", "-"
+
+
+def report(path):
+    counts = collections.Counter()
+    first = last = None
+    for t, udp in payloads(path):
+        first = t if first is None else first
+        last = t
+        counts[classify(udp)] += 1
+    total = sum(counts.values())
+    span = (last - first) if total > 1 else 0.0
+    print(f"{path}: {total} UDP datagrams over {span:.1f} s"
+          + (f" ({total / span:.0f}/s)" if span > 0 else ""))
+    print()
+    print("| writer | submessage | datagrams | share | per s |")
+    print("|---|---|---|---|---|")
+    for (kind, sub), c in counts.most_common():
+        rate = f"{c / span:.0f}" if span > 0 else "-"
+        print(f"| {kind} | {sub} | {c} | {100.0 * c / total:.1f} % | {rate} |")
+    return 0 if total else 1
+
+
+def capture(seconds, out):
+    if os.geteuid() != 0:
+        sys.exit("rtps_capture: capturing needs root (tcpdump on lo)")
+    try:
+        p = subprocess.Popen(["tcpdump", "-i", "lo", "-s", "160", "-w", str(out), "-U", "udp"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    except FileNotFoundError:
+        sys.exit("rtps_capture: tcpdump not found (apt-get install tcpdump; it is not a coopnav dependency)")
+    try:
+        p.wait(timeout=seconds)
+        sys.exit(f"rtps_capture: tcpdump exited early: {p.stderr.read().strip()}")
+    except subprocess.TimeoutExpired:
+        p.terminate()
+        _, err = p.communicate(timeout=10)
+    # tcpdump's own count of what the kernel dropped before it could read.
+    print(" ".join(l for l in err.splitlines() if "dropped" in l or "captured" in l), file=sys.stderr)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--read", help="sort this pcap file instead of capturing")
+    ap.add_argument("--seconds", type=float, default=10.0, help="capture length (default 10)")
+    ap.add_argument("--out", help="keep the capture here (default: a temporary file)")
+    args = ap.parse_args()
+    if args.read:
+        try:
+            return report(args.read)
+        except (OSError, ValueError) as e:
+            sys.exit(f"rtps_capture: {e}")
+    if args.seconds <= 0:
+        ap.error("--seconds must be > 0")
+    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="rtps-capture-")) / "capture.pcap"
+    capture(args.seconds, out)
+    print(f"capture kept in {out}", file=sys.stderr)
+    return report(out)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
