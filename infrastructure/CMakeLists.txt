@@ -12,3 +12,4 @@ target_link_libraries(coopnav-infrastructure PRIVATE coopnav::infrastructure coo
   nlohmann_json::nlohmann_json)
 
 add_subdirectory(observer)
+add_subdirectory(discovery_server)

@@ -27,6 +27,7 @@ dds:
   domain_id: 0
   fastdds_profiles: builtin
   cyclonedds_uri: builtin
+  fastdds_discovery: multicast
 
 # DDS Security (docs/ARCHITECTURE.md "Security"); used by deploy/fleet.
 security:

@@ -5,12 +5,12 @@ process with its own DDS participant (issue W8). For each vendor and each N it r
 owners) after the other, samples the memory of the fleet's processes while it runs, and
 reports per run:
 
-  N, vendor, status, processes, real-time factor (and control deadline misses), coordination
-  round trip (order sent -> last ACK: median of the owners' medians, and the largest owner
-  p99; sim time, quantised by the owners' control tick), deliveries per second (every topic,
-  every reader), PSS peak (sum over the fleet, sampled every --sample-s), CPU seconds (user +
-  system of the fleet and its driver) and CPU % of the machine's cores, collisions, arrivals,
-  wall time.
+  N, vendor (with the Fast DDS discovery the fleet used: server or multicast), status,
+  processes, real-time factor (and control deadline misses), coordination round trip (order
+  sent -> last ACK: median of the owners' medians, and the largest owner p99; sim time,
+  quantised by the owners' control tick), deliveries per second (every topic, every reader),
+  PSS peak (sum over the fleet, sampled every --sample-s), CPU seconds (user + system of the
+  fleet and its driver) and CPU % of the machine's cores, collisions, arrivals, wall time.
 
 Writes OUT/bench-scale.md (Markdown table), OUT/bench-scale.csv, OUT/bench-scale.png and .svg
 (real-time factor and PSS against N per vendor; needs python3-matplotlib) and keeps each run's
@@ -160,7 +160,8 @@ class Sampler:
 # Pinned binaries: a build that relinks while the bench runs (minutes to hours) would give the
 # runs different programs, or a half-written one ("Permission denied" at start: measured).
 
-PINNED = ("coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", "coopnav-config")
+PINNED = ("coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", "coopnav-discovery-server",
+          "coopnav-config")
 
 
 def pin_binaries(out, attempts=6, wait_s=20.0):
@@ -317,6 +318,7 @@ def run_one(args, vendor, n, scale, out):
                                  if s["order_ack_round_trip_s_median"] is not None else None),
         "round_trip_ms_p99": round(1000.0 * max(p99), 1) if p99 else None,
         "ack_timeouts": s["ack_timeouts"],
+        "fastdds_discovery": s.get("fastdds_discovery") or "-",  # "-": no Fast DDS process
         "messages_sent": sent,
         "deliveries": delivered,
         "deliveries_per_s": round(delivered / wall) if wall > 0 else None,
@@ -333,7 +335,7 @@ def run_one(args, vendor, n, scale, out):
 CSV_FIELDS = ["n", "vendor", "time_scale", "status", "processes", "agents", "dynamic_obstacles",
               "arrived", "missing_results", "collisions", "real_time_factor",
               "control_deadline_miss_pct", "rtf_every_vehicle", "miss_pct_every_vehicle", "round_trips", "round_trip_ms_median",
-              "round_trip_ms_p99", "ack_timeouts", "messages_sent", "deliveries",
+              "round_trip_ms_p99", "ack_timeouts", "fastdds_discovery", "messages_sent", "deliveries",
               "deliveries_per_s", "pss_peak_mib", "pss_per_process_mib", "pss_samples", "cpu_s",
               "cpu_s_sampled", "cpu_pct", "sim_time_s", "wall_time_s", "run_wall_s",
               "exit_code", "exit_codes_nonzero", "load_1min_before", "load_1min_after", "out_dir"]
@@ -348,7 +350,8 @@ def md_row(r):
         return f"{fmt(r.get(a))} ({fmt(r.get(b))})"
     arrived = f"{fmt(r.get('arrived'))}/{fmt(r.get('agents'))}" if r.get("agents") is not None else "–"
     return ("| " + " | ".join([
-        str(r["n"]), r["vendor"], fmt(r.get("time_scale")), r["status"], fmt(r.get("processes")),
+        str(r["n"]), r["vendor"] + (f" ({r['fastdds_discovery']})" if r.get("fastdds_discovery", "-") != "-" else ""),
+        fmt(r.get("time_scale")), r["status"], fmt(r.get("processes")),
         pair("real_time_factor", "control_deadline_miss_pct"),
         pair("rtf_every_vehicle", "miss_pct_every_vehicle"),
         f"{fmt(r.get('round_trip_ms_median'))} / {fmt(r.get('round_trip_ms_p99'))}",
@@ -387,7 +390,7 @@ def write_outputs(args, rows, best, started, with_plot=False):
         f"fleet.timeout_s {args.timeout}" + (f", --set {' '.join(args.sets)}" if args.sets else ""),
         "- executables copied once from the build (built " +
         ", ".join(f"{k} {v}" for k, v in getattr(args, "binaries", {}).items()) + ")",
-        "- processes = vehicles + owners + observer; RTF = the summary's real_time_factor, time_scale x "
+        "- processes = vehicles + owners + observer (+ the discovery server under Fast DDS discovery server); RTF = the summary's real_time_factor, time_scale x "
         "(1 - control deadline misses of every vehicle / ticks of the arrived ones, departure to arrival); "
         "RTF every vehicle = the same over every vehicle's ticks from sim time 0 to its arrival or the run's end "
         "(meaningful when many cars never arrive); "

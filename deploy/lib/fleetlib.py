@@ -151,7 +151,7 @@ def fleet_vendors(cfg, own_sets):
     return {"fastdds", "cyclonedds"} if "mixed" in named else named
 
 
-def dds_profiles(repo, cfg, out, participants, fast_multicast_only=False):
+def dds_profiles(repo, cfg, out, participants, fast_multicast_only=False, fast_server=False):
     """The vendor XML of deploy/dds/ with its participant-index range sized to this fleet.
 
     Unicast discovery on loopback probes every index of the range (Fast: initial peers,
@@ -160,18 +160,21 @@ def dds_profiles(repo, cfg, out, participants, fast_multicast_only=False):
     drops Fast's initial peers: SPDP multicast finds every Fast participant, and the initial
     peers cost one unicast datagram per index at every announcement (101 idle participants:
     4108 -> 951 datagrams/s, median discovery 8.4 -> 0.9 s; tests/benchmark/discovery.py).
+    fast_server (dds.fastdds_discovery, see fast_discovery) makes every Fast participant a
+    client of the fleet's discovery server, whose own file is dds/fastdds-server.xml.
     A configuration that names its own files is kept."""
     size = participants + PROFILE_MARGIN
     folder = out / "dds"
     folder.mkdir(parents=True, exist_ok=True)
 
-    def sized_copy(name, tag, edit=None):
+    def sized_copy(name, tag, edit=None, name_out=None):
         text = (repo / "deploy" / "dds" / name).read_text()
         shipped = f"<{tag}>400</{tag}>"
         assert shipped in text, f"deploy/dds/{name} changed"
         text = text.replace(shipped, f"<{tag}>{size}</{tag}>")
-        (folder / name).write_text(edit(text) if edit else text)
-        return folder / name
+        path = folder / (name_out or name)
+        path.write_text(edit(text) if edit else text)
+        return path
 
     def without_initial_peers(text):
         assert FAST_INITIAL_PEERS.search(text), "deploy/dds/fastdds.xml changed: no initialPeersList"
@@ -179,12 +182,88 @@ def dds_profiles(repo, cfg, out, participants, fast_multicast_only=False):
 
     args = []
     if cfg["dds.fastdds_profiles"] == "builtin":
-        fast = sized_copy("fastdds.xml", "maxInitialPeersRange",
-                          without_initial_peers if fast_multicast_only else None)
+        if fast_server:
+            domain = cfg["dds.domain_id"]
+            sized_copy("fastdds.xml", "maxInitialPeersRange",
+                       lambda text: as_discovery_server(without_initial_peers(text), domain),
+                       name_out="fastdds-server.xml")
+            fast = sized_copy("fastdds.xml", "maxInitialPeersRange",
+                              lambda text: as_discovery_client(without_initial_peers(text), domain))
+        else:
+            fast = sized_copy("fastdds.xml", "maxInitialPeersRange",
+                              without_initial_peers if fast_multicast_only else None)
         args += ["--set", f"dds.fastdds_profiles={fast}"]
     if cfg["dds.cyclonedds_uri"] == "builtin":
         args += ["--set", f"dds.cyclonedds_uri=file://{sized_copy('cyclonedds.xml', 'MaxAutoParticipantIndex')}"]
     return args
+
+
+# Fast DDS discovery server (dds.fastdds_discovery): coopnav-discovery-server, started first
+# (its main.cpp says why not Fast's own tool or the observer). Its port is below the RTPS
+# range (7400 + 250 x domain and up), one per domain, so parallel fleets in different domains
+# do not meet; the GUID prefix is Fast's default server prefix with the domain id as server id.
+DISCOVERY_SERVER_PORT_BASE = 7100
+
+
+def discovery_server_port(domain):
+    return DISCOVERY_SERVER_PORT_BASE + domain
+
+
+def discovery_server_prefix(domain):
+    return f"44.53.{domain:02x}.5f.45.50.52.4f.53.49.4d.41"
+
+
+FAST_DISCOVERY_CONFIG = "<discovery_config>"
+
+
+def server_locator(domain):
+    return (f"<locator><udpv4><address>127.0.0.1</address><port>{discovery_server_port(domain)}</port>"
+            "</udpv4></locator>")
+
+
+def as_discovery_client(text, domain):
+    """deploy/dds/fastdds.xml (initial peers removed) as a client of the fleet's server."""
+    assert FAST_DISCOVERY_CONFIG in text, "deploy/dds/fastdds.xml changed: no discovery_config"
+    return text.replace(FAST_DISCOVERY_CONFIG, FAST_DISCOVERY_CONFIG + f"""
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="{discovery_server_prefix(domain)}">
+                <metatrafficUnicastLocatorList>{server_locator(domain)}</metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>""")
+
+
+def as_discovery_server(text, domain):
+    """deploy/dds/fastdds.xml (initial peers removed) as the fleet's discovery server."""
+    assert FAST_DISCOVERY_CONFIG in text and "<rtps>" in text, "deploy/dds/fastdds.xml changed"
+    text = text.replace("<rtps>", f"<rtps>\n        <prefix>{discovery_server_prefix(domain)}</prefix>", 1)
+    return text.replace(FAST_DISCOVERY_CONFIG, f"""<metatrafficUnicastLocatorList>{server_locator(domain)}</metatrafficUnicastLocatorList>
+          {FAST_DISCOVERY_CONFIG}
+            <discoveryProtocol>SERVER</discoveryProtocol>""")
+
+
+def fast_discovery(cfg, vendors, network):
+    """How this fleet's Fast DDS participants discover each other: "multicast" (simple
+    discovery, the default) or "server" (dds.fastdds_discovery=server: one discovery server,
+    coopnav-discovery-server, with which each participant exchanges its endpoints instead of
+    with every other participant). "server" where the fleet does not allow it is a ConfigError.
+    Not the default: at N = 100 it removed the start-up burst, but with Fast DDS 2.9.1 it left
+    readers matched to writers whose data never came in 3 of 4 runs (docs/PERFORMANCE.md,
+    "Fast DDS discovery through a server")."""
+    if cfg["dds.fastdds_discovery"] == "multicast":
+        return "multicast"
+    refused = []
+    if vendors != {"fastdds"}:
+        refused.append("every process must use Fast DDS (a Cyclone DDS participant cannot be a client)")
+    if network is not None:
+        refused.append("not with a fleet split across network namespaces (the server listens on loopback)")
+    if cfg["security.enabled"]:
+        refused.append("not with security.enabled")
+    if cfg["dds.fastdds_profiles"] != "builtin":
+        refused.append("needs dds.fastdds_profiles=builtin (deploy/fleet writes the client and server files)")
+    if refused:
+        raise ConfigError("dds.fastdds_discovery=server: " + "; ".join(refused))
+    return "server"
 
 
 SECURE_DOMAIN_MAX = securitylib.DOMAIN_MAX
@@ -322,8 +401,11 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
     if network is not None and cfg["security.enabled"]:
         raise ConfigError("security.enabled: not supported with a fleet split across network namespaces")
     # Namespaces keep unicast discovery (netns.vendor_files rewrites the peers per namespace).
+    vendors = fleet_vendors(cfg, own_sets)
+    discovery = fast_discovery(cfg, vendors, network)
     vendor_args = dds_profiles(repo, cfg, out, n + k + 1,
-                               fast_multicast_only=network is None and fleet_vendors(cfg, own_sets) == {"fastdds"})
+                               fast_multicast_only=network is None and vendors == {"fastdds"},
+                               fast_server=discovery == "server")
     own_dds = security_profiles(cfg, out, vendor_args, n, k)
     if network is not None:
         placed = network_profiles(cfg, vendor_args, network, out)
@@ -357,6 +439,11 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
     timed_out = False
     config_error = None
     try:
+        if discovery == "server":
+            # Before every client: a client that starts first only waits for it, but start-up
+            # is already the busiest time of discovery.
+            fleet.start("discovery-server", [str(bindir / "coopnav-discovery-server")] + base +
+                        ["--set", f"dds.fastdds_profiles={out / 'dds' / 'fastdds-server.xml'}"])
         # The observer loads the map and draws the trips first: bad input stops the run here.
         observer = fleet.start("observer", prefix("observer") + [str(bindir / "coopnav-observer")] + base +
                                own_dds.get("observer", []))
@@ -385,7 +472,8 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
             if bad:
                 config_error = last_line(out / "logs" / f"{bad[0]}.log")
                 break
-            for name in ("observer",) + tuple(f"infrastructure-{i}" for i in range(k)):
+            services = ("discovery-server",) if discovery == "server" else ()
+            for name in services + ("observer",) + tuple(f"infrastructure-{i}" for i in range(k)):
                 p = fleet.children[name]
                 if p.poll() is not None and p.returncode != 0 and not getattr(p, "reported", False):
                     p.reported = True
@@ -411,6 +499,7 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
     t_end = time.time()
     codes = {name: p.returncode for name, p in fleet.children.items()}
     summary = summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, bool(interrupted))
+    summary["fastdds_discovery"] = discovery if "fastdds" in vendors else None
     if network is not None:
         summary["network"] = network.stats()
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")

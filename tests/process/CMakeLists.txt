@@ -5,11 +5,15 @@ set(PROC_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Trips up to 500 m: the built-in city's longest (675 m) set the run's length alone (119 s of
 # 124 s), 40 s more per vendor than the others need. Mixed vendors in one fleet are the Krems
-# obstacle fleet below (and Soak, Crash, Protocol), which keeps CI's time.
+# obstacle fleet below (and Soak, Crash, Protocol), which keeps CI's time. The Fast DDS fleet
+# discovers through coopnav-discovery-server (dds.fastdds_discovery=server); the other
+# Fast DDS fleets (Protocol, Soak, Crash, Security) by the default, multicast.
+set(FLEET_DISCOVERY_fastdds --set dds.fastdds_discovery=server)
+set(FLEET_DISCOVERY_cyclonedds)
 foreach(vendor fastdds cyclonedds)
   add_test(NAME Fleet.TwentyVehicles.${vendor}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor ${vendor}
-                   --set fleet.max_route_m=500
+                   --set fleet.max_route_m=500 ${FLEET_DISCOVERY_${vendor}}
                    --out ${CMAKE_BINARY_DIR}/test-output/fleet-${vendor})
   set_tests_properties(Fleet.TwentyVehicles.${vendor} PROPERTIES
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")

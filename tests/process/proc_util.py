@@ -13,7 +13,7 @@ from fleetlib import stop_pids, pid_alive as alive  # noqa: E402,F401  (as deplo
 BUILD = Path(os.environ.get("COOPNAV_BUILD_DIR", REPO / "build"))
 BIN = BUILD / "bin"
 EXECUTABLES = ["coopnav-vehicle", "coopnav-infrastructure", "coopnav-observer", "coopnav-config",
-               "coopnav-map"]
+               "coopnav-map", "coopnav-discovery-server"]
 
 
 _claimed_domain = None

@@ -64,6 +64,9 @@ def case_bad_input(f):
         (["--no-such-option"], {}, "--no-such-option", PROCESSES),
         (["--set", "locality.hearing_m=40"], {}, "locality.hearing_m", PROCESSES),
         (["--set", "locality.tile_m=-5"], {}, "locality.tile_m", every),
+        (["--set", "dds.vendor=cyclonedds"], {}, "dds.vendor must be fastdds", ["coopnav-discovery-server"]),
+        (["--set", "dds.vendor=fastdds"], {}, "dds.fastdds_profiles must name a server profile",
+         ["coopnav-discovery-server"]),
     ]
     for args, env, needle, exes in table:
         for exe in exes:
@@ -82,7 +85,9 @@ def case_bad_input(f):
                          (["--set", "fleet.trips=[0-5-10]"], "fleet.trips[0]"),
                          (["--vehicle-set", "1:fleet.seed=7"], "fleet.seed must be the same"),
                          (["--vehicle-set", "1:locality.tile_m=50"], "locality.tile_m must be the same"),
-                         (["--config", "/nonexistent/coopnav.yaml"], "/nonexistent/coopnav.yaml")]:
+                         (["--config", "/nonexistent/coopnav.yaml"], "/nonexistent/coopnav.yaml"),
+                         (["--set", "dds.vendor=mixed", "--set", "dds.fastdds_discovery=server"],
+                          "dds.fastdds_discovery=server: every process must use Fast DDS")]:
         out = tmp / f"fleet-{len(args)}-{abs(hash(needle))}"
         p = run([str(REPO / "deploy" / "fleet"), "run", "--no-build", "--out", str(out)] + args +
                 ["--set", f"dds.domain_id={test_domain()}"], timeout=60)

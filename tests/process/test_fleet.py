@@ -56,13 +56,19 @@ if summary:
     f.check(summary["vendors_used"] == expected[args.vendor],
             f"processes report vendors {summary['vendors_used']}")
     cfg = json.loads((out / "config.json").read_text())
+    # Under dds.fastdds_discovery=server, passing here means the clients found each other
+    # through coopnav-discovery-server (a client does no multicast discovery).
+    discovery = None if args.vendor == "cyclonedds" else cfg["dds.fastdds_discovery"]
+    f.check(summary.get("fastdds_discovery") == discovery,
+            f"Fast DDS discovery {summary.get('fastdds_discovery')} (expected {discovery})")
     n = cfg["fleet.vehicles"]
     n_dyn = int(n * cfg["fleet.dynamic_ratio"] + 0.5)
     k = cfg["fleet.infrastructure"]
     f.check(summary["vehicles"] == n and summary["agents"] == n - n_dyn and summary["dynamic_obstacles"] == n_dyn,
             f"{n} vehicles = {n - n_dyn} agents + {n_dyn} dynamic obstacles")
     k += cfg["fleet.standby_owners"]
-    f.check(summary["processes_started"] == n + k + 1, f"{n + k + 1} processes started ({summary['processes_started']})")
+    started = n + k + 1 + (summary.get("fastdds_discovery") == "server")  # + coopnav-discovery-server
+    f.check(summary["processes_started"] == started, f"{started} processes started ({summary['processes_started']})")
     f.check(summary["arrived"] == n - n_dyn, f"every agent arrived ({summary['arrived']}/{n - n_dyn})")
     f.check(summary["collisions"] == 0, f"no collision ({summary['collisions']})")
     f.check(summary["static_collisions"] == 0,
