@@ -318,7 +318,7 @@ def run_one(args, vendor, n, scale, out):
                                  if s["order_ack_round_trip_s_median"] is not None else None),
         "round_trip_ms_p99": round(1000.0 * max(p99), 1) if p99 else None,
         "ack_timeouts": s["ack_timeouts"],
-        "fastdds_discovery": s.get("fastdds_discovery") or "-",  # "-": no Fast DDS process
+        "fastdds_discovery": s.get("fastdds_discovery", "none"),
         "messages_sent": sent,
         "deliveries": delivered,
         "deliveries_per_s": round(delivered / wall) if wall > 0 else None,
@@ -350,7 +350,7 @@ def md_row(r):
         return f"{fmt(r.get(a))} ({fmt(r.get(b))})"
     arrived = f"{fmt(r.get('arrived'))}/{fmt(r.get('agents'))}" if r.get("agents") is not None else "–"
     return ("| " + " | ".join([
-        str(r["n"]), r["vendor"] + (f" ({r['fastdds_discovery']})" if r.get("fastdds_discovery", "-") != "-" else ""),
+        str(r["n"]), r["vendor"] + (f" ({r['fastdds_discovery']})" if r.get("fastdds_discovery", "none") != "none" else ""),
         fmt(r.get("time_scale")), r["status"], fmt(r.get("processes")),
         pair("real_time_factor", "control_deadline_miss_pct"),
         pair("rtf_every_vehicle", "miss_pct_every_vehicle"),

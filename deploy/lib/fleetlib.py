@@ -499,7 +499,8 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
     t_end = time.time()
     codes = {name: p.returncode for name, p in fleet.children.items()}
     summary = summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, bool(interrupted))
-    summary["fastdds_discovery"] = discovery if "fastdds" in vendors else None
+    # "none" rather than null: experiment and bench-scale write every summary field to CSV.
+    summary["fastdds_discovery"] = discovery if "fastdds" in vendors else "none"
     if network is not None:
         summary["network"] = network.stats()
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")

@@ -58,7 +58,7 @@ if summary:
     cfg = json.loads((out / "config.json").read_text())
     # Under dds.fastdds_discovery=server, passing here means the clients found each other
     # through coopnav-discovery-server (a client does no multicast discovery).
-    discovery = None if args.vendor == "cyclonedds" else cfg["dds.fastdds_discovery"]
+    discovery = "none" if args.vendor == "cyclonedds" else cfg["dds.fastdds_discovery"]
     f.check(summary.get("fastdds_discovery") == discovery,
             f"Fast DDS discovery {summary.get('fastdds_discovery')} (expected {discovery})")
     n = cfg["fleet.vehicles"]
