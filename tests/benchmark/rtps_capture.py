@@ -17,7 +17,11 @@ ones before it only set context) and by the writer it names:
   user      an application writer
 
 Prints one Markdown table: datagrams per (kind of writer, submessage), their share, and the
-rate over the capture's span. Datagrams that are not RTPS (or are cut before a submessage)
+rate over the capture's span. With --acknacks it adds a second table on the ACKNACKs that user
+readers send: how many (reader, writer) pairs send them, how many each pair sent in the
+capture, and the ACKNACK count field (how many the reader has sent that writer since they
+matched), with the user entity ids they go to most. A high count field means a reader repeats
+itself to one writer; a low one, that the pairs are new (readers and writers matched afresh). Datagrams that are not RTPS (or are cut before a submessage)
 count as "other". Written in plain Python on the pcap format (24-byte file header, 16-byte
 record headers) because the only parser on the host would be tcpdump's text output, which
 does not decode RTPS.
@@ -66,15 +70,22 @@ def payloads(path):
         yield sec + frac / (1e9 if nano else 1e6), ip[ihl + 8:]
 
 
-def classify(udp):
-    """(kind of writer, submessage) of one datagram's payload."""
+INFO_DST = 0x0E
+
+
+def classify(udp, acknack=None):
+    """(kind of writer, submessage) of one datagram's payload. A user ACKNACK's (source
+    prefix, reader, destination prefix, writer, count field) goes to the list `acknack`."""
     if len(udp) < 20 or udp[:4] != b"RTPS":
         return "other", "-"
     off = 20
+    dst = b""
     while off + 4 <= len(udp):
         sid, flags = udp[off], udp[off + 1]
         length = struct.unpack("<H" if flags & 1 else ">H", udp[off + 2:off + 4])[0]
         body = udp[off + 4:]
+        if sid == INFO_DST:
+            dst = body[:12]
         name = SUBMESSAGES.get(sid)
         if name:
             ids = body[4:12] if name in ("DATA", "DATA_FRAG") else body[0:8]
@@ -86,6 +97,8 @@ def classify(udp):
             if reader in READERS:
                 return READERS[reader], name
             builtin = (writer & 0xC0) == 0xC0 or (reader & 0xC0) == 0xC0
+            if not builtin and name == "ACKNACK" and acknack is not None:
+                acknack.append((udp[8:20], reader, dst, writer, acknack_count(body, flags)))
             return ("builtin" if builtin else "user"), name
         if length == 0:
             break
@@ -93,13 +106,58 @@ def classify(udp):
     return "cut", "-"
 
 
-def report(path):
+def acknack_count(body, flags):
+    """The count field of an ACKNACK body (after reader, writer and the sequence-number set:
+    base 8 bytes, numBits 4, then numBits/32 bitmap words), or None when the snap cut it."""
+    e = "<" if flags & 1 else ">"
+    if len(body) < 20:
+        return None
+    num_bits = struct.unpack(e + "I", body[16:20])[0]
+    at = 20 + 4 * ((num_bits + 31) // 32)
+    if len(body) < at + 4:
+        return None
+    return struct.unpack(e + "i", body[at:at + 4])[0]
+
+
+def percentiles(values):
+    v = sorted(values)
+    return [v[min(len(v) - 1, int(q * len(v)))] for q in (0.5, 0.9, 0.99)] + [v[-1]]
+
+
+def acknack_report(acknacks):
+    if not acknacks:
+        print("\nno user ACKNACK in the capture")
+        return
+    per_pair = collections.Counter(a[:4] for a in acknacks)
+    last_count = {}
+    for a in acknacks:
+        if a[4] is not None:
+            last_count[a[:4]] = max(a[4], last_count.get(a[:4], 0))
+    to_writer = collections.Counter(a[3] for a in acknacks)
+    print()
+    print(f"user ACKNACKs: {len(acknacks)} from {len(per_pair)} (reader, writer) pairs, "
+          f"{len({a[0] for a in acknacks})} sending participants")
+    print()
+    print("| per pair | median | p90 | p99 | max |")
+    print("|---|---|---|---|---|")
+    print("| ACKNACKs in the capture | " + " | ".join(map(str, percentiles(per_pair.values()))) + " |")
+    if last_count:
+        print("| count field (highest seen) | " + " | ".join(map(str, percentiles(last_count.values()))) + " |")
+    print()
+    print("| writer entity | ACKNACKs | share |")
+    print("|---|---|---|")
+    for eid, c in to_writer.most_common(6):
+        print(f"| 0x{eid:08x} | {c} | {100.0 * c / len(acknacks):.1f} % |")
+
+
+def report(path, acknacks=False):
     counts = collections.Counter()
     first = last = None
+    found = [] if acknacks else None
     for t, udp in payloads(path):
         first = t if first is None else first
         last = t
-        counts[classify(udp)] += 1
+        counts[classify(udp, found)] += 1
     total = sum(counts.values())
     span = (last - first) if total > 1 else 0.0
     print(f"{path}: {total} UDP datagrams over {span:.1f} s"
@@ -110,6 +168,8 @@ def report(path):
     for (kind, sub), c in counts.most_common():
         rate = f"{c / span:.0f}" if span > 0 else "-"
         print(f"| {kind} | {sub} | {c} | {100.0 * c / total:.1f} % | {rate} |")
+    if acknacks:
+        acknack_report(found)
     return 0 if total else 1
 
 
@@ -136,10 +196,12 @@ def main():
     ap.add_argument("--read", help="sort this pcap file instead of capturing")
     ap.add_argument("--seconds", type=float, default=10.0, help="capture length (default 10)")
     ap.add_argument("--out", help="keep the capture here (default: a temporary file)")
+    ap.add_argument("--acknacks", action="store_true",
+                    help="add the table of user readers' ACKNACKs per (reader, writer) pair")
     args = ap.parse_args()
     if args.read:
         try:
-            return report(args.read)
+            return report(args.read, args.acknacks)
         except (OSError, ValueError) as e:
             sys.exit(f"rtps_capture: {e}")
     if args.seconds <= 0:
@@ -147,7 +209,7 @@ def main():
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="rtps-capture-")) / "capture.pcap"
     capture(args.seconds, out)
     print(f"capture kept in {out}", file=sys.stderr)
-    return report(out)
+    return report(out, args.acknacks)
 
 
 if __name__ == "__main__":

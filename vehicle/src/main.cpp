@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <optional>
 
 #include <CLI/CLI.hpp>
@@ -61,6 +62,39 @@ struct Endpoints
   mw::Subscription<wire::CoordinationOrder> orders;
   mw::Subscription<wire::SlotAssignment> slots;
   mw::Subscription<wire::CrossroadOwnership> ownership;
+};
+
+/// Logs orders refused because their sender did not own the crossroad as far as the car
+/// knew, with why. At most one line per crossroad every kEveryS of sim time: an owner that
+/// thinks it owns a crossroad repeats its order every round.
+class RefusalLog
+{
+public:
+  void add(const vehicle::Onboard::RefusedOrder & r)
+  {
+    auto & [logged_s, since] = crossroads_.try_emplace(r.crossroad, -1e300, 0).first->second;
+    ++since;
+    if (r.t_s - logged_s < kEveryS) {
+      return;
+    }
+    std::string why = "no heartbeat named it yet";
+    if (r.claim && r.claim->expires_s < r.t_s) {
+      why = fmt::format("the last claim, owner {}'s, lapsed {:.2f} s ago (heartbeat stamped "
+                        "t={:.2f} s)", r.claim->owner, r.t_s - r.claim->expires_s, r.claim->stamp_s);
+    } else if (r.claim) {
+      why = fmt::format("owner {} holds it (heartbeat stamped t={:.2f} s)", r.claim->owner,
+                        r.claim->stamp_s);
+    }
+    spdlog::warn("t={:.2f} s: refused order {} of owner {} for crossroad {}: {} ({} refused "
+                 "there since the last such line)", r.t_s, r.order_seq, r.owner, r.crossroad, why,
+                 since);
+    logged_s = r.t_s;
+    since = 0;
+  }
+
+private:
+  static constexpr double kEveryS = 5.0;
+  std::map<std::uint32_t, std::pair<double, int>> crossroads_;  // last line's time, refusals since
 };
 
 vehicle::SensorLayerParams sensor_layer_params(const config::Config & cfg)
@@ -232,6 +266,7 @@ int run_vehicle(const config::Config & cfg)
   double next_state_s = -1e300;
   std::uint32_t platoon_leader = wire::kNone;
   double late_leader_logged_s = -1e300;
+  RefusalLog refusals;
   double last_s = ticker.next();
   const double control_period = 1.0 / cfg.get_double("vehicle.control_rate_hz");
   double car_time_s = last_s;  // the sim time the car has been simulated to
@@ -287,6 +322,9 @@ int run_vehicle(const config::Config & cfg)
         ep->ack_pub.publish(*ack);
         spdlog::debug("order {} of crossroad {} from owner {}: ACK", o.order_seq, o.crossroad_id,
                       o.owner_id);
+      } else if (const auto & r = onboard.refused_order();
+                 r && r->t_s == now && r->order_seq == o.order_seq && r->owner == o.owner_id) {
+        refusals.add(*r);
       }
     }
     for (const auto & a : ep->slots.take()) {

@@ -700,6 +700,8 @@ std::optional<wire::CoordinationAck> Onboard::on_order(const wire::CoordinationO
     }
     if (!ownership_.owns(order.owner_id, order.crossroad_id, now_s)) {
       ++counters_.orders_rejected;  // not (or no longer, or not yet known as) its owner
+      refused_order_ = RefusedOrder{now_s, order.owner_id, order.crossroad_id, order.order_seq,
+                                    ownership_.claim_on(order.crossroad_id)};
       return std::nullopt;
     }
     // Orders are per owner and strictly increasing: an older or repeated one is stale.

@@ -43,6 +43,15 @@ std::optional<bool> OwnershipTable::hears(std::uint32_t owner, std::uint32_t veh
   return std::binary_search(it->second.begin(), it->second.end(), vehicle);
 }
 
+std::optional<OwnershipTable::Claim> OwnershipTable::claim_on(std::uint32_t crossroad) const
+{
+  const auto it = claims_.find(crossroad);
+  if (it == claims_.end()) {
+    return std::nullopt;
+  }
+  return it->second;
+}
+
 std::optional<std::uint32_t> OwnershipTable::owner_of(std::uint32_t crossroad, double now_s) const
 {
   const auto it = claims_.find(crossroad);

@@ -34,6 +34,19 @@ TEST(OwnershipTable, ClaimLapsesWithItsLeaseAndARenewalRestoresIt)
   EXPECT_TRUE(t.owns(1, 3, 14.0));
 }
 
+TEST(OwnershipTable, ALapsedClaimIsStillToldForTheRecord)
+{
+  OwnershipTable t;
+  EXPECT_FALSE(t.claim_on(3)) << "no heartbeat named it";
+  t.update(heartbeat(1, 1, 10.0, {3}, 2.0));
+  ASSERT_FALSE(t.owner_of(3, 13.0));
+  const auto claim = t.claim_on(3);
+  ASSERT_TRUE(claim) << "lapsed, but what a refused order is logged with";
+  EXPECT_EQ(claim->owner, 1u);
+  EXPECT_DOUBLE_EQ(claim->stamp_s, 10.0);
+  EXPECT_DOUBLE_EQ(claim->expires_s, 12.0);
+}
+
 TEST(OwnershipTable, StaleDuplicatedOrReplayedHeartbeatsAreIgnored)
 {
   OwnershipTable t;

@@ -273,6 +273,18 @@ public:
     double heard_for_s{0.0}; ///< since its states (re)appeared in our traffic picture
   };
   const std::optional<LateLeader> & late_leader() const { return late_leader_; }
+  /// The latest order refused because its sender did not own the crossroad as far as we knew
+  /// (counted in orders_rejected), with what our ownership table held for that crossroad.
+  struct RefusedOrder
+  {
+    double t_s{0.0};
+    std::uint32_t owner{0};
+    std::uint32_t crossroad{0};
+    std::uint64_t order_seq{0};
+    /// Our latest claim on the crossroad (nullopt: no heartbeat ever named it).
+    std::optional<traffic::OwnershipTable::Claim> claim;
+  };
+  const std::optional<RefusedOrder> & refused_order() const { return refused_order_; }
   /// The owner of the next crossroad to coordinate, while the car's front is within
   /// kHearingCheckM of its stop line and that owner's heartbeats do not list the car among
   /// those it hears: it cannot order us, and without an order we wait at the stop line for
@@ -501,6 +513,7 @@ private:
   std::uint32_t last_leader_id_{wire::kNone};
   bool hold_departure_{false};
   std::optional<LateLeader> late_leader_;
+  std::optional<RefusedOrder> refused_order_;
   std::optional<Unheard> unheard_;
   std::vector<wire::Release> releases_;
   OnboardCounters counters_;

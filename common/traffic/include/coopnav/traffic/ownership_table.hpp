@@ -55,17 +55,22 @@ public:
 
   std::size_t crossroads_known() const { return claims_.size(); }
 
-  /// Whether `owner`'s latest heartbeat lists `vehicle` among those it hears; nullopt if no
-  /// heartbeat of that owner arrived yet.
-  std::optional<bool> hears(std::uint32_t owner, std::uint32_t vehicle) const;
-
-private:
+  /// The latest claim taken on a crossroad, held or lapsed.
   struct Claim
   {
     std::uint32_t owner{0};
     double stamp_s{0.0};
     double expires_s{0.0};
   };
+  /// The claim on `crossroad` whether it holds or not (to say why an order was refused), or
+  /// nullopt if no heartbeat ever named it.
+  std::optional<Claim> claim_on(std::uint32_t crossroad) const;
+
+  /// Whether `owner`'s latest heartbeat lists `vehicle` among those it hears; nullopt if no
+  /// heartbeat of that owner arrived yet.
+  std::optional<bool> hears(std::uint32_t owner, std::uint32_t vehicle) const;
+
+private:
   std::uint32_t owners_;
   std::map<std::uint32_t, Claim> claims_;            // by crossroad
   std::map<std::uint32_t, std::uint64_t> last_seq_;  // by owner
