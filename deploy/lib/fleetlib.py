@@ -92,6 +92,26 @@ def stop_pids(pids, grace=5.0):
     return mine
 
 
+def lower_priority(niceness):
+    """Run in a child between fork and exec: nice `niceness`, for its session's autogroup too.
+
+    Every child starts its own session (start_new_session: a Ctrl-C in the terminal reaches
+    the driver only, which stops the children in order). Where the kernel groups tasks by
+    session (kernel.sched_autogroup_enabled=1, Debian's default), CFS first shares the CPU
+    equally between the groups and applies a task's nice only inside its group: a vehicle alone
+    in its session at nice 10 then weighs as much as an owner at 0, and a hundred of them
+    starve it (measured, N = 100 at real time: an owner's main thread waited 67.6 s on the
+    run queue and ran 1.1 s; docs/PERFORMANCE.md). The group's own nice is its
+    /proc/self/autogroup; raising it needs no privilege. Kernels without autogroups have no
+    such file, and the task's nice is all there is."""
+    os.nice(niceness)
+    try:
+        with open("/proc/self/autogroup", "w") as f:
+            f.write(str(niceness))
+    except OSError:
+        pass
+
+
 class Fleet:
     """The processes of one run."""
 
@@ -107,7 +127,7 @@ class Fleet:
         self.logs.append(log)
         p = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                              start_new_session=True,
-                             preexec_fn=(lambda: os.nice(niceness)) if niceness else None)
+                             preexec_fn=(lambda: lower_priority(niceness)) if niceness else None)
         self.children[name] = p
         self.pid_file.write(f"{p.pid} {name}\n")
         self.pid_file.flush()

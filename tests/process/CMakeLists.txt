@@ -44,6 +44,10 @@ add_test(NAME Fleet.KremsObstacles.mixed
 set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES
   ENVIRONMENT "${PROC_ENV}" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS "process;fleet")
 
+# The vehicles' lower priority reaches the scheduler (their nice and their session's autogroup).
+add_test(NAME Fleet.VehiclePriority COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_priority.py)
+set_tests_properties(Fleet.VehiclePriority PROPERTIES ENVIRONMENT "${PROC_ENV}" TIMEOUT 60 LABELS "process")
+
 # Protocol: an agent that never hears orders is treated as a dynamic obstacle (mixed vendors).
 add_test(NAME Protocol.SilentAgentIsTreatedAsDynamicObstacle
          COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_protocol.py --vendor mixed
