@@ -356,10 +356,16 @@ TEST(Onboard, OrdersAndSlotsOnlyFromTheCrossroadsOwner)
   const std::uint32_t node = car.itinerary().crossroads().front().node;
   const std::uint32_t me = trip.vehicle_id;
   EXPECT_FALSE(car.on_order(order(node, 1, {me}, 1), 0.5)) << "no heartbeat heard yet";
+  ASSERT_TRUE(car.refused_order());
+  EXPECT_EQ(car.refused_order()->order_seq, 1u);
+  EXPECT_FALSE(car.refused_order()->claim) << "refused for want of any claim";
   car.on_slots(assignment(node, me, 10.0, 30.0), 0.5);
   EXPECT_EQ(car.counters().slots, 0);
   car.on_ownership(heartbeat(1, 1, 1.0, {node}, 2.0));
   EXPECT_FALSE(car.on_order(order(node, 2, {me}, 0), 1.1)) << "owner 0 does not own it";
+  ASSERT_TRUE(car.refused_order() && car.refused_order()->claim);
+  EXPECT_EQ(car.refused_order()->owner, 0u);
+  EXPECT_EQ(car.refused_order()->claim->owner, 1u) << "refused: owner 1 holds it";
   auto from_other = assignment(node, me, 10.0, 30.0);
   from_other.owner_id = 0;
   car.on_slots(from_other, 1.1);
@@ -374,6 +380,9 @@ TEST(Onboard, OrdersAndSlotsOnlyFromTheCrossroadsOwner)
   car.on_slots(from_owner, 1.2);
   EXPECT_EQ(car.counters().slots, 1);
   EXPECT_FALSE(car.on_order(order(node, 4, {me}, 1), 3.5)) << "the lease lapsed at 3 s";
+  ASSERT_TRUE(car.refused_order() && car.refused_order()->claim);
+  EXPECT_EQ(car.refused_order()->order_seq, 4u);
+  EXPECT_DOUBLE_EQ(car.refused_order()->claim->expires_s, 3.0) << "refused: its own claim lapsed";
 }
 
 // A car near a crossroad whose owner's heartbeats do not list it among the vehicles it hears
