@@ -19,10 +19,14 @@ ones before it only set context) and by the writer it names:
 Prints one Markdown table: datagrams per (kind of writer, submessage), their share, and the
 rate over the capture's span. With --acknacks it adds a second table on the ACKNACKs that user
 readers send: how many (reader, writer) pairs send them, how many each pair sent in the
-capture, and the ACKNACK count field (how many the reader has sent that writer since they
-matched), with the user entity ids they go to most. A high count field means a reader repeats
-itself to one writer; a low one, that the pairs are new (readers and writers matched afresh). Datagrams that are not RTPS (or are cut before a submessage)
-count as "other". Written in plain Python on the pcap format (24-byte file header, 16-byte
+capture, the highest count field each pair carried, and the user entity ids they go to most.
+Many ACKNACKs per pair in seconds means a reader repeats itself to a writer that does not
+answer. The count field is the reader's own counter, which Fast DDS 2.9 keeps per reader over
+all its writers (seen: +3 every 70 ms from a reader repeating itself to 3 writers), so a
+high one says the reader is old or busy, not which writer it repeats itself to.
+Datagrams that are not RTPS (or are cut before a submessage) count as "other".
+
+Written in plain Python on the pcap format (24-byte file header, 16-byte
 record headers) because the only parser on the host would be tcpdump's text output, which
 does not decode RTPS.
 """
