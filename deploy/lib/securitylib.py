@@ -97,7 +97,8 @@ def _topics_block(kind, topics):
     if not topics:
         return ""
     names = "".join(f"\n              <topic>{t}</topic>" for t in topics)
-    # Vehicle states, routes and platoon messages travel in tile_I_J partitions.
+    # Vehicle states, routes, platoon messages, orders and slot tables travel in tile_I_J
+    # partitions.
     return f"""
           <{kind}>
             <topics>{names}

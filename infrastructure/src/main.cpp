@@ -5,11 +5,13 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <map>
 #include <optional>
 #include <set>
 #include <nlohmann/json.hpp>
 
 #include "coopnav/infrastructure/crossroad_owner.hpp"
+#include "coopnav/middleware/partitioned.hpp"
 #include "coopnav/middleware/pubsub.hpp"
 #include "coopnav/runtime/fleet.hpp"
 #include "coopnav/runtime/locality.hpp"
@@ -36,8 +38,10 @@ struct Endpoints
   }
 
   mw::ParticipantPtr participant;
-  mw::Publisher<wire::CoordinationOrder> order_pub;
-  mw::Publisher<wire::SlotAssignment> slot_pub;
+  // Orders and slot tables go into the tile of their crossroad (runtime::crossroad_partition):
+  // only the cars whose itinerary passes a crossroad of that tile read them and ACKNACK them.
+  mw::PartitionedPublisher<wire::CoordinationOrder> order_pub;
+  mw::PartitionedPublisher<wire::SlotAssignment> slot_pub;
   mw::Publisher<wire::CrossroadOwnership> ownership_pub;
   mw::Subscription<wire::VehicleState> states;
   mw::Subscription<wire::RouteAnnouncement> routes;
@@ -117,6 +121,22 @@ int run_infrastructure(const config::Config & cfg)
   runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
     return std::make_unique<Endpoints>(std::move(p), heard);
   });
+  std::map<std::uint32_t, std::string> partition_of;  // crossroad -> partition of its orders
+  const auto coordination_partition = [&](std::uint32_t crossroad) -> const std::string & {
+    auto it = partition_of.find(crossroad);
+    if (it == partition_of.end()) {
+      it = partition_of.emplace(crossroad, runtime::crossroad_partition(loc, *fleet.city, crossroad)).first;
+    }
+    return it->second;
+  };
+  // The writers of a tile are made when a route through one of our crossroads there is heard,
+  // well before its car is close enough for an order, so that they have matched its readers
+  // by then (samples of a reliable volatile writer sent before the match never reach it).
+  const auto prepare_writers = [&](std::uint32_t crossroad) {
+    const auto & partition = coordination_partition(crossroad);
+    ep->order_pub.prepare(partition);
+    ep->slot_pub.prepare(partition);
+  };
 
   const core::SimClock clock = runtime::make_clock(cfg);
   runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
@@ -187,6 +207,7 @@ int run_infrastructure(const config::Config & cfg)
       const double since = ownerless_since.try_emplace(id, now).first->second;
       if (now - since >= takeover_after_s && now - joined_s >= hear_all_after_s) {
         owner.adopt(id);
+        prepare_writers(id);
         ++taken_over;
         ownerless_since.erase(id);
         spdlog::warn("t={:.2f} s: crossroad {} had no owner for {:.2f} s: taken over", now, id, now - since);
@@ -194,6 +215,11 @@ int run_infrastructure(const config::Config & cfg)
       }
     }
     for (const auto & r : ep->routes.take()) {
+      for (const auto & stretch : r.stretches) {
+        if (owner.owns(stretch.crossroad_id)) {
+          prepare_writers(stretch.crossroad_id);
+        }
+      }
       owner.on_route(r);
     }
     for (const auto & s : ep->states.take()) {
@@ -221,11 +247,11 @@ int run_infrastructure(const config::Config & cfg)
       }
     }
     for (const auto & o : out.orders) {
-      ep->order_pub.publish(o);
+      ep->order_pub.publish(o, coordination_partition(o.crossroad_id));
       spdlog::debug("crossroad {}: order {} to {} vehicles", o.crossroad_id, o.order_seq, o.vehicles.size());
     }
     for (const auto & a : out.slots) {
-      ep->slot_pub.publish(a);
+      ep->slot_pub.publish(a, coordination_partition(a.crossroad_id));
     }
     if (now >= next_heartbeat) {
       ep->ownership_pub.publish(owner.heartbeat(now, lease_s));

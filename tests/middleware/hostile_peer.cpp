@@ -13,6 +13,7 @@
 
 #include "coopnav/middleware/pubsub.hpp"
 #include "coopnav/runtime/fleet.hpp"
+#include "coopnav/runtime/locality.hpp"
 #include "coopnav/runtime/process.hpp"
 
 namespace
@@ -24,10 +25,17 @@ int run_hostile(const config::Config & cfg, std::uint32_t fake_owner, int crossr
 {
   auto participant =
     mw::make_participant(runtime::participant_config(cfg, "hostile-peer", runtime::Role::Tool, 0));
-  mw::Publisher<wire::CoordinationOrder> orders(*participant);
-  mw::Publisher<wire::SlotAssignment> slots(*participant);
+  // Orders, slot tables and states travel in tile partitions (docs/ARCHITECTURE.md): the peer
+  // writes into every tile of the city, so that every vehicle and owner hears it.
+  const runtime::Fleet fleet = runtime::load_fleet(cfg);
+  const auto loc = runtime::load_locality(cfg, *fleet.city);
+  const mw::EndpointOptions everywhere{
+    loc ? runtime::partitions_of(loc, locality::road_tiles(*fleet.city, loc->tiling, 0.0))
+        : std::vector<std::string>{}};
+  mw::Publisher<wire::CoordinationOrder> orders(*participant, everywhere);
+  mw::Publisher<wire::SlotAssignment> slots(*participant, everywhere);
   mw::Publisher<wire::CrossroadOwnership> ownership(*participant);
-  mw::Publisher<wire::VehicleState> states(*participant);
+  mw::Publisher<wire::VehicleState> states(*participant, everywhere);
   const core::SimClock clock = runtime::make_clock(cfg);
   const int real_owners = static_cast<int>(cfg.get_int("fleet.infrastructure"));
   std::uint64_t round = 0;

@@ -40,10 +40,11 @@ constexpr double kRenewUnheardAfterS = 5.0;
 struct Endpoints
 {
   Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & on_itinerary,
-            const std::vector<std::string> & heard)
+            const std::vector<std::string> & heard, const std::vector<std::string> & coordinated)
   : participant(std::move(p)), state_pub(*participant), ack_pub(*participant),
     release_pub(*participant), platoon_msgs(*participant, heard), states(*participant, heard),
-    routes(*participant, heard), orders(*participant), slots(*participant), ownership(*participant)
+    routes(*participant, heard), orders(*participant, coordinated),
+    slots(*participant, coordinated), ownership(*participant)
   {
     route_pub.emplace(*participant, on_itinerary);
     platoon_pub.emplace(*participant, on_itinerary);
@@ -59,8 +60,10 @@ struct Endpoints
   mw::MovingSubscription<wire::PlatoonMessage> platoon_msgs;
   mw::MovingSubscription<wire::VehicleState> states;
   mw::MovingSubscription<wire::RouteAnnouncement> routes;
-  mw::Subscription<wire::CoordinationOrder> orders;
-  mw::Subscription<wire::SlotAssignment> slots;
+  // Orders and slot tables travel in the tiles of their crossroads; the car reads those of the
+  // crossroads on its itinerary (anew when it replans).
+  mw::MovingSubscription<wire::CoordinationOrder> orders;
+  mw::MovingSubscription<wire::SlotAssignment> slots;
   mw::Subscription<wire::CrossroadOwnership> ownership;
 };
 
@@ -209,8 +212,8 @@ int run_vehicle(const config::Config & cfg)
 
   // Who hears whom (docs/ARCHITECTURE.md): the state goes into the tile the car is in, the
   // route and platoon messages into every tile of the itinerary; the car reads the tiles near
-  // it. Orders, slots, ACKs and releases stay in the default partition (few writers or few
-  // readers: the owners).
+  // it, and the orders and slot tables in the tiles of the crossroads it will pass. ACKs and
+  // releases stay in the default partition (their readers are the owners, a few).
   // The itinerary changes when the route layer replans (onboard.route_seq()); the object
   // stays the same.
   const auto & itinerary = onboard.itinerary();
@@ -223,8 +226,9 @@ int run_vehicle(const config::Config & cfg)
     hood->update(itinerary.position(onboard.s_m()));
   }
   const auto heard = [&] { return hood ? hood->partitions() : std::vector<std::string>{}; };
+  const auto coordinated = [&] { return runtime::crossroad_partitions(loc, *fleet.city, itinerary); };
   runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
-    return std::make_unique<Endpoints>(std::move(p), on_itinerary, heard());
+    return std::make_unique<Endpoints>(std::move(p), on_itinerary, heard(), coordinated());
   });
   // Discovery runs from here on. The deploy script sets sim time 0 once every process has had
   // time to start and discover the others; a process that made its endpoints only after that
@@ -378,6 +382,8 @@ int run_vehicle(const config::Config & cfg)
                    "new route {} by D* Lite, {:.0f} m, {} crossroads to pass", now, closed,
                    route_seq, itinerary.length_m(), itinerary.crossroads().size());
       if (loc) {
+        ep->orders.set_partitions(coordinated());
+        ep->slots.set_partitions(coordinated());
         const auto tiles = loc->tiling.tiles_along(itinerary.points(), 0.0);
         if (!std::includes(itinerary_tiles.begin(), itinerary_tiles.end(), tiles.begin(), tiles.end())) {
           itinerary_tiles.insert(tiles.begin(), tiles.end());

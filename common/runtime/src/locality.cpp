@@ -35,4 +35,24 @@ std::vector<std::string> partitions_of(const std::optional<Locality> & loc,
   return loc ? locality::Tiling::partitions(tiles) : std::vector<std::string>{};
 }
 
+std::string crossroad_partition(const std::optional<Locality> & loc, const map::CityMap & city,
+                                std::uint32_t crossroad)
+{
+  return loc ? locality::Tiling::partition(loc->tiling.tile_of(city.tg().node(crossroad).position))
+             : std::string{};
+}
+
+std::vector<std::string> crossroad_partitions(const std::optional<Locality> & loc,
+                                              const map::CityMap & city,
+                                              const map::Itinerary & itinerary)
+{
+  std::set<locality::Tile> tiles;
+  if (loc) {
+    for (const auto & pass : itinerary.crossroads()) {
+      tiles.insert(loc->tiling.tile_of(city.tg().node(pass.node).position));
+    }
+  }
+  return partitions_of(loc, tiles);
+}
+
 }  // namespace coopnav::runtime

@@ -28,7 +28,8 @@ struct Endpoints
 {
   Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & everywhere)
   : participant(std::move(p)), states(*participant, everywhere), routes(*participant, everywhere),
-    orders(*participant), acks(*participant), slots(*participant), releases(*participant),
+    orders(*participant, everywhere), acks(*participant), slots(*participant, everywhere),
+    releases(*participant),
     ownership(*participant)
   {
   }

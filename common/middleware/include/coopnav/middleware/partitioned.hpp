@@ -16,10 +16,11 @@ namespace coopnav::mw
 {
 
 /// \brief Writers of one topic, one per DDS partition, made on first use. A vehicle publishes
-/// its state into the partition of the tile it is in; prepare() makes the writer of a tile it
-/// is about to enter, so that the readers there have matched it before it carries samples
-/// (endpoint discovery takes milliseconds to seconds, and best-effort samples sent before the
-/// match are simply lost).
+/// its state into the partition of the tile it is in, an owner its orders and slot tables into
+/// that of their crossroad's tile. prepare() makes a writer before it is needed (the car's next
+/// tile; a crossroad that a route just heard comes through), so that the readers there have
+/// matched it before it carries samples: endpoint discovery takes milliseconds to seconds, and
+/// what a volatile writer sends before the match never reaches the reader.
 template <class T>
 class PartitionedPublisher
 {
@@ -72,7 +73,8 @@ private:
 /// neighbourhood). A new set gets a new reader at once; the old reader is kept and drained for
 /// `handover` (wall time), long enough for the new one to match the writers the two sets
 /// share, so moving loses nothing the old set covered. Samples may then arrive twice: every
-/// receiver keeps the newest per vehicle by sequence number.
+/// receiver keeps the newest per sender by sequence number (states, routes, platoon messages)
+/// or per owner by order_seq (orders, slot tables).
 template <class T>
 class MovingSubscription
 {

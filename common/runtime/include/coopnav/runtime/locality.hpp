@@ -1,6 +1,7 @@
 #ifndef COOPNAV__RUNTIME__LOCALITY_HPP_
 #define COOPNAV__RUNTIME__LOCALITY_HPP_
 
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
@@ -9,6 +10,7 @@
 #include "coopnav/config/config.hpp"
 #include "coopnav/locality/tiling.hpp"
 #include "coopnav/map/city_map.hpp"
+#include "coopnav/map/itinerary.hpp"
 
 namespace coopnav::runtime
 {
@@ -29,6 +31,17 @@ std::optional<Locality> load_locality(const config::Config & cfg, const map::Cit
 /// Partition list of an endpoint that spans `tiles` ({} = default partition without locality).
 std::vector<std::string> partitions_of(const std::optional<Locality> & loc,
                                        const std::set<locality::Tile> & tiles);
+
+/// Partition of the orders and slot tables of one crossroad: the tile of its centre ("" = the
+/// default partition without locality). Owner and vehicles derive it alike from the map.
+std::string crossroad_partition(const std::optional<Locality> & loc, const map::CityMap & city,
+                                std::uint32_t crossroad);
+
+/// Partitions of the orders and slot tables of the crossroads on `itinerary` (sorted, each
+/// once; {} without locality): what a vehicle reads them on.
+std::vector<std::string> crossroad_partitions(const std::optional<Locality> & loc,
+                                              const map::CityMap & city,
+                                              const map::Itinerary & itinerary);
 
 }  // namespace coopnav::runtime
 
