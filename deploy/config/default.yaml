@@ -99,6 +99,7 @@ tiji:
 infrastructure:
   id: 0
   heartbeat_hz: 2.0
+  tick_phase: 0.5
   takeover_s: 1.0
   approach_distance_m: 45.0
   order_horizon_s: 6.0

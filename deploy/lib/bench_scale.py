@@ -10,7 +10,10 @@ reports per run:
   sent -> last ACK: median of the owners' medians, and the largest owner p99; sim time,
   quantised by the owners' control tick), deliveries per second (every topic, every reader),
   PSS peak (sum over the fleet, sampled every --sample-s), CPU seconds (user + system of the
-  fleet and its driver) and CPU % of the machine's cores, collisions, arrivals, wall time.
+  fleet and its driver) and CPU % of the machine's cores, collisions, arrivals, wall time;
+  in the CSV also observer_stall_max_s, the longest time the observer's trace did not grow
+  while vehicles ran (past 20 s its threads' stacks go to OUT/VENDOR-nN-sS/observer-stacks.txt,
+  with gdb if installed).
 
 Writes OUT/bench-scale.md (Markdown table), OUT/bench-scale.csv, OUT/bench-scale.png and .svg
 (real-time factor and PSS against N per vendor; needs python3-matplotlib) and keeps each run's
@@ -214,6 +217,56 @@ def rtf_every_vehicle(s, out, scale, rate_hz):
     return round(scale * (1.0 - miss), 3), round(100.0 * miss, 2)
 
 
+class ObserverWatch:
+    """The observer's trace (OUT/trace.jsonl) grows while any vehicle runs: it records every
+    state it hears. One whose trace stopped growing has stood still, and an observer that hangs
+    makes "0 collisions" cover only the time before (session 23: one never logged again after
+    t = 49 s of a 100-vehicle run). stall_max_s is the longest such time seen; past stall_s the
+    observer's threads' stacks are taken once with gdb, if installed, into
+    OUT/observer-stacks.txt: what it waits on."""
+
+    def __init__(self, out, stall_s=20.0):
+        self.out = Path(out)
+        self.stall_s = stall_s
+        self.size = -1
+        self.since = time.time()
+        self.stall_max_s = 0.0
+        self.stacks_taken = False
+
+    def check(self, names):
+        now = time.time()
+        trace = self.out / "trace.jsonl"
+        size = trace.stat().st_size if trace.exists() else -1
+        observer = [pid for pid, name in names.items() if name == "observer" and fleetlib.is_coopnav(pid)]
+        vehicles = any(kind(name) == "vehicle" and fleetlib.is_coopnav(pid) for pid, name in names.items())
+        if size != self.size or not observer or not vehicles:
+            self.size, self.since = size, now
+            return
+        stalled = now - self.since
+        self.stall_max_s = max(self.stall_max_s, stalled)
+        if stalled < self.stall_s or self.stacks_taken:
+            return
+        self.stacks_taken = True
+        path = self.out / "observer-stacks.txt"
+        gdb = shutil.which("gdb")
+        if gdb is None:
+            log(f"  the observer's trace has not grown for {stalled:.0f} s while vehicles run; "
+                "gdb is not installed, so no stacks")
+            return
+        log(f"  the observer's trace has not grown for {stalled:.0f} s while vehicles run: its "
+            f"threads' stacks go to {path}")
+        with open(path, "w") as f:
+            try:
+                subprocess.run([gdb, "-p", str(observer[0]), "-batch", "-ex", "thread apply all bt"],
+                               stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, timeout=60)
+            except subprocess.TimeoutExpired:
+                f.write("gdb did not finish within 60 s\n")
+        try:
+            os.kill(observer[0], signal.SIGCONT)  # a gdb cut short can leave it stopped
+        except OSError:
+            pass
+
+
 def run_one(args, vendor, n, scale, out):
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
@@ -232,6 +285,7 @@ def run_one(args, vendor, n, scale, out):
     row = {"n": n, "vendor": vendor, "time_scale": scale, "status": "", "out_dir": str(out),
            "load_1min_before": round(os.getloadavg()[0], 2)}
     sampler = Sampler(out)
+    watch = ObserverWatch(out)
     cpu0 = children_cpu_s()
     t0 = time.time()
     killed = False
@@ -245,6 +299,7 @@ def run_one(args, vendor, n, scale, out):
                 except subprocess.TimeoutExpired:
                     pass
                 sampler.sample()
+                watch.check(sampler.names)
                 if time.time() - t0 > hard_limit:
                     killed = True
                     log(f"  driver still running after {hard_limit:.0f} s: stopping it")
@@ -279,6 +334,7 @@ def run_one(args, vendor, n, scale, out):
     row["pss_per_process_mib"] = (round(sampler.peak_kib / 1024.0 / sampler.peak_processes, 2)
                                   if sampler.peak_processes else None)
     row["pss_samples"] = sampler.samples
+    row["observer_stall_max_s"] = round(watch.stall_max_s, 1)
     # Which kind of process the CPU and memory went to (sampled: CPU up to the last sample).
     (out / "bench-processes.json").write_text(json.dumps(sampler.by_kind(), indent=2) + "\n")
     summary_path = out / "summary.json"
@@ -336,7 +392,7 @@ CSV_FIELDS = ["n", "vendor", "time_scale", "status", "processes", "agents", "dyn
               "arrived", "missing_results", "collisions", "real_time_factor",
               "control_deadline_miss_pct", "rtf_every_vehicle", "miss_pct_every_vehicle", "round_trips", "round_trip_ms_median",
               "round_trip_ms_p99", "ack_timeouts", "fastdds_discovery", "messages_sent", "deliveries",
-              "deliveries_per_s", "pss_peak_mib", "pss_per_process_mib", "pss_samples", "cpu_s",
+              "deliveries_per_s", "pss_peak_mib", "pss_per_process_mib", "pss_samples", "observer_stall_max_s", "cpu_s",
               "cpu_s_sampled", "cpu_pct", "sim_time_s", "wall_time_s", "run_wall_s",
               "exit_code", "exit_codes_nonzero", "load_1min_before", "load_1min_after", "out_dir"]
 

@@ -139,7 +139,10 @@ int run_infrastructure(const config::Config & cfg)
   };
 
   const core::SimClock clock = runtime::make_clock(cfg);
-  runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"));
+  // Between the vehicles' ticks: at N = 100 an owner that woke with the 100 vehicles waited
+  // for the CPU behind them, and its heartbeats and orders came late (docs/PERFORMANCE.md).
+  runtime::SimTicker ticker(clock, cfg.get_double("vehicle.control_rate_hz"),
+                            cfg.get_double("infrastructure.tick_phase"));
   const double heartbeat_period = 1.0 / cfg.get_double("infrastructure.heartbeat_hz");
   double next_heartbeat = -1e300;
   const double lease_s = 4.0 * heartbeat_period * clock.time_scale();

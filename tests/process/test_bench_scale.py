@@ -64,6 +64,8 @@ f.check(num("processes") == N + OWNERS + 1, f"processes {r.get('processes')} = {
 f.check((num("pss_peak_mib") or 0) > 0 and (num("pss_per_process_mib") or 0) > 0,
         f"PSS peak {r.get('pss_peak_mib')} MiB, {r.get('pss_per_process_mib')} MiB per process")
 f.check(num("pss_peak_mib") is not None and num("pss_peak_mib") < 2048, "PSS below 2 GiB for 10 processes")
+f.check(num("observer_stall_max_s") is not None and 0 <= num("observer_stall_max_s") < 20,
+        f"the observer's trace never stood still 20 s while vehicles ran ({r.get('observer_stall_max_s')} s)")
 f.check((num("cpu_s") or 0) > 0 and 0 < (num("cpu_pct") or 0) <= 100,
         f"CPU {r.get('cpu_s')} s ({r.get('cpu_pct')} %)")
 f.check((num("cpu_s_sampled") or 0) > 0 and num("cpu_s_sampled") <= (num("cpu_s") or 0) + 0.5,

@@ -1,6 +1,8 @@
 #include "coopnav/runtime/fleet.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -97,9 +99,13 @@ Fleet load_fleet(const config::Config & cfg)
   return fleet;
 }
 
-SimTicker::SimTicker(const core::SimClock & clock, double rate_hz)
-: clock_(clock), period_s_(1.0 / rate_hz), next_s_(std::ceil(clock.now_s() * rate_hz) / rate_hz)
+SimTicker::SimTicker(const core::SimClock & clock, double rate_hz, double phase)
+: clock_(clock), period_s_(1.0 / rate_hz),
+  next_s_((std::ceil(clock.now_s() * rate_hz - phase) + phase) / rate_hz)
 {
+  if (!(phase >= 0.0 && phase < 1.0)) {
+    throw std::invalid_argument("SimTicker: phase " + std::to_string(phase) + " is not in [0, 1)");
+  }
 }
 
 double SimTicker::next()

@@ -2,6 +2,8 @@
 // a bad pin stops the process with one line naming the entry of fleet.trips.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "coopnav/runtime/fleet.hpp"
@@ -48,4 +50,25 @@ TEST(LoadFleet, BadPinsNameTheEntry)
             "fleet.trips: 2 pinned trips for 1 vehicles (fleet.vehicles)");
   // Not a list: refused by the schema before any map is loaded.
   EXPECT_THROW(Config::load({}, {"fleet.trips=3-4-5"}), ConfigError);
+}
+
+// The owners tick between the vehicles' ticks (infrastructure.tick_phase): the ticks of a
+// phase fall that fraction of a period after the multiples of the period, one period apart.
+TEST(SimTicker, TicksAtItsPhaseOfThePeriod)
+{
+  // Sim time runs ten times faster than wall time here: five 20 Hz ticks take 25 ms.
+  const coopnav::core::SimClock clock(coopnav::core::SimClock::wall_now_unix_s(), 10.0);
+  for (const double phase : {0.0, 0.25, 0.5}) {
+    rt::SimTicker ticker(clock, 20.0, phase);
+    double before = ticker.next();
+    for (int k = 0; k < 5; ++k) {
+      const double t = ticker.next();
+      EXPECT_NEAR(t - before, 0.05, 1e-9);
+      const double in_period = t / 0.05 - std::floor(t / 0.05 + 1e-9);
+      EXPECT_NEAR(in_period, phase, 1e-6) << "tick at t=" << t;
+      before = t;
+    }
+  }
+  EXPECT_THROW(rt::SimTicker(clock, 20.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(rt::SimTicker(clock, 20.0, -0.1), std::invalid_argument);
 }

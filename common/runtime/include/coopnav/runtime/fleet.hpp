@@ -37,12 +37,15 @@ Fleet load_fleet(const config::Config & cfg);
 std::uint32_t owner_id_count(const config::Config & cfg);
 
 /// Paces a loop in simulation time: each next() sleeps until the next tick of the fleet
-/// clock (or a stop request) and returns the simulation time then. If the process falls
+/// clock (or a stop request) and returns the simulation time then. Ticks fall at
+/// (k + phase) / rate_hz: every vehicle ticks at phase 0, all at once, and a process that
+/// must not queue behind them for the CPU ticks between (the owners). If the process falls
 /// behind, ticks are skipped rather than queued, and missed() counts them.
 class SimTicker
 {
 public:
-  SimTicker(const core::SimClock & clock, double rate_hz);
+  /// \throws std::invalid_argument unless 0 <= phase < 1.
+  SimTicker(const core::SimClock & clock, double rate_hz, double phase = 0.0);
   double next();
   double period_s() const { return period_s_; }
   std::uint64_t missed() const { return missed_; }
