@@ -121,19 +121,14 @@ int run_infrastructure(const config::Config & cfg)
   runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
     return std::make_unique<Endpoints>(std::move(p), heard);
   });
-  std::map<std::uint32_t, std::string> partition_of;  // crossroad -> partition of its orders
-  const auto coordination_partition = [&](std::uint32_t crossroad) -> const std::string & {
-    auto it = partition_of.find(crossroad);
-    if (it == partition_of.end()) {
-      it = partition_of.emplace(crossroad, runtime::crossroad_partition(loc, *fleet.city, crossroad)).first;
-    }
-    return it->second;
+  const auto coordination_partition = [&](std::uint32_t crossroad) {
+    return runtime::crossroad_partition(loc, *fleet.city, crossroad);
   };
   // The writers of a tile are made when a route through one of our crossroads there is heard,
   // well before its car is close enough for an order, so that they have matched its readers
   // by then (samples of a reliable volatile writer sent before the match never reach it).
   const auto prepare_writers = [&](std::uint32_t crossroad) {
-    const auto & partition = coordination_partition(crossroad);
+    const std::string partition = coordination_partition(crossroad);
     ep->order_pub.prepare(partition);
     ep->slot_pub.prepare(partition);
   };

@@ -35,11 +35,18 @@ std::vector<std::string> partitions_of(const std::optional<Locality> & loc,
   return loc ? locality::Tiling::partitions(tiles) : std::vector<std::string>{};
 }
 
+namespace
+{
+locality::Tile crossroad_tile(const Locality & loc, const map::CityMap & city, std::uint32_t crossroad)
+{
+  return loc.tiling.tile_of(city.tg().node(crossroad).position);
+}
+}  // namespace
+
 std::string crossroad_partition(const std::optional<Locality> & loc, const map::CityMap & city,
                                 std::uint32_t crossroad)
 {
-  return loc ? locality::Tiling::partition(loc->tiling.tile_of(city.tg().node(crossroad).position))
-             : std::string{};
+  return loc ? locality::Tiling::partition(crossroad_tile(*loc, city, crossroad)) : std::string{};
 }
 
 std::vector<std::string> crossroad_partitions(const std::optional<Locality> & loc,
@@ -49,7 +56,7 @@ std::vector<std::string> crossroad_partitions(const std::optional<Locality> & lo
   std::set<locality::Tile> tiles;
   if (loc) {
     for (const auto & pass : itinerary.crossroads()) {
-      tiles.insert(loc->tiling.tile_of(city.tg().node(pass.node).position));
+      tiles.insert(crossroad_tile(*loc, city, pass.node));
     }
   }
   return partitions_of(loc, tiles);
