@@ -15,6 +15,7 @@ fleet:
   timeout_s: 240.0
   state_rate_hz: 10.0
   start_spacing_s: 0.05
+  start_allowance_s: 0.0
   vehicle_niceness: 0
   departure_spacing_s: 0.5
   min_route_m: 150.0

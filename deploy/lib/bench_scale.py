@@ -239,7 +239,8 @@ class ObserverWatch:
         size = trace.stat().st_size if trace.exists() else -1
         observer = [pid for pid, name in names.items() if name == "observer" and fleetlib.is_coopnav(pid)]
         vehicles = any(kind(name) == "vehicle" and fleetlib.is_coopnav(pid) for pid, name in names.items())
-        if size != self.size or not observer or not vehicles:
+        # An empty trace: sim time 0 has not come yet (nothing is recorded before it).
+        if size != self.size or size <= 0 or not observer or not vehicles:
             self.size, self.since = size, now
             return
         stalled = now - self.since
@@ -279,9 +280,9 @@ def run_one(args, vendor, n, scale, out):
     cmd = [str(REPO / "deploy" / "fleet"), "run", "--no-build", "--quiet", "--out", str(out)]
     for s in sets:
         cmd += ["--set", s]
-    # The driver's own bound is fleet.timeout_s (wall, from its start); this one only catches
+    # The driver's own bound is fleet.timeout_s (wall, from sim time 0); this one only catches
     # a driver that hangs: start-up allowance, stop grace, settle time and margin on top.
-    hard_limit = args.timeout + 60.0 + 0.1 * n
+    hard_limit = fleetlib.start_allowance_s(fleetlib.effective_config(REPO, [], sets)) + args.timeout + 60.0 + 0.1 * n
     row = {"n": n, "vendor": vendor, "time_scale": scale, "status": "", "out_dir": str(out),
            "load_1min_before": round(os.getloadavg()[0], 2)}
     sampler = Sampler(out)

@@ -95,16 +95,15 @@ def auto_time_scale(n):
 
 
 def auto_timeout_s(cfg, n, time_scale):
-    """Wall seconds: start-up, the departures of all N vehicles, then the longest a trip may
-    take: vehicle.max_trip_s (after which a vehicle gives up by itself), or three times the
-    trip bound fleet.max_route_m at top speed when that is shorter. The vehicles' own give-up,
-    not this timeout, ends a run with a stuck car."""
-    startup = 2.0 + (n + cfg["fleet.infrastructure"] + 1) * cfg["fleet.start_spacing_s"] + 0.02 * n
+    """Wall seconds after sim time 0 (fleet.timeout_s counts from there): the departures of all
+    N vehicles, then the longest a trip may take: vehicle.max_trip_s (after which a vehicle
+    gives up by itself), or three times the trip bound fleet.max_route_m at top speed when that
+    is shorter. The vehicles' own give-up, not this timeout, ends a run with a stuck car."""
     trip = cfg["vehicle.max_trip_s"]
     if cfg["fleet.max_route_m"] > 0:
         trip = min(trip, 3.0 * cfg["fleet.max_route_m"] / cfg["vehicle.v_max_mps"])
     sim = n * cfg["fleet.departure_spacing_s"] + trip
-    return math.ceil(30.0 + startup + sim / time_scale)
+    return math.ceil(30.0 + sim / time_scale)
 
 
 def status_of(summary):

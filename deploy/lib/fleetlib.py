@@ -404,6 +404,23 @@ def network_profiles(cfg, vendor_args, network, out):
     return args_of
 
 
+def start_allowance_s(cfg):
+    """Wall seconds from the first process's start to sim time 0: fleet.start_allowance_s, or
+    when that is 0, time for every process to start (fleet.start_spacing_s apart) and for all of
+    them to discover one another before any car moves (secure participants also run a PKI-DH
+    handshake with each peer first). Discovery is all-to-all: every participant's builtin
+    writers are matched with a reader in every other participant, 3 N (N - 1) reliable pairs,
+    so its share grows with N^2. N^2 / 200 s is measured, not derived: at N = 100 on 2 cores a
+    start at 9 s left 54-89 % of the first 80-200 s of orders unanswered, and one at 60 s 2.5 %
+    (docs/PERFORMANCE.md, "Sim time 0 after discovery"); at N <= 20 it adds at most 2 s."""
+    if cfg["fleet.start_allowance_s"] > 0:
+        return cfg["fleet.start_allowance_s"]
+    n = cfg["fleet.vehicles"]
+    processes = n + cfg["fleet.infrastructure"] + cfg["fleet.standby_owners"] + 1
+    return (2.0 + processes * cfg["fleet.start_spacing_s"] + 0.02 * n + n * n / 200.0 +
+            (2.0 if cfg["security.enabled"] else 0.0))
+
+
 def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=None):
     """One fleet, every process started by PID and stopped by PID; the summary. `network`, a
     netns.NetworkSplit already created, places each process in its namespace."""
@@ -432,10 +449,7 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
         own_dds = {name: placed(name) for name in process_names(n, k)}
         vendor_args = []
     prefix = network.exec_prefix if network is not None else (lambda _name: [])
-    # Sim time 0 once every process had time to start and discover the others (secure
-    # participants also run a PKI-DH handshake with each peer first).
-    allowance = 2.0 + (n + k + 1) * spacing + 0.02 * n + (2.0 if cfg["security.enabled"] else 0.0)
-    epoch = time.time() + allowance
+    epoch = time.time() + start_allowance_s(cfg)
     base = []
     for c in configs:
         base += ["--config", str(Path(c).resolve())]
@@ -481,7 +495,7 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
                         ["--set", f"vehicle.id={i}"] + own_dds.get(f"vehicle-{i}", []) + extra,
                         niceness=cfg["fleet.vehicle_niceness"])
             time.sleep(spacing)
-        deadline = t_start + cfg["fleet.timeout_s"]
+        deadline = epoch + cfg["fleet.timeout_s"]
         last_report = 0.0
         while fleet.running("vehicle-") and not interrupted:
             now = time.time()

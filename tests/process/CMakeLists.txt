@@ -48,6 +48,14 @@ set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES
 add_test(NAME Fleet.VehiclePriority COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_priority.py)
 set_tests_properties(Fleet.VehiclePriority PROPERTIES ENVIRONMENT "${PROC_ENV}" TIMEOUT 60 LABELS "process")
 
+# Sim time 0 comes fleet.start_allowance_s after the first start (sized from N when 0), and
+# fleet.timeout_s counts from sim time 0.
+add_test(NAME Fleet.StartAllowance
+         COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_start_allowance.py
+                 --out ${CMAKE_BINARY_DIR}/test-output/start-allowance)
+set_tests_properties(Fleet.StartAllowance PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 120 RUN_SERIAL TRUE LABELS "process;fleet")
+
 # Protocol: an agent that never hears orders is treated as a dynamic obstacle (mixed vendors).
 add_test(NAME Protocol.SilentAgentIsTreatedAsDynamicObstacle
          COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_protocol.py --vendor mixed
