@@ -295,17 +295,55 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
   return trips;
 }
 
-std::uint32_t crossroad_owner(std::uint32_t crossroad, int owners)
+std::vector<std::uint32_t> ownership_groups(const map::CityMap & city)
 {
-  return owners <= 1 ? 0u : crossroad % static_cast<std::uint32_t>(owners);
+  const auto & tg = city.tg();
+  std::vector<std::uint32_t> group(tg.num_nodes());
+  std::iota(group.begin(), group.end(), 0u);
+  // Union-find with the smaller id as root, so that a group's root is its smallest id.
+  const auto root = [&](std::uint32_t n) {
+    while (group[n] != n) {
+      group[n] = group[group[n]];
+      n = group[n];
+    }
+    return n;
+  };
+  for (const auto & e : tg.edges()) {
+    if (e.lane_length_m < kJointOwnershipLaneM && tg.node(e.from).is_crossroad() &&
+        tg.node(e.to).is_crossroad()) {
+      const auto a = root(e.from);
+      const auto b = root(e.to);
+      group[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  for (std::uint32_t n = 0; n < group.size(); ++n) {
+    group[n] = root(n);
+  }
+  return group;
+}
+
+namespace
+{
+
+std::uint32_t owner_of_group(std::uint32_t group, int owners)
+{
+  return owners <= 1 ? 0u : group % static_cast<std::uint32_t>(owners);
+}
+
+}  // namespace
+
+std::uint32_t crossroad_owner(const map::CityMap & city, std::uint32_t crossroad, int owners)
+{
+  return owner_of_group(ownership_groups(city).at(crossroad), owners);
 }
 
 std::vector<std::uint32_t> owned_crossroads(const map::CityMap & city, std::uint32_t owner,
                                             int owners)
 {
+  const auto groups = ownership_groups(city);
   std::vector<std::uint32_t> out;
   for (std::uint32_t n = 0; n < city.tg().num_nodes(); ++n) {
-    if (city.tg().node(n).is_crossroad() && crossroad_owner(n, owners) == owner) {
+    if (city.tg().node(n).is_crossroad() && owner_of_group(groups[n], owners) == owner) {
       out.push_back(n);
     }
   }

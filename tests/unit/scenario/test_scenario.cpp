@@ -396,17 +396,56 @@ TEST(Scenario, CrossroadOwnershipIsAPartition)
       for (int o = 0; o < owners; ++o) {
         for (const auto c : owned_crossroads(*city, static_cast<std::uint32_t>(o), owners)) {
           ++times_owned[c];
-          EXPECT_EQ(crossroad_owner(c, owners), static_cast<std::uint32_t>(o));
+          EXPECT_EQ(crossroad_owner(*city, c, owners), static_cast<std::uint32_t>(o));
         }
       }
       EXPECT_EQ(times_owned.size(), crossroads.size()) << owners << " owners";
       for (const auto c : crossroads) {
         EXPECT_EQ(times_owned[c], 1) << "crossroad " << c << ", " << owners << " owners";
-        EXPECT_LT(crossroad_owner(c, owners), static_cast<std::uint32_t>(owners));
+        EXPECT_LT(crossroad_owner(*city, c, owners), static_cast<std::uint32_t>(owners));
+        // The grids have no lane short enough to join two crossroads: id modulo owners.
+        EXPECT_EQ(crossroad_owner(*city, c, owners), c % static_cast<std::uint32_t>(owners));
       }
       // Nobody outside 0..owners-1 owns anything.
       EXPECT_TRUE(owned_crossroads(*city, static_cast<std::uint32_t>(owners), owners).empty());
     }
+  }
+}
+
+// Two crossroads a car cannot wait between need both slots at once; from two owners they came
+// on separate rounds and lapsed in turn (Krems 288/87 and 34/35 at N = 100, session 24).
+TEST(Scenario, CrossroadsJoinedByAShortLaneHaveOneOwner)
+{
+  if (krems() == nullptr) {
+    GTEST_SKIP() << "shared map krems.osm not found";
+  }
+  const auto & tg = krems()->tg();
+  const auto groups = ownership_groups(*krems());
+  int short_lanes = 0;
+  for (const auto & e : tg.edges()) {
+    if (e.lane_length_m < kJointOwnershipLaneM && tg.node(e.from).is_crossroad() &&
+        tg.node(e.to).is_crossroad()) {
+      ++short_lanes;
+      EXPECT_EQ(groups[e.from], groups[e.to]);
+      for (int owners = 2; owners <= 4; ++owners) {
+        EXPECT_EQ(crossroad_owner(*krems(), e.from, owners), crossroad_owner(*krems(), e.to, owners))
+            << "crossroads " << e.from << " and " << e.to << ", lane " << e.lane_length_m << " m";
+      }
+    }
+  }
+  EXPECT_GT(short_lanes, 0);
+  for (const auto & [a, b] : {std::pair{288u, 87u}, std::pair{34u, 35u}}) {
+    EXPECT_EQ(crossroad_owner(*krems(), a, 2), crossroad_owner(*krems(), b, 2)) << a << "/" << b;
+  }
+  // A group's id is its smallest member, and still a partition of the crossroads.
+  std::size_t owned = 0;
+  for (std::uint32_t o = 0; o < 2; ++o) {
+    owned += owned_crossroads(*krems(), o, 2).size();
+  }
+  EXPECT_EQ(owned, tg.num_crossroads());
+  for (std::uint32_t n = 0; n < groups.size(); ++n) {
+    EXPECT_LE(groups[n], n);
+    EXPECT_EQ(groups[groups[n]], groups[n]);
   }
 }
 

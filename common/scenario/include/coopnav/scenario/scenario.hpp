@@ -86,9 +86,24 @@ bool has_short_dead_end_turn(const map::CityMap & city, const map::Route & route
 /// \throws ScenarioError saying what is wrong with the text (not naming any key).
 std::vector<std::uint32_t> parse_node_path(const std::string & text);
 
-/// The infrastructure process (0 .. owners-1) that owns `crossroad`: a fixed partition
-/// known to everybody, so an order from anyone else is recognisably foreign.
-std::uint32_t crossroad_owner(std::uint32_t crossroad, int owners);
+/// Crossroads joined by a lane shorter than this [m] are owned by one process. A car cannot
+/// wait between two such regions (it is 4.5 m long, and its stop line for the second lies
+/// inside the first), so it needs both slots at once (`vehicle::Onboard` decides them
+/// together). From two owners they came on their own rounds, each slot lapsed while the car
+/// waited for the other, and it stood for minutes (Krems 288/87, 3.3 m apart, and 34/35,
+/// 1.6 m, at N = 100: docs/PERFORMANCE.md, session 24). One owner orders and decides both in
+/// the same tick.
+constexpr double kJointOwnershipLaneM = 10.0;
+
+/// For every TG node, the smallest crossroad id of its ownership group: the crossroads joined
+/// to it, directly or through others, by lanes shorter than kJointOwnershipLaneM (itself when
+/// there is none; dead ends are their own).
+std::vector<std::uint32_t> ownership_groups(const map::CityMap & city);
+
+/// The infrastructure process (0 .. owners-1) that owns `crossroad`: its ownership group's
+/// smallest id modulo `owners`, a fixed partition that everybody derives from the map, so an
+/// order from anyone else is recognisably foreign.
+std::uint32_t crossroad_owner(const map::CityMap & city, std::uint32_t crossroad, int owners);
 
 /// The crossroads (TG nodes of kind Crossroad) owned by `owner` out of `owners`.
 std::vector<std::uint32_t> owned_crossroads(const map::CityMap & city, std::uint32_t owner,
