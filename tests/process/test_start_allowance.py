@@ -9,18 +9,12 @@ import sys
 import time
 from pathlib import Path
 
-from proc_util import BIN, Failures, run, run_fleet, test_domain
+from proc_util import REPO, Failures, run_fleet, test_domain
 import fleetlib  # noqa: E402  (proc_util puts deploy/lib on the path)
 
 
 def config(*sets):
-    argv = [str(BIN / "coopnav-config"), "--json"]
-    for s in sets:
-        argv += ["--set", s]
-    p = run(argv, timeout=20)
-    if p.returncode != 0:
-        raise SystemExit(f"coopnav-config failed: {p.stderr}")
-    return json.loads(p.stdout)
+    return fleetlib.effective_config(REPO, [], list(sets))
 
 
 def main():

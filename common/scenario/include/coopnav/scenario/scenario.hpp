@@ -91,8 +91,8 @@ std::vector<std::uint32_t> parse_node_path(const std::string & text);
 /// inside the first), so it needs both slots at once (`vehicle::Onboard` decides them
 /// together). From two owners they came on their own rounds, each slot lapsed while the car
 /// waited for the other, and it stood for minutes (Krems 288/87, 3.3 m apart, and 34/35,
-/// 1.6 m, at N = 100: docs/PERFORMANCE.md, session 24). One owner orders and decides both in
-/// the same tick.
+/// 1.6 m, at N = 100: docs/PERFORMANCE.md, session 24). One owner freed 288/87; it still sizes
+/// the two slots on separate rounds, which keeps 34/35 from being usable as a pair.
 constexpr double kJointOwnershipLaneM = 10.0;
 
 /// For every TG node, the smallest crossroad id of its ownership group: the crossroads joined
@@ -102,7 +102,8 @@ std::vector<std::uint32_t> ownership_groups(const map::CityMap & city);
 
 /// The infrastructure process (0 .. owners-1) that owns `crossroad`: its ownership group's
 /// smallest id modulo `owners`, a fixed partition that everybody derives from the map, so an
-/// order from anyone else is recognisably foreign.
+/// order from anyone else is recognisably foreign. Derives every group on each call: for many
+/// crossroads, ownership_groups() once.
 std::uint32_t crossroad_owner(const map::CityMap & city, std::uint32_t crossroad, int owners);
 
 /// The crossroads (TG nodes of kind Crossroad) owned by `owner` out of `owners`.
