@@ -25,6 +25,18 @@ constexpr double kContactRangeM = 100.0;
 // before the region gives its slot back anyway (Onboard::withdraw_missed_crossing): its slot
 // can be taken back without it being inside when it ends.
 constexpr double kRevocableBelowMps = 1.0;
+
+double a_max_of(const traffic::KnownVehicle & v, double fallback)
+{
+  return v.route->a_max_mps2 > 0.0 ? v.route->a_max_mps2 : fallback;
+}
+
+// Inside a region no faster than the car's own turn bound there (0 = not announced).
+double crossing_speed(const traffic::KnownVehicle & v, const wire::RouteStretch & stretch)
+{
+  const double v_max = v.route->v_max_mps;
+  return stretch.v_limit_mps > 0.0 ? std::min(v_max, stretch.v_limit_mps) : v_max;
+}
 }  // namespace
 
 CrossroadOwner::CrossroadOwner(std::uint32_t owner_id, std::vector<std::uint32_t> crossroads,
@@ -174,8 +186,10 @@ CrossroadOwner::Outbox CrossroadOwner::step(double now_s)
         if (a.inside || v->dynamic_obstacle() || c.granted.count(a.vehicle_id) != 0) {
           continue;
         }
-        const double a_max =
-          v->route->a_max_mps2 > 0.0 ? v->route->a_max_mps2 : params_.default_a_max_mps2;
+        if (decided_before(*v, a)) {
+          continue;  // its slot here comes with the one before (joined_from)
+        }
+        const double a_max = a_max_of(*v, params_.default_a_max_mps2);
         const double arrive_s =
           priority::fastest_travel(a.front_to_entry_m, a.v_mps, v->route->v_max_mps, a_max).time_s;
         if (arrive_s <= params_.order_horizon_s) {
@@ -244,43 +258,87 @@ void CrossroadOwner::revoke_slots_before_the_car_ahead(std::uint32_t id, Crossro
   }
 }
 
-void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
+std::vector<const wire::RouteStretch *> CrossroadOwner::joined_from(
+  const traffic::KnownVehicle & v, const traffic::Approach & a) const
 {
+  std::vector<const wire::RouteStretch *> joined{a.stretch};
+  const auto & stretches = v.route_of_state()->stretches;
+  for (auto i = static_cast<std::size_t>(a.stretch - stretches.data()) + 1; i < stretches.size(); ++i) {
+    const wire::RouteStretch & next = stretches[i];
+    if (!owns(next.crossroad_id) || next.s_entry_m - joined.back()->s_exit_m >= params_.joint_gap_m) {
+      break;
+    }
+    joined.push_back(&next);
+  }
+  return joined;
+}
+
+bool CrossroadOwner::decided_before(const traffic::KnownVehicle & v, const traffic::Approach & a) const
+{
+  const auto & stretches = v.route_of_state()->stretches;
+  const auto i = static_cast<std::size_t>(a.stretch - stretches.data());
+  if (v.dynamic_obstacle() || i == 0) {
+    return false;
+  }
+  const wire::RouteStretch & before = stretches[i - 1];
+  const double front_s = a.stretch->s_entry_m - a.front_to_entry_m;
+  return owns(before.crossroad_id) && a.stretch->s_entry_m - before.s_exit_m < params_.joint_gap_m &&
+         front_s < before.s_entry_m;
+}
+
+std::vector<priority::Interval> CrossroadOwner::taken(std::uint32_t id,
+                                                      const std::vector<traffic::Approach> & here,
+                                                      double now_s, std::uint32_t except) const
+{
+  const Crossroad & c = state_.at(id);
   std::vector<priority::Interval> busy;
   for (const auto & [vid, g] : c.granted) {
-    busy.push_back({g.slot.t_entry_s, g.slot.t_exit_s});
+    if (vid != except) {
+      busy.push_back({g.slot.t_entry_s, g.slot.t_exit_s});
+    }
   }
-  std::vector<priority::Candidate> candidates;
-  std::map<std::uint32_t, std::pair<double, double>> region;  // x1, x2 per vehicle
+  for (const auto & a : here) {
+    if (!a.inside || a.vehicle_id == except || c.granted.count(a.vehicle_id) != 0) {
+      continue;
+    }
+    // Somebody in the region without a slot of ours: it is there until it is through.
+    const auto & v = *picture_.find(a.vehicle_id);
+    const double v_cross = crossing_speed(v, *a.stretch);
+    const double left = a.stretch->s_exit_m - a.stretch->s_entry_m + v.state->length_m + a.front_to_entry_m;
+    busy.push_back({now_s, now_s + priority::fastest_travel(std::max(0.0, left), std::min(a.v_mps, v_cross),
+                                                            v_cross, a_max_of(v, params_.default_a_max_mps2))
+                                       .time_s +
+                             kCrossingPadS});
+  }
+  return busy;
+}
+
+void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
+{
   auto here = picture_.approaching(id, params_.approach_distance_m, now_s);
+  const std::vector<priority::Interval> busy = taken(id, here, now_s, wire::kNone);
+  std::vector<priority::Candidate> candidates;
+  std::map<std::uint32_t, std::vector<const wire::RouteStretch *>> regions;  // per vehicle
   // Nearest to the region first, so that a queue's leader is a candidate before its followers.
   std::stable_sort(here.begin(), here.end(), [](const auto & x, const auto & y) {
     return x.front_to_entry_m < y.front_to_entry_m;
   });
   std::map<std::uint32_t, std::size_t> candidate_of;  // vehicle id -> index in candidates
   for (const auto & a : here) {
+    if (a.inside) {
+      continue;  // in `busy` unless it holds a slot
+    }
     const auto & v = *picture_.find(a.vehicle_id);
+    if (decided_before(v, a)) {
+      continue;  // its slot here comes with the one before (joined_from)
+    }
     const double v_max = v.route->v_max_mps;
-    // Inside the region no faster than the car's own turn bound (0 = not announced).
-    const double v_cross = a.stretch->v_limit_mps > 0.0 ? std::min(v_max, a.stretch->v_limit_mps) : v_max;
-    const double a_max = v.route->a_max_mps2 > 0.0 ? v.route->a_max_mps2 : params_.default_a_max_mps2;
-    const double through = a.stretch->s_exit_m - a.stretch->s_entry_m + v.state->length_m;
+    const double a_max = a_max_of(v, params_.default_a_max_mps2);
     const bool dynamic = v.dynamic_obstacle();
     const bool acked = c.pending->acks.count(a.vehicle_id) != 0;
     // An agent that did not ACK is treated as a dynamic obstacle (thesis §5.4.1): its
     // free window is reserved, though the no-slot-no-entry rule will stop it at the line.
     const bool uncontrolled = dynamic || (!acked && c.granted.count(a.vehicle_id) == 0);
-    if (a.inside) {
-      // Somebody in the region without a slot of ours: it is there until it is through.
-      if (c.granted.count(a.vehicle_id) == 0) {
-        const double left = through + a.front_to_entry_m;
-        busy.push_back({now_s, now_s + priority::fastest_travel(std::max(0.0, left),
-                                                                std::min(a.v_mps, v_cross),
-                                                                v_cross, a_max).time_s +
-                                 kCrossingPadS});
-      }
-      continue;
-    }
     if (!uncontrolled && !acked) {
       continue;  // holds a slot already
     }
@@ -288,10 +346,20 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
     if (uncontrolled && ahead != nullptr) {
       continue;  // queued behind another car: it cannot come before that one
     }
+    // An agent's window covers the regions it cannot wait between (an obstacle does not
+    // wait anyway: its window here is what it takes here).
+    std::vector<const wire::RouteStretch *> joined =
+      uncontrolled ? std::vector<const wire::RouteStretch *>{a.stretch} : joined_from(v, a);
+    double v_cross = v_max;
+    for (const auto * st : joined) {
+      v_cross = std::min(v_cross, crossing_speed(v, *st));
+    }
+    const double through = joined.back()->s_exit_m - a.stretch->s_entry_m + v.state->length_m;
     // Earliest arrival, no faster than the car's turn bound at the entry: the vehicles' speed
     // laws brake to it before the region at kTurnBrakeFraction of a_max.
+    const double v_entry = crossing_speed(v, *a.stretch);
     const auto arrive = priority::fastest_travel(a.front_to_entry_m, a.v_mps, v_max, a_max,
-                                                 v_cross, kTurnBrakeFraction * a_max);
+                                                 v_entry, kTurnBrakeFraction * a_max);
     priority::Candidate cand;
     cand.id = a.vehicle_id;
     cand.dynamic_obstacle = uncontrolled;
@@ -300,7 +368,13 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
                                                  v_cross, a_max).time_s +
                         kCrossingPadS;
     cand.cross_from_rest_s = priority::fastest_travel(through, 0.0, v_cross, a_max).time_s + kCrossingPadS;
-    cand.rest_s = std::max(0.0, v.route->length_m - a.stretch->s_exit_m) / v_max;
+    cand.rest_s = std::max(0.0, v.route->length_m - joined.back()->s_exit_m) / v_max;
+    for (std::size_t k = 1; k < joined.size(); ++k) {
+      const std::uint32_t next = joined[k]->crossroad_id;
+      const auto also = taken(next, picture_.approaching(next, params_.approach_distance_m, now_s),
+                              now_s, a.vehicle_id);
+      cand.busy_also.insert(cand.busy_also.end(), also.begin(), also.end());
+    }
     // An agent queued behind another car enters after it, whatever its own distance says: a
     // car that departed between a slot holder and the region would otherwise wait for the
     // holder's slot while the holder waits behind it (seen at N = 100 on Krems).
@@ -320,8 +394,8 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
       }
     }
     candidate_of[a.vehicle_id] = candidates.size();
-    candidates.push_back(cand);
-    region[a.vehicle_id] = {a.stretch->s_entry_m, a.stretch->s_exit_m};
+    candidates.push_back(std::move(cand));
+    regions[a.vehicle_id] = std::move(joined);
   }
   const priority::Decision d = priority::choose_crossing_order(candidates, busy, params_.priority);
   ++counters_.decisions;
@@ -347,18 +421,24 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
     if (plan.dynamic_obstacle) {
       continue;
     }
-    wire::Slot slot;
-    slot.vehicle_id = plan.id;
-    slot.rank = plan.rank;
-    slot.t_entry_s = plan.t_entry_s;
-    slot.t_exit_s = plan.t_exit_s;
-    slot.x1_m = region[plan.id].first;
-    slot.x2_m = region[plan.id].second;
-    slot.v_entry_mps = 0.0;
-    slot.dynamic_obstacle = false;
-    c.granted[plan.id] = {slot, c.pending->order_seq};
-    c.first_order_seq.erase(plan.id);
-    ++counters_.slots;
+    // One window at every region decided together: the car's front reaches none of them
+    // before it opens, and is through all of them when it ends.
+    for (const auto * st : regions[plan.id]) {
+      wire::Slot slot;
+      slot.vehicle_id = plan.id;
+      slot.rank = plan.rank;
+      slot.t_entry_s = plan.t_entry_s;
+      slot.t_exit_s = plan.t_exit_s;
+      slot.x1_m = st->s_entry_m;
+      slot.x2_m = st->s_exit_m;
+      slot.v_entry_mps = 0.0;
+      slot.dynamic_obstacle = false;
+      Crossroad & at = st->crossroad_id == id ? c : state_.at(st->crossroad_id);
+      at.granted[plan.id] = {slot, c.pending->order_seq};
+      at.first_order_seq.erase(plan.id);
+      at.changed = true;
+      ++counters_.slots;
+    }
   }
 }
 

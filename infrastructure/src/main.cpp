@@ -91,6 +91,7 @@ int run_infrastructure(const config::Config & cfg)
   params.priority.gap_s = cfg.get_double("infrastructure.gap_s");
   params.priority.gamma1 = cfg.get_double("infrastructure.gamma1");
   params.priority.gamma2 = cfg.get_double("infrastructure.gamma2");
+  params.joint_gap_m = scenario::kJointOwnershipLaneM;
   infrastructure::CrossroadOwner owner(index, crossroads, params);
 
   const auto participant_config =

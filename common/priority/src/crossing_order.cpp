@@ -54,11 +54,17 @@ Evaluation evaluate(const std::vector<const Candidate *> & sigma, std::vector<In
         t_min = std::max(t_min, ahead->second + params.gap_s);
       }
     }
-    double entry = earliest_free_entry(t_min, c->cross_free_s, busy, params.gap_s);
+    std::vector<Interval> joint;
+    if (!c->busy_also.empty()) {
+      joint = busy;
+      joint.insert(joint.end(), c->busy_also.begin(), c->busy_also.end());
+    }
+    const std::vector<Interval> & taken = c->busy_also.empty() ? busy : joint;
+    double entry = earliest_free_entry(t_min, c->cross_free_s, taken, params.gap_s);
     bool delayed = entry > c->t_free_s + params.delay_tolerance_s;
     if (delayed) {
       // A slowed vehicle may arrive from rest: reserve the longer crossing.
-      entry = earliest_free_entry(t_min, c->cross_from_rest_s, busy, params.gap_s);
+      entry = earliest_free_entry(t_min, c->cross_from_rest_s, taken, params.gap_s);
     }
     const double exit = entry + (delayed ? c->cross_from_rest_s : c->cross_free_s);
     busy.push_back({entry, exit});

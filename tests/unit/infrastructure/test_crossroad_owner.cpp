@@ -732,4 +732,91 @@ TEST(CrossroadOwner, ReportsContactLostWithAVehicleNearOneOfItsCrossroadsAndRega
 }
 
 }  // namespace
+
+// Krems 34 and 35 at N = 100: two crossroads of one owner, 1.6 m apart along the car's way.
+// Ordered at each on its own, the car got slots it could not meet together (the second opened
+// after it had to be in the first) and gave the first back every 2.6 s for minutes. Its pass
+// of both is decided in one round: one window, clear at both, granted at both.
+namespace
+{
+constexpr std::uint32_t kNext = 6;
+constexpr double kNextEntry = kExit + 1.6;
+constexpr double kNextExit = kNextEntry + 12.0;
+
+const wire::SlotAssignment * table_of(const CrossroadOwner::Outbox & out, std::uint32_t crossroad)
+{
+  for (const auto & t : out.slots) {
+    if (t.crossroad_id == crossroad) {
+      return &t;
+    }
+  }
+  return nullptr;
+}
+}  // namespace
+
+TEST(CrossroadOwner, ACarsPassOfTwoCrossroadsItCannotWaitBetweenIsDecidedInOneWindow)
+{
+  OwnerParams p;
+  CrossroadOwner owner(kOwner, {kCrossroad, kNext}, p);
+  // 2 comes to the second crossroad alone, from another lane, and is granted first.
+  owner.on_route(route(2, 11, false, kNext));
+  owner.on_state(state(2, 1, 0.0, 80.0), 0.0);
+  auto out = owner.step(0.0);
+  ASSERT_EQ(out.orders.size(), 1u);
+  owner.on_ack(ack(2, out.orders[0].order_seq, 0.05, kOwner, kNext), 0.05);
+  out = owner.step(0.1);
+  ASSERT_EQ(out.slots.size(), 1u);
+  const wire::Slot * s2 = slot_of(out.slots[0], 2);
+  ASSERT_TRUE(s2);
+  const wire::Slot held2 = *s2;
+  // 1 stands 18 m before the first crossroad; its way goes on into the second.
+  auto r1 = route(1, 10);
+  r1.stretches.push_back({kNext, 110, 210, kNextEntry, kNextExit, 0.0});
+  owner.on_route(r1);
+  owner.on_state(state(1, 1, 0.2, 80.0), 0.2);
+  out = owner.step(0.2);
+  ASSERT_EQ(out.orders.size(), 1u);  // not ordered at the second on its own
+  EXPECT_EQ(out.orders[0].crossroad_id, kCrossroad);
+  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{1}));
+  owner.on_ack(ack(1, out.orders[0].order_seq, 0.25), 0.25);
+  out = owner.step(0.3);
+  const wire::SlotAssignment * first = table_of(out, kCrossroad);
+  const wire::SlotAssignment * second = table_of(out, kNext);
+  ASSERT_TRUE(first && second);
+  const wire::Slot * a = slot_of(*first, 1);
+  const wire::Slot * b = slot_of(*second, 1);
+  ASSERT_TRUE(a && b);
+  EXPECT_DOUBLE_EQ(a->t_entry_s, b->t_entry_s);
+  EXPECT_DOUBLE_EQ(a->t_exit_s, b->t_exit_s);
+  EXPECT_DOUBLE_EQ(a->x1_m, kEntry);
+  EXPECT_DOUBLE_EQ(b->x1_m, kNextEntry);
+  EXPECT_DOUBLE_EQ(b->x2_m, kNextExit);
+  // Long enough to be through both: (kNextExit - kEntry + kLength) = 33.6 m, at most 10 m/s.
+  EXPECT_GE(a->t_exit_s - a->t_entry_s, priority::fastest_travel(33.6, 10.0, 10.0, 2.0).time_s);
+  // Clear of 2's slot at the second crossroad, which stands.
+  const wire::Slot * still2 = slot_of(*second, 2);
+  ASSERT_TRUE(still2);
+  EXPECT_DOUBLE_EQ(still2->t_entry_s, held2.t_entry_s);
+  EXPECT_TRUE(b->t_entry_s >= held2.t_exit_s + p.priority.gap_s - kTol ||
+              b->t_exit_s + p.priority.gap_s <= held2.t_entry_s + kTol)
+    << "1 [" << b->t_entry_s << ", " << b->t_exit_s << "] vs 2 [" << held2.t_entry_s << ", "
+    << held2.t_exit_s << "]";
+  EXPECT_EQ(owner.counters().slots, 3u);
+}
+
+// Once in the first region, a car without a slot at the next crossroad (it gave it back) is
+// ordered there on its own: nothing before it is left to decide it with.
+TEST(CrossroadOwner, ACarInTheFirstOfTwoCloseCrossroadsIsOrderedAtTheSecond)
+{
+  CrossroadOwner owner(kOwner, {kCrossroad, kNext}, OwnerParams{});
+  auto r1 = route(1, 10);
+  r1.stretches.push_back({kNext, 110, 210, kNextEntry, kNextExit, 0.0});
+  owner.on_route(r1);
+  owner.on_state(state(1, 1, 0.0, 104.0, 3.0), 0.0);  // front 6 m into the first region
+  const auto out = owner.step(0.0);
+  ASSERT_EQ(out.orders.size(), 1u);
+  EXPECT_EQ(out.orders[0].crossroad_id, kNext);
+  EXPECT_EQ(out.orders[0].vehicles, (std::vector<std::uint32_t>{1}));
+}
+
 }  // namespace coopnav::infrastructure::test

@@ -424,6 +424,34 @@ TEST(PriorityCrossingOrder, DynamicObstaclesKeepTheirWindowsAndComeFirst)
   EXPECT_NEAR(d.cost, bf.min_cost, kTol);
 }
 
+// A vehicle whose pass goes on into a region it cannot wait before (two crossroads 1.6 m
+// apart, decided as one) carries when that region is taken: its own window avoids those
+// times, the other vehicles' windows do not.
+TEST(PriorityCrossingOrder, ACandidatesOwnBusyIntervalsHoldOnlyIt)
+{
+  Params p;
+  p.gap_s = 0.5;
+  p.delay_tolerance_s = 0.2;
+  Candidate a = agent(1, 0.0, 2.0, 3.0, 0.0);
+  a.busy_also = {{1.0, 4.0}};
+  const Candidate b = agent(2, 1.0, 2.0, 3.0, 0.0);
+  // Either order: 1 is clear of [1, 4] (and of 2's [1, 3]) from 4.5 only, delayed, so from
+  // rest: [4.5, 7.5]; 2 keeps its free window [1, 3]. Upsilon = 7.5 + 1 = 8.5.
+  const Decision d = choose_crossing_order({a, b}, {}, p);
+  ASSERT_EQ(d.slots.size(), 2u);
+  const auto & s1 = d.slots[0].id == 1u ? d.slots[0] : d.slots[1];
+  const auto & s2 = d.slots[0].id == 2u ? d.slots[0] : d.slots[1];
+  ASSERT_EQ(s1.id, 1u);
+  ASSERT_EQ(s2.id, 2u);
+  EXPECT_NEAR(s2.t_entry_s, 1.0, kTol);
+  EXPECT_NEAR(s2.t_exit_s, 3.0, kTol);
+  EXPECT_FALSE(s2.delayed);
+  EXPECT_NEAR(s1.t_entry_s, 4.5, kTol);
+  EXPECT_NEAR(s1.t_exit_s, 7.5, kTol);
+  EXPECT_TRUE(s1.delayed);
+  EXPECT_NEAR(d.cost, 8.5, kTol);
+}
+
 TEST(PriorityCrossingOrder, OnlyDynamicObstacles)
 {
   Params p;

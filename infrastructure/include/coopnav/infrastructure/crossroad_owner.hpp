@@ -27,6 +27,10 @@ struct OwnerParams
   double slot_grace_s{2.0};          ///< an unreleased slot is dropped this long after its exit
   double state_max_age_s{1.0};
   double default_a_max_mps2{2.0};
+  /// Crossroads of ours this close along a car's itinerary (one region's exit to the next
+  /// one's entry, [m]) are decided for it as one region, in the round of the first: it cannot
+  /// wait between them (scenario::kJointOwnershipLaneM gives such crossroads one owner).
+  double joint_gap_m{10.0};
   priority::Params priority;
 };
 
@@ -60,7 +64,9 @@ struct OwnerCounters
 /// slot granted stays valid until released or expired, with one exception: the slot of a car
 /// that stands or creeps behind an agent in its lane whose slot comes later is taken back
 /// (it could not be used; the car can stop). Later slots are placed around the granted ones,
-/// so a vehicle never sees its slot moved.
+/// so a vehicle never sees its slot moved. A car's pass of crossroads of ours that follow each
+/// other closer than joint_gap_m is decided as one region, in the round of the first: one
+/// window, clear at each of them, granted at each.
 class CrossroadOwner
 {
 public:
@@ -143,6 +149,17 @@ private:
   };
 
   void decide(std::uint32_t id, Crossroad & c, double now_s);
+  /// The stretch of `a` and those of ours after it on its itinerary, each less than
+  /// joint_gap_m past the one before: the regions decided with it.
+  std::vector<const wire::RouteStretch *> joined_from(const traffic::KnownVehicle & v,
+                                                      const traffic::Approach & a) const;
+  /// True for an agent whose pass of the crossroad is decided with the one of ours just
+  /// before it, whose region it has not entered yet (see joined_from).
+  bool decided_before(const traffic::KnownVehicle & v, const traffic::Approach & a) const;
+  /// When crossroad `id` is taken: its slots but `except`'s, and the vehicles in it without one
+  /// (`here` is who approaches it) until they are through.
+  std::vector<priority::Interval> taken(std::uint32_t id, const std::vector<traffic::Approach> & here,
+                                        double now_s, std::uint32_t except) const;
   void revoke_slots_before_the_car_ahead(std::uint32_t id, Crossroad & c, double now_s);
   void watch_contacts(double now_s);
   wire::SlotAssignment assignment(std::uint32_t id, const Crossroad & c, double now_s) const;

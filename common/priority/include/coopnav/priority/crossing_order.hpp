@@ -9,6 +9,13 @@
 namespace coopnav::priority
 {
 
+/// A time interval during which the region is taken [s].
+struct Interval
+{
+  double begin_s{0.0};
+  double end_s{0.0};
+};
+
 /// A vehicle in the coordination list of one conflict region, as the owner sees it.
 struct Candidate
 {
@@ -21,13 +28,9 @@ struct Candidate
   /// The agent candidate directly ahead of this one in its lane: no order lets this one
   /// enter before that one (it cannot overtake it), whatever its own t_free says.
   std::optional<std::uint32_t> behind_id;
-};
-
-/// A time interval during which the region is taken [s].
-struct Interval
-{
-  double begin_s{0.0};
-  double end_s{0.0};
+  /// When the regions this vehicle crosses in the same pass, right after this one, are taken
+  /// (a crossroad it cannot wait before, decided with this one): its window avoids them too.
+  std::vector<Interval> busy_also;
 };
 
 struct Params
@@ -62,7 +65,8 @@ struct Decision
 /// Priority evaluation and interval calculation (thesis §5.4.2-5.4.3) for one region.
 /// Dynamic obstacles keep their free windows and come first; every order sigma of the agents
 /// is evaluated: each agent in turn enters at the earliest time >= its t_free at which the
-/// region is free (of `busy`, of the vehicles before it, with gap_s on both sides), and
+/// region is free (of `busy`, of the vehicles before it and of its own busy_also, with gap_s
+/// on both sides), and
 /// T_k = exit + rest. The order of least Upsilon wins; ties keep the lower ids first. Orders
 /// where an agent comes before the one it is behind_id of are not taken.
 Decision choose_crossing_order(const std::vector<Candidate> & candidates,
