@@ -404,7 +404,7 @@ def network_profiles(cfg, vendor_args, network, out):
     return args_of
 
 
-def start_allowance_s(cfg):
+def start_allowance_s(cfg, vendors=None):
     """Wall seconds from the first process's start to sim time 0: fleet.start_allowance_s, or
     when that is 0, time for every process to start (fleet.start_spacing_s apart) and for all of
     them to discover one another before any car moves (secure participants also run a PKI-DH
@@ -412,12 +412,18 @@ def start_allowance_s(cfg):
     writers are matched with a reader in every other participant, 3 N (N - 1) reliable pairs,
     so its share grows with N^2. N^2 / 200 s is measured, not derived: at N = 100 on 2 cores a
     start at 9 s left 54-89 % of the first 80-200 s of orders unanswered, and one at 60 s 2.5 %
-    (docs/PERFORMANCE.md, "Sim time 0 after discovery"); at N <= 20 it adds at most 2 s."""
+    (docs/PERFORMANCE.md, "Sim time 0 after discovery"); at N <= 20 it adds at most 2 s.
+    A fleet with Cyclone DDS processes (`vendors`, fleet_vendors; dds.vendor when not given)
+    gets twice the N^2 share: at N = 100 Cyclone with 59 s left 42-59 % of the orders
+    unanswered and collided 3 times in two runs, with 120 s none (sessions 24-25)."""
     if cfg["fleet.start_allowance_s"] > 0:
         return cfg["fleet.start_allowance_s"]
+    if vendors is None:
+        vendors = fleet_vendors(cfg, {})
     n = cfg["fleet.vehicles"]
     processes = n + cfg["fleet.infrastructure"] + cfg["fleet.standby_owners"] + 1
-    return (2.0 + processes * cfg["fleet.start_spacing_s"] + 0.02 * n + n * n / 200.0 +
+    per_pair_s = 1.0 / 100.0 if "cyclonedds" in vendors else 1.0 / 200.0
+    return (2.0 + processes * cfg["fleet.start_spacing_s"] + 0.02 * n + n * n * per_pair_s +
             (2.0 if cfg["security.enabled"] else 0.0))
 
 
@@ -449,7 +455,7 @@ def run_fleet(repo, configs, sets, out, quiet=False, vehicle_sets=(), network=No
         own_dds = {name: placed(name) for name in process_names(n, k)}
         vendor_args = []
     prefix = network.exec_prefix if network is not None else (lambda _name: [])
-    epoch = time.time() + start_allowance_s(cfg)
+    epoch = time.time() + start_allowance_s(cfg, vendors)
     base = []
     for c in configs:
         base += ["--config", str(Path(c).resolve())]

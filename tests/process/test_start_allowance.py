@@ -23,13 +23,20 @@ def main():
     args = ap.parse_args()
     f = Failures()
 
-    sized = {n: fleetlib.start_allowance_s(config(f"fleet.vehicles={n}")) for n in (6, 20, 100, 250)}
-    print(f"allowance sized from N: {sized}")
+    sized = {n: fleetlib.start_allowance_s(config(f"fleet.vehicles={n}", "dds.vendor=fastdds"))
+             for n in (6, 20, 100, 250)}
+    print(f"allowance sized from N (Fast DDS): {sized}")
     f.check(sized[6] < 4.0 and sized[20] < 6.0, "small fleets start within a few seconds")
     # Discovery's work grows with N^2; from 100 to 250 vehicles the allowance must grow faster than N.
     f.check(sized[250] / sized[100] > 250 / 100, "the allowance grows faster than N")
     f.check(fleetlib.start_allowance_s(config("fleet.vehicles=250", "fleet.start_allowance_s=7.5")) == 7.5,
             "a set fleet.start_allowance_s is taken as it is")
+    for vendor in ("cyclonedds", "mixed"):
+        small = fleetlib.start_allowance_s(config("fleet.vehicles=20", f"dds.vendor={vendor}"))
+        with_cyclone = fleetlib.start_allowance_s(config("fleet.vehicles=100", f"dds.vendor={vendor}"))
+        f.check(small < 8.0 and with_cyclone > 1.5 * sized[100],
+                f"a fleet with Cyclone DDS ({vendor}) gets longer for discovery: "
+                f"{small:.1f} s at N = 20, {with_cyclone:.1f} s at N = 100")
     secure = fleetlib.start_allowance_s(config("fleet.vehicles=6", "security.enabled=true"))
     f.check(secure > sized[6], "secure participants get time for their handshakes")
 
