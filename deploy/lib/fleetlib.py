@@ -415,7 +415,9 @@ def start_allowance_s(cfg, vendors=None):
     (docs/PERFORMANCE.md, "Sim time 0 after discovery"); at N <= 20 it adds at most 2 s.
     A fleet with Cyclone DDS processes (`vendors`, fleet_vendors; dds.vendor when not given)
     gets twice the N^2 share: at N = 100 Cyclone with 59 s left 42-59 % of the orders
-    unanswered and collided 3 times in two runs, with 120 s none (sessions 24-25)."""
+    unanswered and collided 3 times in each of two runs; with 120 s and 109 s neither run
+    collided, one answered every order, the other still left 69 % unanswered between sim
+    time 20 and 80 s (sessions 24-25: not only discovery bounds Cyclone at N = 100)."""
     if cfg["fleet.start_allowance_s"] > 0:
         return cfg["fleet.start_allowance_s"]
     if vendors is None:
