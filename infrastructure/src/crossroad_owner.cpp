@@ -25,6 +25,13 @@ constexpr double kContactRangeM = 100.0;
 // before the region gives its slot back anyway (Onboard::withdraw_missed_crossing): its slot
 // can be taken back without it being inside when it ends.
 constexpr double kRevocableBelowMps = 1.0;
+// Where a car's corridor cuts the corner before a region, its front has less run-up to the
+// entry than its itinerary says (0.19 m against 0.95 m at Krems 81), and it enters slower
+// than its fastest approach along the itinerary: a window sized from that approach left the
+// car no moment at which its own check (in by t_exit) passed, and vehicle 29 of the 50-car
+// Krems fleet (seed 2) stood at its first crossroad giving its slot back 115 times. Its
+// crossing is sized from a run-up this much shorter.
+constexpr double kRunUpShortfallM = 1.0;
 
 double a_max_of(const traffic::KnownVehicle & v, double fallback)
 {
@@ -364,7 +371,10 @@ void CrossroadOwner::decide(std::uint32_t id, Crossroad & c, double now_s)
     cand.id = a.vehicle_id;
     cand.dynamic_obstacle = uncontrolled;
     cand.t_free_s = now_s + arrive.time_s;
-    cand.cross_free_s = priority::fastest_travel(through, std::min(arrive.end_speed_mps, v_cross),
+    // The entry speed from a run-up kRunUpShortfallM shorter than the itinerary's.
+    const auto run_up = priority::fastest_travel(std::max(0.0, a.front_to_entry_m - kRunUpShortfallM),
+                                                 a.v_mps, v_max, a_max, v_entry, kTurnBrakeFraction * a_max);
+    cand.cross_free_s = priority::fastest_travel(through, std::min(run_up.end_speed_mps, v_cross),
                                                  v_cross, a_max).time_s +
                         kCrossingPadS;
     cand.cross_from_rest_s = priority::fastest_travel(through, 0.0, v_cross, a_max).time_s + kCrossingPadS;

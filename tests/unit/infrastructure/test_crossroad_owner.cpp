@@ -389,14 +389,15 @@ TEST_F(OwnerTwoAgents, PartialAcksGrantOnlyTheAckedAgent)
   out = owner.step(0.5);
   EXPECT_EQ(owner.counters().ack_timeouts, 1u);
   // 1 did not ACK: treated as a dynamic obstacle, so its free window is reserved: from rest
-  // over 18 m it enters at 0.5 + 4.243 s with 8.485 m/s, then crosses 19 m (7.0 m speeding
-  // up to 10 m/s in 0.757 s, 12 m at 10 m/s) in 1.957 s, + 0.3 s pad: it is out at 7.0 s.
-  // 2 (free entry 0.5 + 5.29 s) is thereby delayed and enters one 0.5 s gap later, at 7.5 s.
+  // over 18 m it enters at 0.5 + 4.243 s; its crossing is sized from 1 m less run-up, so with
+  // 8.246 m/s, and takes 1.977 s for 19 m (8.0 m speeding up to 10 m/s in 0.877 s, 11.0 m at
+  // 10 m/s), + 0.3 s pad: it is out at 7.020 s. 2 (free entry 0.5 + 5.29 s) is thereby delayed
+  // and enters one 0.5 s gap later, at 7.520 s.
   EXPECT_EQ(owner.counters().conflicts, 1u);
   ASSERT_EQ(out.slots.size(), 1u);
   ASSERT_EQ(out.slots[0].slots.size(), 1u);  // the uncontrolled window is no slot
   EXPECT_EQ(out.slots[0].slots[0].vehicle_id, 2u);
-  EXPECT_NEAR(out.slots[0].slots[0].t_entry_s, 7.5, 1e-3);
+  EXPECT_NEAR(out.slots[0].slots[0].t_entry_s, 7.5195, 1e-3);
   // The next order goes to the one still without a slot.
   out = owner.step(0.6);
   ASSERT_EQ(out.orders.size(), 1u);

@@ -8,4 +8,6 @@ endif()
 if(TARGET coopnav::vehicle AND TARGET coopnav::infrastructure)
   coopnav_add_gtest(test_wire_fuzz SOURCES test_wire_fuzz.cpp
     LIBS coopnav::vehicle coopnav::infrastructure)
+  coopnav_add_gtest(test_onboard_with_owner SOURCES test_onboard_with_owner.cpp
+    LIBS coopnav::vehicle coopnav::infrastructure)
 endif()
