@@ -91,8 +91,9 @@ std::vector<std::uint32_t> parse_node_path(const std::string & text);
 /// inside the first), so it needs both slots at once (`vehicle::Onboard` decides them
 /// together). From two owners they came on their own rounds, each slot lapsed while the car
 /// waited for the other, and it stood for minutes (Krems 288/87, 3.3 m apart, and 34/35,
-/// 1.6 m, at N = 100: docs/PERFORMANCE.md, session 24). One owner freed 288/87; it still sizes
-/// the two slots on separate rounds, which keeps 34/35 from being usable as a pair.
+/// 1.6 m, at N = 100: docs/PERFORMANCE.md, session 24). One owner freed 288/87, and since it
+/// decides a car's pass of both in one round with one window (infrastructure::CrossroadOwner,
+/// OwnerParams::joint_gap_m) 34/35 too.
 constexpr double kJointOwnershipLaneM = 10.0;
 
 /// For every TG node, the smallest crossroad id of its ownership group: the crossroads joined
