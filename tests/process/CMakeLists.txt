@@ -3,8 +3,9 @@
 set(PROC_ENV "COOPNAV_BUILD_DIR=${CMAKE_BINARY_DIR}")
 set(PROC_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-# Trips up to 500 m: the built-in city's longest (675 m) set the run's length alone (119 s of
-# 124 s), 40 s more per vendor than the others need. Mixed vendors in one fleet are the Krems
+# Trips up to 400 m: the built-in city's longest (675 m) set the run's length alone (119 s of
+# 124 s), 40 s more per vendor than the others need; 500 m until session 26 (90 s of sim time,
+# the last arrival a 485 m trip), cut for CI's time. Mixed vendors in one fleet are the Krems
 # obstacle fleet below (and Soak, Crash, Protocol), which keeps CI's time. The Fast DDS fleet
 # discovers through coopnav-discovery-server (dds.fastdds_discovery=server); the other
 # Fast DDS fleets (Protocol, Soak, Crash, Security) by the default, multicast.
@@ -13,7 +14,7 @@ set(FLEET_DISCOVERY_cyclonedds)
 foreach(vendor fastdds cyclonedds)
   add_test(NAME Fleet.TwentyVehicles.${vendor}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_fleet.py --vendor ${vendor}
-                   --set fleet.max_route_m=500 ${FLEET_DISCOVERY_${vendor}}
+                   --set fleet.max_route_m=400 ${FLEET_DISCOVERY_${vendor}}
                    --out ${CMAKE_BINARY_DIR}/test-output/fleet-${vendor})
   set_tests_properties(Fleet.TwentyVehicles.${vendor} PROPERTIES
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 420 RUN_SERIAL TRUE LABELS "process;fleet")
@@ -111,9 +112,10 @@ foreach(case bad_input help signals config_doc)
     ENVIRONMENT "${PROC_ENV}" TIMEOUT 240 LABELS process)
 endforeach()
 
-# The CI soak (W7): about two simulated minutes of traffic under 20 % drop, 0-300 ms lateness,
-# 5 % duplicates and reordering on every topic, per vendor and mixed: no collision, every
-# agent arrives. deploy/soak runs the long version with baselines.
+# The CI soak (W7): about 90 simulated seconds of traffic (16 vehicles) under 20 % drop, 0-300 ms
+# lateness, 5 % duplicates and reordering on every topic, per vendor and mixed: no collision,
+# every agent arrives. deploy/soak runs the long version with baselines. Two minutes until
+# session 26, when CI's 40 minutes ran 33 s short of margin.
 foreach(vendor fastdds cyclonedds mixed)
   add_test(NAME Soak.FaultsOnEveryTopic.${vendor}
            COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_soak.py --vendor ${vendor}

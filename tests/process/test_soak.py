@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The CI soak (W7): deploy/soak on one vendor for about two simulated minutes of traffic
+"""The CI soak (W7): deploy/soak on one vendor for about 90 simulated seconds of traffic
 under 20 % drop, 0-300 ms lateness, 5 % duplicates and 5 % reordering on every topic of every
 reader: no collision, every agent arrived, the faults were really injected, and no process
 is left behind. The 10-minute soak with baselines is deploy/soak itself (README)."""
@@ -14,7 +14,7 @@ from proc_util import REPO, Failures, alive, run, test_domain
 parser = argparse.ArgumentParser()
 parser.add_argument("--vendor", required=True)
 parser.add_argument("--out", required=True)
-parser.add_argument("--minutes", type=float, default=2.0)
+parser.add_argument("--minutes", type=float, default=1.5)
 parser.add_argument("--timeout", type=float, default=560.0)
 args = parser.parse_args()
 out = Path(args.out)
