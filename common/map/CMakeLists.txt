@@ -1,6 +1,7 @@
 # coopnav_map: OSM / grid city -> Geometric Graph + Topological Graph, itineraries (thesis §5.1).
 add_library(coopnav_map
   src/build_city.cpp
+  src/driven_line.cpp
   src/geojson.cpp
   src/graphs.cpp
   src/itinerary.cpp

@@ -123,37 +123,6 @@ constexpr double kLaneExitStandingMps = 0.3;
 // Announced routes longer than this are not used for predictions (our bound, not the sample's).
 constexpr std::size_t kMaxPredictedRouteEdges = 512;
 
-// U-turns become loops this much wider than the car's smallest turning circle, so that a
-// plan from a slightly-off state can still follow them.
-constexpr double kUTurnRadiusFactor = 1.15;
-
-tiji::Corridor vehicle_corridor(const map::Itinerary & itinerary, const OnboardParams & params,
-                                const kinematics::CarParams & car)
-{
-  tiji::CorridorOptions options;
-  options.max_corner_offset_m = params.corridor_corner_offset_m;
-  options.street_corner_offset_m = params.corridor_street_corner_offset_m;
-  options.u_turn_radius_m = kUTurnRadiusFactor * car.wheelbase_m / std::tan(car.phi_max_rad);
-  options.min_corner_radius_m = options.u_turn_radius_m;
-  const tiji::Corridor base = tiji::corridor_from_itinerary(
-    itinerary, 0.0, std::numeric_limits<double>::infinity(), options);
-  std::vector<core::Vec2> points = base.points();
-  std::vector<double> widths;
-  widths.reserve(points.size());
-  double s = 0.0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    s += i == 0 ? 0.0 : (points[i] - points[i - 1]).norm();
-    widths.push_back(base.lane_width_m(s));
-  }
-  const core::Vec2 end = points.back();
-  const core::Vec2 dir = (end - points[points.size() - 2]).normalized();
-  for (double d = 1.0; d <= kCorridorExtensionM; d += 1.0) {
-    points.push_back(end + d * dir);
-    widths.push_back(widths.back());
-  }
-  return tiji::Corridor(std::move(points), std::move(widths));
-}
-
 const kinematics::CarParams & checked(const kinematics::CarParams & car,
                                       const OnboardParams & params)
 {
@@ -207,6 +176,29 @@ double percentile(std::vector<T> v, double q)
 
 }  // namespace
 
+tiji::Corridor vehicle_corridor(const map::Itinerary & itinerary, const map::StopLineParams & lines)
+{
+  tiji::CorridorOptions options;
+  static_cast<map::RoundingOptions &>(options) = map::driven_rounding(lines);
+  const tiji::Corridor base = tiji::corridor_from_itinerary(
+    itinerary, 0.0, std::numeric_limits<double>::infinity(), options);
+  std::vector<core::Vec2> points = base.points();
+  std::vector<double> widths;
+  widths.reserve(points.size());
+  double s = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    s += i == 0 ? 0.0 : (points[i] - points[i - 1]).norm();
+    widths.push_back(base.lane_width_m(s));
+  }
+  const core::Vec2 end = points.back();
+  const core::Vec2 dir = (end - points[points.size() - 2]).normalized();
+  for (double d = 1.0; d <= kCorridorExtensionM; d += 1.0) {
+    points.push_back(end + d * dir);
+    widths.push_back(widths.back());
+  }
+  return tiji::Corridor(std::move(points), std::move(widths));
+}
+
 Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
                  const OnboardParams & params, const kinematics::CarParams & car,
                  const tiji::Params & tiji)
@@ -215,7 +207,7 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
   params_(params),
   car_params_(with_speed_bound(checked(car, params), trip.v_max_mps)),
   itinerary_(city, trip.route),
-  setup_(vehicle_corridor(itinerary_, params, car_params_), car_params_,
+  setup_(vehicle_corridor(itinerary_, city.stop_line_params()), car_params_,
          onboard_budget(tiji, params)),
   plain_solver_(tiji::Solver(car_params_, without_splits(onboard_budget(tiji, params)))),
   ownership_(params.owners),
@@ -395,7 +387,7 @@ std::vector<kinematics::PlacedFootprint> Onboard::swept_beside(const tiji::LaneE
     if (theirs.points().size() < 2) {
       continue;
     }
-    const tiji::Corridor c = vehicle_corridor(theirs, params_, car_params_);
+    const tiji::Corridor c = vehicle_corridor(theirs, city_.stop_line_params());
     const auto table = tiji::itinerary_s_along(c, theirs, kTableStepM);
     for (const tiji::LaneExit & x : tiji::lane_exits(c, theirs, table, kTableStepM, body, kLaneExitTrackingM)) {
       if ((c.position(0.5 * (x.cs_begin_m + x.cs_end_m)) - here).norm() > kLaneExitHoldBackM + 20.0) {
@@ -1515,7 +1507,7 @@ void Onboard::reroute_around(std::size_t index, double now_s)
   }
   trip_.route = std::move(route);
   itinerary_ = map::Itinerary(city_, trip_.route);
-  setup_ = tiji::Setup(vehicle_corridor(itinerary_, params_, car_params_), car_params_, tiji_params_);
+  setup_ = tiji::Setup(vehicle_corridor(itinerary_, city_.stop_line_params()), car_params_, tiji_params_);
   build_route_tables();
   passes_ = make_passes();
   for (std::size_t i = 0; i < kept.size() && i < passes_.size(); ++i) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "coopnav/core/angles.hpp"
+#include "coopnav/map/driven_line.hpp"
 
 namespace coopnav::map
 {
@@ -194,6 +195,9 @@ struct Path
   std::vector<Vec2> pts;
   std::vector<double> s;
   std::vector<char> connector;  // per piece
+  // Per piece, the direction of the lane it runs on, for telling lanes alongside apart from
+  // crossing ones; empty: the piece's own (a polygon's pieces are its lanes').
+  std::vector<Vec2> lane_dirs;
 
   void add(const Vec2 & p, bool is_connector)
   {
@@ -215,6 +219,10 @@ struct Path
     return std::atan2(d.y(), d.x());
   }
   Vec2 dir(std::size_t piece) const { return (pts[piece + 1] - pts[piece]).normalized(); }
+  Vec2 lane_dir(std::size_t piece) const
+  {
+    return lane_dirs.empty() ? dir(piece) : lane_dirs[piece];
+  }
   Vec2 at(std::size_t piece, double s_m) const
   {
     const double t = (s_m - s[piece]) / (s[piece + 1] - s[piece]);
@@ -245,16 +253,132 @@ Path lane_path(const GeometricGraph & gg, const TgEdge & e, double ext_m)
   return path;
 }
 
-// One (in-lane, out-lane) path through a crossroad.
+// One (in-lane, out-lane) path through a crossroad: the itinerary's polygon, or the line a car
+// drives along it (driven_line), whose arc length differs from the polygon's where it cuts a
+// corner. Stop lines and clearing points are in the polygon's measure (the car measures them
+// on its itinerary): sigma maps each point of the path to it.
 struct Through
 {
   std::uint32_t in;
   std::uint32_t out;
   Path path;
-  double entry_s{0.0};  // in-lane end
-  double exit_s{0.0};   // out-lane start
+  double entry_s{0.0};  // in-lane end, on path
+  double exit_s{0.0};   // out-lane start, on path
   double allowance_m{0.0};
+  std::vector<double> sigma;  // per point of path: polygon arc length (non-decreasing)
+  bool driven{false};         // the driven line, not the polygon
+  double poly_entry_s{0.0};
+  double poly_exit_s{0.0};
+
+  // Polygon arc length at arc length r of path, and back.
+  double sigma_at(double r) const { return interpolate(path.s, sigma, r); }
+  double r_at(double poly_s) const { return interpolate(sigma, path.s, poly_s); }
+
+  static double interpolate(const std::vector<double> & xs, const std::vector<double> & ys,
+                            double x)
+  {
+    if (x <= xs.front()) {
+      return ys.front() + (x - xs.front());
+    }
+    if (x >= xs.back()) {
+      return ys.back() + (x - xs.back());
+    }
+    const std::size_t i =
+      static_cast<std::size_t>(std::upper_bound(xs.begin(), xs.end(), x) - xs.begin());
+    const double span = xs[i] - xs[i - 1];
+    const double t = span > 1e-12 ? (x - xs[i - 1]) / span : 0.0;
+    return ys[i - 1] + t * (ys[i] - ys[i - 1]);
+  }
 };
+
+// The line a car drives along polygon path t (driven_line, one pass): straight runs merged
+// into one piece each (the sweep test is per piece), pieces over the pass flagged connectors.
+Through driven_through(const Through & t, const StopLineParams & p)
+{
+  // Only the stretch a stop line or clearing point can reach: beyond it the line is pinned to
+  // the lane (its anchors, 2 aprons from the pass) and nothing here depends on it.
+  const RoundingOptions rounding = driven_rounding(p);
+  const double reach = p.max_setback_m + p.car_length_m + 2.0 * rounding.crossroad_apron_m + 5.0;
+  Path poly;
+  for (std::size_t k = 0; k < t.path.pieces(); ++k) {
+    const double lo = std::max(t.path.s[k], t.entry_s - reach);
+    const double hi = std::min(t.path.s[k + 1], t.exit_s + reach);
+    if (lo <= hi) {
+      poly.add(t.path.at(k, lo), false);
+      poly.add(t.path.at(k, hi), false);
+    }
+  }
+  const double base = std::max(t.path.s.front(), t.entry_s - reach);
+  for (double & x : poly.s) {
+    x += base;  // back into t.path's measure
+  }
+  const std::vector<Vec2> line =
+    driven_line(poly.pts, poly.s, {PassSpan{t.entry_s, t.exit_s}}, rounding);
+  // Polygon arc length of each point: the closest polygon point, searched forward.
+  std::vector<double> sigma;
+  std::size_t seg = 0;
+  for (const Vec2 & q : line) {
+    double best = std::numeric_limits<double>::infinity();
+    double best_s = poly.s[seg];
+    std::size_t best_seg = seg;
+    const double from = sigma.empty() ? poly.s.front() : sigma.back();
+    for (std::size_t j = seg; j < poly.pieces() && poly.s[j] < from + 40.0; ++j) {
+      const Vec2 ab = poly.pts[j + 1] - poly.pts[j];
+      const double u = std::clamp((q - poly.pts[j]).dot(ab) / std::max(ab.squaredNorm(), 1e-12),
+                                  0.0, 1.0);
+      const double d = (poly.pts[j] + u * ab - q).norm();
+      if (d < best) {
+        best = d;
+        best_s = poly.s[j] + u * (poly.s[j + 1] - poly.s[j]);
+        best_seg = j;
+      }
+    }
+    seg = best_seg;
+    sigma.push_back(sigma.empty() ? best_s : std::max(best_s, sigma.back()));
+  }
+  // Keep the corners of the line only: a point between two collinear pieces goes.
+  std::vector<std::size_t> keep;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    if (!keep.empty() && (line[i] - line[keep.back()]).norm() <= kSamePointM) {
+      continue;
+    }
+    if (keep.size() >= 2 && i + 1 < line.size()) {
+      const Vec2 a = line[keep.back()] - line[keep[keep.size() - 2]];
+      const Vec2 b = line[i] - line[keep.back()];
+      auto over_pass = [&](std::size_t i0, std::size_t i1) {
+        const double mid = 0.5 * (sigma[i0] + sigma[i1]);
+        return mid >= t.entry_s && mid <= t.exit_s;
+      };
+      const bool same_kind =
+        over_pass(keep[keep.size() - 2], keep.back()) == over_pass(keep.back(), i);
+      if (same_kind && std::abs(cross(a, b)) <= 1e-9 * a.norm() * b.norm() && a.dot(b) > 0.0) {
+        keep.back() = i;  // the previous point lay on the straight from its predecessor to here
+        continue;
+      }
+    }
+    keep.push_back(i);
+  }
+  Through d{t.in, t.out, {}, 0.0, 0.0, t.allowance_m, {}, true, t.entry_s, t.exit_s};
+  // The polygon's piece at polygon arc length x.
+  auto polygon_dir = [&poly](double x) {
+    std::size_t k = static_cast<std::size_t>(
+      std::upper_bound(poly.s.begin(), poly.s.end(), x) - poly.s.begin());
+    k = std::clamp<std::size_t>(k, 1, poly.pieces()) - 1;
+    return poly.dir(k);
+  };
+  for (const std::size_t i : keep) {
+    const double mid = d.sigma.empty() ? sigma[i] : 0.5 * (d.sigma.back() + sigma[i]);
+    const std::size_t before = d.path.pieces();
+    d.path.add(line[i], mid >= t.entry_s && mid <= t.exit_s);
+    if (d.path.pieces() > before) {
+      d.path.lane_dirs.push_back(polygon_dir(mid));
+    }
+    d.sigma.push_back(sigma[i]);
+  }
+  d.entry_s = d.r_at(t.entry_s);
+  d.exit_s = d.r_at(t.exit_s);
+  return d;
+}
 
 // Swept area of the body along one piece of a path, inside the window.
 struct Sweep
@@ -262,7 +386,7 @@ struct Sweep
   Polygon hull;
   Vec2 centre;
   double radius{0.0};
-  Vec2 dir;  // of travel, unit
+  Vec2 dir;  // of the lane it runs on (Path::lane_dir), unit
   bool connector{false};
   double allowance_m{0.0};
   std::uint32_t in;
@@ -290,7 +414,7 @@ std::vector<Sweep> sweeps_of(const Through & t, double w0, double w1, const Stop
     sw.hull = rectangle(0.5 * (path.at(k, a) + path.at(k, b)), h, hl + 0.5 * (b - a), hw);
     sw.centre = 0.5 * (path.at(k, a) + path.at(k, b));
     sw.radius = 0.5 * (b - a) + std::hypot(hl, hw);
-    sw.dir = h;
+    sw.dir = path.lane_dir(k);
     sw.connector = path.connector[k] != 0;
     sw.allowance_m = sw.connector ? t.allowance_m : 0.0;
     sw.in = t.in;
@@ -328,6 +452,7 @@ double farthest_blocked(const Path & body, double origin_s, double sign, double 
       continue;
     }
     const Vec2 t = body.dir(k);
+    const Vec2 lane_t = body.lane_dir(k);
     const Vec2 pa = body.at(k, a);
     const Vec2 pb = body.at(k, b);
     const Vec2 ab = pb - pa;
@@ -337,7 +462,7 @@ double farthest_blocked(const Path & body, double origin_s, double sign, double 
     candidates.clear();
     for (const Sweep * sw : obstacles) {
       double margin = p.clearance_m + sw->allowance_m;
-      if (!sw->connector && std::abs(cross(t, sw->dir)) <= kParallelSin) {
+      if (!sw->connector && std::abs(cross(lane_t, sw->dir)) <= kParallelSin) {
         margin = 0.0;
       }
       const Vec2 w = pa - sw->centre;
@@ -402,6 +527,45 @@ double farthest_blocked(const Path & body, double origin_s, double sign, double 
 
 }  // namespace
 
+namespace
+{
+
+// Direction of a lane's polyline over its first (or last) `piece_m`.
+Vec2 lane_direction(const GeometricGraph & gg, const TgEdge & lane, bool at_end, double piece_m)
+{
+  const auto & ids = lane.gg_nodes;
+  const auto at = [&](std::size_t k) { return gg.node(ids[at_end ? ids.size() - 1 - k : k]).position; };
+  const Vec2 tip = at(0);
+  Vec2 far = tip;
+  for (std::size_t k = 1; k < ids.size() && (far - tip).norm() < piece_m; ++k) {
+    far = at(k);
+  }
+  const Vec2 d = at_end ? tip - far : far - tip;
+  return d.norm() > 1e-9 ? Vec2(d / d.norm()) : Vec2(1.0, 0.0);
+}
+
+}  // namespace
+
+bool turns_in_a_loop(const GeometricGraph & gg, const TopologicalGraph & tg, std::uint32_t in,
+                     std::uint32_t out)
+{
+  const double piece = RoundingOptions{}.min_piece_m;
+  const Vec2 a = lane_direction(gg, tg.edge(in), true, piece);
+  const Vec2 b = lane_direction(gg, tg.edge(out), false, piece);
+  return a.dot(b) < std::cos(2.0 * core::kPi / 3.0);
+}
+
+RoundingOptions driven_rounding(const StopLineParams & p)
+{
+  RoundingOptions o;
+  o.max_corner_offset_m = p.corner_offset_m;
+  o.street_corner_offset_m = p.street_corner_offset_m;
+  o.u_turn_radius_m =
+    p.u_turn_radius_factor * p.wheelbase_m / std::tan(std::clamp(p.max_steer_rad, 1e-3, 1.5));
+  o.min_corner_radius_m = o.u_turn_radius_m;
+  return o;
+}
+
 double turn_allowance_m(const StopLineParams & p, double chord_m, double turn_rad)
 {
   const double turn = std::abs(turn_rad);
@@ -450,7 +614,7 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
         if (li.pieces() < 3 || lo.pieces() < 3) {
           continue;
         }
-        Through t{in, out, {}, 0.0, 0.0, 0.0};
+        Through t{in, out, {}, 0.0, 0.0, 0.0, {}, false, 0.0, 0.0};
         for (std::size_t k = 0; k + 1 < li.pts.size(); ++k) {
           t.path.add(li.pts[k], false);
         }
@@ -460,6 +624,9 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
         for (std::size_t k = 2; k < lo.pts.size(); ++k) {
           t.path.add(lo.pts[k], false);
         }
+        t.sigma = t.path.s;
+        t.poly_entry_s = t.entry_s;
+        t.poly_exit_s = t.exit_s;
         const double h_in = li.heading(li.pieces() - 2);
         const double h_out = lo.heading(1);
         t.allowance_m =
@@ -467,6 +634,19 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
             ? turn_allowance_m(p, t.exit_s - t.entry_s, core::angle_diff(h_out, h_in))
             : 0.0;
         paths.push_back(std::move(t));
+      }
+    }
+    // And the lines cars drive along them (not U-turns nor turn loops: see
+    // StopLineParams::driven_lines).
+    if (p.driven_lines) {
+      const std::size_t polygons = paths.size();
+      for (std::size_t i = 0; i < polygons; ++i) {
+        const TgEdge & ei = tg.edge(paths[i].in);
+        const TgEdge & eo = tg.edge(paths[i].out);
+        const bool u_turn = ei.street == eo.street && ei.forward != eo.forward;
+        if (!u_turn && !turns_in_a_loop(gg, tg, paths[i].in, paths[i].out)) {
+          paths.push_back(driven_through(paths[i], p));
+        }
       }
     }
 
@@ -495,8 +675,8 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
         std::vector<Sweep> all;
         for (std::size_t i = 0; i < paths.size(); ++i) {
           const Through & t = paths[i];
-          const double w0 = t.entry_s - limits[t.in].stop_setback_m - 0.5 * L;
-          const double w1 = t.exit_s + limits[t.out].clear_advance_m + 0.5 * L;
+          const double w0 = t.r_at(t.poly_entry_s - limits[t.in].stop_setback_m) - 0.5 * L;
+          const double w1 = t.r_at(t.poly_exit_s + limits[t.out].clear_advance_m) + 0.5 * L;
           std::vector<Sweep> sw;
           if (done0[i] > done1[i]) {  // first round: the whole window
             sw = sweeps_of(t, w0, w1, p);
@@ -527,8 +707,26 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
           }
           const double cap = std::min(p.max_setback_m, lane_len(e));
           const double origin = is_stop ? body.s[body.s.size() - 2] : body.s[1];
-          const double d = farthest_blocked(body, origin, is_stop ? -1.0 : 1.0, cap, obstacles, p);
-          if (d >= cap && !capped) {
+          const double sign = is_stop ? -1.0 : 1.0;
+          double d = farthest_blocked(body, origin, sign, cap, obstacles, p);
+          bool at_cap = d >= cap;
+          // A car standing on the line it drives (its own turn's arc may start before the stop
+          // line), measured back in the polygon's arc length.
+          for (const Through & t : paths) {
+            if (!t.driven || (is_stop ? t.in : t.out) != e) {
+              continue;
+            }
+            const double o = is_stop ? t.entry_s : t.exit_s;
+            const double dr = farthest_blocked(t.path, o, sign, cap, obstacles, p);
+            if (dr < 0.0) {
+              continue;
+            }
+            at_cap = at_cap || dr >= cap;
+            const double dp =
+              is_stop ? t.poly_entry_s - t.sigma_at(o - dr) : t.sigma_at(o + dr) - t.poly_exit_s;
+            d = std::max(d, std::min(dp, cap));
+          }
+          if (at_cap && !capped) {
             capped = true;
             return false;
           }

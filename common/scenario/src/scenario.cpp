@@ -30,24 +30,6 @@ bool has_u_turn(const map::TopologicalGraph & tg, const map::Route & route)
   return false;
 }
 
-// Heading of a lane's polyline over its first (or last) kTurnPieceM: the corridor merges
-// pieces shorter than that into their corner (tiji::CorridorOptions::min_piece_m), so this is
-// the corner a turn onto (or off) the lane makes.
-constexpr double kTurnPieceM = 8.0;
-
-core::Vec2 lane_direction(const map::CityMap & city, const map::TgEdge & lane, bool at_end)
-{
-  const auto & ids = lane.gg_nodes;
-  const auto at = [&](std::size_t k) { return city.gg().node(ids[at_end ? ids.size() - 1 - k : k]).position; };
-  const core::Vec2 tip = at(0);
-  core::Vec2 far = tip;
-  for (std::size_t k = 1; k < ids.size() && (far - tip).norm() < kTurnPieceM; ++k) {
-    far = at(k);
-  }
-  const core::Vec2 d = at_end ? tip - far : far - tip;
-  return d.norm() > 1e-9 ? core::Vec2(d / d.norm()) : core::Vec2(1.0, 0.0);
-}
-
 bool too_long(const ScenarioParams & params, const map::Route & route)
 {
   return params.max_route_m > 0.0 && route.cost_m > params.max_route_m;
@@ -170,9 +152,7 @@ bool has_turn_loop(const map::CityMap & city, const map::Route & route)
     if (!tg.node(route.nodes[i]).is_crossroad()) {
       continue;
     }
-    const core::Vec2 in = lane_direction(city, tg.edge(route.edges[i - 1]), true);
-    const core::Vec2 out = lane_direction(city, tg.edge(route.edges[i]), false);
-    if (in.dot(out) < std::cos(2.0 * core::kPi / 3.0)) {
+    if (map::turns_in_a_loop(city.gg(), tg, route.edges[i - 1], route.edges[i])) {
       return true;
     }
   }

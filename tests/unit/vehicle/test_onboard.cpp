@@ -851,7 +851,8 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
   // On streets the car keeps to its lane (3-3.5 m wide, the car 1.8 m) outside the lane exits
   // of rule 8 (bends sharper than the car turns inside its lane). Measured: median 0.012 m,
   // p99 0.50 m, max 1.20 m (with those bends: p99 0.98 m, max 2.6 m); before
-  // corridor_street_corner_offset_m and the street anchors, p99 1.27 m and max 6.2 m.
+  // the street corner offset (StopLineParams::street_corner_offset_m) and the street anchors,
+  // p99 1.27 m and max 6.2 m.
   std::printf("street offset from the lane centre: median %.3f p99 %.3f p99.9 %.3f max %.3f m over %zu steps\n",
               quantile(street_offset, 0.5), quantile(street_offset, 0.99),
               quantile(street_offset, 0.999), quantile(street_offset, 1.0), street_offset.size());

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -148,6 +149,34 @@ void print_stop_lines(const CityMap & city)
   }
 }
 
+/// One crossroad's stop line per in-lane and clearing point per out-lane, for reading a run's
+/// trace against the map (where a car must stand, where it is clear).
+int print_crossroad_limits(const CityMap & city, std::uint32_t node)
+{
+  const auto & tg = city.tg();
+  if (node >= tg.num_nodes()) {
+    std::cerr << "error: node " << node << " is not in the map (" << tg.num_nodes()
+              << " TG nodes)\n";
+    return 2;
+  }
+  const auto & n = tg.node(node);
+  std::cout << std::fixed << std::setprecision(2) << "node " << node << " (osm " << n.osm_id
+            << ")" << (n.is_crossroad() ? "" : ", not a crossroad") << "\n";
+  for (const std::uint32_t e : n.in_edges) {
+    const auto & lim = city.crossroad_limits(e);
+    std::cout << "  in-lane " << e << " from node " << tg.edge(e).from << " ("
+              << tg.edge(e).lane_length_m << " m): stop line " << lim.stop_setback_m
+              << " m before its end" << (lim.stop_capped ? " (capped)" : "") << "\n";
+  }
+  for (const std::uint32_t e : n.out_edges) {
+    const auto & lim = city.crossroad_limits(e);
+    std::cout << "  out-lane " << e << " to node " << tg.edge(e).to << " ("
+              << tg.edge(e).lane_length_m << " m): clearing point " << lim.clear_advance_m
+              << " m past its start" << (lim.clear_capped ? " (capped)" : "") << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char ** argv)
@@ -169,6 +198,11 @@ int main(int argc, char ** argv)
   auto * stops = app.add_subcommand(
     "stop-lines", "Geometric stop lines and clearing points: distribution and capped ones");
   stops->add_option("FILE", file, "map")->required();
+  std::optional<std::uint32_t> stops_node;
+  stops->add_option("--node", stops_node, "only this TG node: each lane's stop line or clearing point");
+  bool polygon_only = false;
+  stops->add_flag("--polygon-only", polygon_only,
+                  "solve for the itineraries' polygons only, not the lines cars drive (as before session 26)");
 
   bool geojson = false;
   std::string out_path = "-";
@@ -179,7 +213,9 @@ int main(int argc, char ** argv)
 
   CLI11_PARSE(app, argc, argv);
   try {
-    const CityMap city = coopnav::map::load_city(file);
+    coopnav::map::StopLineParams lines;
+    lines.driven_lines = !polygon_only;
+    const CityMap city = coopnav::map::load_city(file, lines);
     if (*info) {
       print_info(city);
       return 0;
@@ -188,6 +224,9 @@ int main(int argc, char ** argv)
       return print_route(city, from, to);
     }
     if (*stops) {
+      if (stops_node) {
+        return print_crossroad_limits(city, *stops_node);
+      }
       print_stop_lines(city);
       return 0;
     }

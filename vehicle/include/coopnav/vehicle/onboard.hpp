@@ -62,17 +62,6 @@ struct OnboardParams
   /// default fleet and 30 Krems vehicles: the same failures, trips and lateral deviation with
   /// 10 as with 40, and the worst per-vehicle p99 of plan CPU time 4 ms instead of 41 ms.
   int plan_iterations_max{10};
-  /// The drivable corridor rounds each corner of the itinerary's polygon with an arc that
-  /// passes at most this far inside the corner point [m] (tiji::CorridorOptions::
-  /// max_corner_offset_m): a 90-degree crossroad turn gets a 6 m radius, close to the lanes
-  /// rather than across the block; a gentle bend keeps a wide arc (up to 25 m).
-  double corridor_corner_offset_m{2.5};
-  /// The same bound for bends away from crossroads (tiji::CorridorOptions::
-  /// street_corner_offset_m) [m]: half the 0.85 m between a 1.8 m car and a 3.5 m lane's
-  /// edge, rounded up, so that a bend of a two-way street keeps the car in its lane. 2.5 m
-  /// there put a car's centre 1.6 m from an oncoming car's on Krems. A bend sharper than the
-  /// car can turn within that still gets the car's turning radius (x 1.15).
-  double corridor_street_corner_offset_m{0.5};
 };
 
 /// What the onboard stack did, for the vehicle's result file and the run summary.
@@ -153,14 +142,19 @@ struct OnboardCounters
   double escape_plan_p99_ms{0.0};
 };
 
+/// The corridor a car drives along `itinerary` (built once per route): corners rounded as the
+/// city's stop lines assume (map::driven_rounding of its StopLineParams: at most 2.5 m inside a
+/// crossroad turn's corner, U-turns as forward-only loops), straight on past the goal.
+tiji::Corridor vehicle_corridor(const map::Itinerary & itinerary, const map::StopLineParams & lines);
+
 /// The onboard platform of one vehicle, without the middleware: the process feeds it the
 /// messages it received and publishes what it returns. Its own car is simulated here.
 ///
 /// The car is the car-like model of thesis eq 5.14 (kinematics::State, rear-axle reference),
 /// integrated with RK4 every control step under controls that pass
 /// kinematics::admissible_control (every bound at every step). It drives along a corridor
-/// built once from its itinerary (tiji::corridor_from_itinerary, corners rounded with at most
-/// corridor_corner_offset_m from the corner, U-turns as forward-only loops).
+/// built once from its itinerary (vehicle_corridor: corners rounded as the city's stop lines
+/// assume, U-turns as forward-only loops).
 ///
 /// Layers, per control step:
 /// - Speed laws (the safety layer, authority on speed): a target speed limited by the

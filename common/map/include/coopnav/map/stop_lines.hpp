@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "coopnav/map/driven_line.hpp"
 #include "coopnav/map/geometric_graph.hpp"
 #include "coopnav/map/topological_graph.hpp"
 
@@ -32,7 +33,34 @@ struct StopLineParams
   bool off_tracking{true};
   /// U-turns are paths the TG allows (every in-lane/out-lane pair is a connector).
   bool include_u_turns{true};
+  /// Also solve for the line cars drive (map::driven_line, rounded as driven_rounding says:
+  /// the corridor of every vehicle, vehicle::vehicle_corridor), for the crossing bodies and
+  /// for the standing one. A turn's arc cuts up to corner_offset_m inside its corner, and
+  /// begins before the stop line: on the polygon alone a car standing at its stop line on
+  /// Krems was touched by a car turning right in front of it (crossroad 16, session 26).
+  /// Not for U-turns: their loops would push the other stop lines back by metres, and fleet
+  /// trips do not turn round at crossroads (scenario::draw_trips; 0 of 1785 passes of a
+  /// Krems sweep did). Off: the polygon only, as until session 26.
+  bool driven_lines{true};
+  /// The arc at a corner within an apron of a crossroad passes at most this far inside the
+  /// corner point (RoundingOptions::max_corner_offset_m) [m]: a 90-degree crossroad turn gets
+  /// a 6 m radius, close to the lanes rather than across the block; a gentle bend keeps a wide
+  /// arc (up to 25 m).
+  double corner_offset_m{2.5};
+  /// The same bound for bends away from crossroads (RoundingOptions::street_corner_offset_m)
+  /// [m]: half the 0.85 m between a 1.8 m car and a 3.5 m lane's edge, rounded up, so that a
+  /// bend of a two-way street keeps the car in its lane. 2.5 m there put a car's centre 1.6 m
+  /// from an oncoming car's on Krems. A bend sharper than the car can turn within that still
+  /// gets the car's turning radius (x u_turn_radius_factor).
+  double street_corner_offset_m{0.5};
+  /// U-turns become loops this much wider than the car's smallest turning circle
+  /// (wheelbase / tan(max_steer)), so that a plan from a slightly-off state can still follow them.
+  double u_turn_radius_factor{1.15};
 };
+
+/// How the cars of these parameters round the corners of their itineraries: the one
+/// RoundingOptions of every vehicle's corridor and of the stop lines' driven lines.
+RoundingOptions driven_rounding(const StopLineParams & params);
 
 /// \brief Where a car stands and where it has cleared a crossroad, per lane (TG edge).
 ///
@@ -95,6 +123,14 @@ struct LaneCrossroadLimits
 std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph & gg,
                                                           const TopologicalGraph & tg,
                                                           const StopLineParams & params);
+
+/// True where the turn from lane `in` onto lane `out` (at the crossroad between them) is sharper
+/// than 120 degrees, measured over the last (first) RoundingOptions::min_piece_m of each lane,
+/// which the corridor merges into one corner: the car drives it as a forward-only loop
+/// (RoundingOptions::u_turn_radius_m). Trips avoid such turns (scenario::has_turn_loop), and
+/// the driven lines of the stop lines leave them out, as they do U-turns.
+bool turns_in_a_loop(const GeometricGraph & gg, const TopologicalGraph & tg, std::uint32_t in,
+                     std::uint32_t out);
 
 /// Off-tracking allowance around a connector of length `chord_m` turning by `turn_rad` (see
 /// compute_crossroad_limits; applied only with StopLineParams::off_tracking) [m].

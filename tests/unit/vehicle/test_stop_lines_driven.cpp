@@ -1,0 +1,236 @@
+// The promise of the geometric stop lines (map::compute_crossroad_limits) checked against what
+// a car really drives: the corridor of its itinerary (vehicle_corridor: corners rounded, up to
+// StopLineParams::corner_offset_m inside a crossroad turn's corner), not the itinerary's
+// polygon. A car standing at or behind its stop line, on its own corridor, is
+// clear of every car crossing from another in-lane between that one's stop line and its
+// clearing point; a car whose rear is at or past a clearing point is clear of every car
+// leaving on another out-lane. On Krems a car standing at its stop line was touched by a car
+// turning right whose corridor cut the corner by 1 m (N = 100, seed 2, crossroad 16).
+//
+// Each path is the itinerary of its two lanes alone, so a corridor's shape near a crossroad
+// is the one a real trip gets wherever the lanes are longer than the corridor's street
+// anchors (16 m); capped stop lines and clearing points promise nothing and are skipped, and
+// so are U-turns and turn loops (StopLineParams::driven_lines: trips take neither). On the
+// polygon-only stop lines of session 25 the bodies touched in 540 of 13 967 pairs on Krems.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "coopnav/kinematics/footprint.hpp"
+#include "coopnav/map/city_map.hpp"
+#include "coopnav/map/itinerary.hpp"
+#include "coopnav/vehicle/onboard.hpp"
+#include "shared_maps.hpp"
+
+namespace coopnav::vehicle::test
+{
+namespace
+{
+
+using coopnav::testing::shared_map;
+
+// Sampling of the corridors [m]; body positions this far behind a stop line (or past a
+// clearing point) are tested too: the promise holds for every place a queue may stand.
+constexpr double kStepM = 0.1;
+constexpr double kQueueM = 3.0;
+
+struct Pose
+{
+  core::Vec2 centre;
+  double heading;
+  double s;  // itinerary arc length of the body centre
+};
+
+struct DrivenPath
+{
+  std::uint32_t in;
+  std::uint32_t out;
+  double stop_s;   // front bumper limit on the itinerary
+  double clear_s;  // rear bumper limit
+  bool stop_capped;
+  bool clear_capped;
+  std::vector<Pose> poses;
+};
+
+std::vector<DrivenPath> driven_paths(const map::CityMap & city, std::uint32_t v)
+{
+  const auto & tg = city.tg();
+  std::vector<DrivenPath> out;
+  for (const std::uint32_t in : tg.node(v).in_edges) {
+    for (const std::uint32_t o : tg.node(v).out_edges) {
+      const bool u_turn =
+        tg.edge(in).street == tg.edge(o).street && tg.edge(in).forward != tg.edge(o).forward;
+      if (u_turn || map::turns_in_a_loop(city.gg(), tg, in, o)) {
+        continue;
+      }
+      map::Route route;
+      route.nodes = {tg.edge(in).from, v, tg.edge(o).to};
+      route.edges = {in, o};
+      const map::Itinerary it(city, route);
+      if (it.crossroads().empty()) {
+        continue;
+      }
+      const auto & pass = it.crossroads().front();
+      const tiji::Corridor corridor = vehicle_corridor(it, city.stop_line_params());
+      DrivenPath p{in, o, pass.stop_s_m, pass.clear_s_m,
+                   city.crossroad_limits(in).stop_capped, city.crossroad_limits(o).clear_capped, {}};
+      double s_prev = 0.0;
+      for (double cs = 0.0; cs <= corridor.length_m(); cs += kStepM) {
+        const core::Vec2 c = corridor.position(cs);
+        const double s = it.project(c, s_prev - 2.0, s_prev + 10.0);
+        s_prev = s;
+        p.poses.push_back({c, corridor.heading_rad(cs), s});
+      }
+      out.push_back(std::move(p));
+    }
+  }
+  return out;
+}
+
+kinematics::PlacedFootprint body(const Pose & q, const kinematics::CarParams & car)
+{
+  // The reference point at the body centre (the state's x, y are the centre on the wire).
+  return {{car.length_m, car.width_m, 0.5 * car.length_m}, q.centre.x(), q.centre.y(), q.heading};
+}
+
+struct Violation
+{
+  std::uint32_t node;
+  std::uint32_t standing_in;
+  std::uint32_t standing_out;
+  std::uint32_t moving_in;
+  std::uint32_t moving_out;
+  bool at_stop_line;
+  double depth_m;  // overlap still there with both bodies shrunk by this much (a lower bound)
+};
+
+// Every (standing, moving) pair of paths of crossroad v that breaks the promise.
+void check_crossroad(const map::CityMap & city, std::uint32_t v, const kinematics::CarParams & car,
+                     std::vector<Violation> & violations, std::size_t & checked)
+{
+  const std::vector<DrivenPath> paths = driven_paths(city, v);
+  const double half = 0.5 * car.length_m;
+  const double reach = car.length_m + car.width_m;
+  for (const DrivenPath & st : paths) {
+    for (const bool at_stop : {true, false}) {
+      if (at_stop ? st.stop_capped : st.clear_capped) {
+        continue;
+      }
+      const double lo = at_stop ? st.stop_s - half - kQueueM : st.clear_s + half;
+      const double hi = at_stop ? st.stop_s - half : st.clear_s + half + kQueueM;
+      for (const DrivenPath & mv : paths) {
+        if (at_stop ? mv.in == st.in : mv.out == st.out) {
+          continue;
+        }
+        ++checked;
+        bool hit = false;
+        double depth = 0.0;
+        for (const Pose & a : st.poses) {
+          if (a.s < lo || a.s > hi) {
+            continue;
+          }
+          for (const Pose & b : mv.poses) {
+            if (b.s < mv.stop_s - half || b.s > mv.clear_s + half ||
+                (a.centre - b.centre).norm() > reach) {
+              continue;
+            }
+            if (kinematics::footprints_overlap(body(a, car), body(b, car))) {
+              hit = true;
+              for (const double shrink : {0.02, 0.05, 0.1, 0.2, 0.5}) {
+                if (kinematics::footprints_overlap(body(a, car), body(b, car), -shrink)) {
+                  depth = std::max(depth, shrink);
+                }
+              }
+            }
+          }
+        }
+        if (hit) {
+          violations.push_back({v, st.in, st.out, mv.in, mv.out, at_stop, depth});
+        }
+      }
+    }
+  }
+}
+
+// Where every lane of both paths is at least this long [m] (scenario::kJointOwnershipLaneM):
+// shorter ones join close crossroads, whose owner decides a car's pass of both as one
+// (CrossroadOwner::joined_from), and there a real trip's corridor turns over both corners at
+// once, which the itinerary of two lanes does not show.
+constexpr double kLongLaneM = 10.0;
+// Deeper than this is a broken promise, not the sampling of the lines [m].
+constexpr double kToleranceM = 0.1;
+
+bool all_long(const map::CityMap & city, const Violation & x)
+{
+  const auto & tg = city.tg();
+  for (const std::uint32_t e : {x.standing_in, x.standing_out, x.moving_in, x.moving_out}) {
+    if (tg.edge(e).lane_length_m < kLongLaneM) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The violations that count: on long lanes, deeper than the tolerance.
+std::size_t broken(const map::CityMap & city, const std::vector<Violation> & violations)
+{
+  return static_cast<std::size_t>(std::count_if(
+    violations.begin(), violations.end(),
+    [&](const Violation & x) { return all_long(city, x) && x.depth_m >= kToleranceM; }));
+}
+
+std::vector<Violation> check_city(const map::CityMap & city, const char * name)
+{
+  const kinematics::CarParams car;
+  std::vector<Violation> violations;
+  std::size_t checked = 0;
+  for (std::uint32_t v = 0; v < city.tg().num_nodes(); ++v) {
+    if (city.tg().node(v).is_crossroad()) {
+      check_crossroad(city, v, car, violations, checked);
+    }
+  }
+  std::printf("%s: %zu (standing path, crossing path) pairs, %zu where the bodies touch, %zu of "
+              "them on lanes >= %.0f m all, %zu of those by %.2f m or more\n",
+              name, checked, violations.size(),
+              static_cast<std::size_t>(std::count_if(
+                violations.begin(), violations.end(),
+                [&](const Violation & x) { return all_long(city, x); })),
+              kLongLaneM, broken(city, violations), kToleranceM);
+  for (std::size_t i = 0; i < violations.size() && i < 12; ++i) {
+    const Violation & x = violations[i];
+    const auto & tg = city.tg();
+    std::printf("  crossroad %u: standing %u->%u at its %s, crossing %u->%u (lanes %.1f %.1f / %.1f %.1f m), depth >= %.2f m\n", x.node,
+                x.standing_in, x.standing_out, x.at_stop_line ? "stop line" : "clearing point",
+                x.moving_in, x.moving_out, tg.edge(x.standing_in).lane_length_m, tg.edge(x.standing_out).lane_length_m, tg.edge(x.moving_in).lane_length_m, tg.edge(x.moving_out).lane_length_m, x.depth_m);
+  }
+  return violations;
+}
+
+TEST(StopLinesDriven, GridCityStandingCarsAreClearOfTheCorridorsOfOtherPaths)
+{
+  const map::CityMap city = map::make_grid_city(map::GridParams{});
+  EXPECT_TRUE(check_city(city, "grid:3x3").empty());
+
+}
+
+TEST(StopLinesDriven, KremsStandingCarsAreClearOfTheCorridorsOfOtherPaths)
+{
+  const std::string path = shared_map("krems.osm");
+  if (path.empty()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const map::CityMap city = map::load_city(path);
+  EXPECT_EQ(broken(city, check_city(city, "krems")), 0u);
+  // The check can fail: the stop lines of the polygon alone (until session 26) break it.
+  map::StopLineParams polygon_only;
+  polygon_only.driven_lines = false;
+  const map::CityMap before = map::load_city(path, polygon_only);
+  EXPECT_GT(broken(before, check_city(before, "krems, polygon only")), 100u);
+}
+
+}  // namespace
+}  // namespace coopnav::vehicle::test
