@@ -39,6 +39,18 @@ constexpr double kEpsM = 0.01;
 // treated as overlapping lanes; in practice one or two rounds change anything.
 constexpr int kMaxRounds = 12;
 constexpr double kSamePointM = 1e-9;
+// A driven line this much farther from its polygon than the simplification's tolerance has
+// left the lane [m].
+constexpr double kOffLaneM = 0.05;
+// Kinds of path pieces. A connector keeps the clearance plus the turn's off-tracking allowance
+// from a standing car, whatever the lanes' directions. A turn's arc off its lane (before the
+// entry or after the exit) keeps the clearance unless it runs alongside the standing car's
+// lane (within 10 degrees, judged by the lanes' directions: only overlap counts there, as for
+// the lanes themselves); capped lanes are still solved against both (they promise to clear
+// the turns).
+constexpr char kLane = 0;
+constexpr char kConnector = 1;
+constexpr char kTurnOffLane = 2;
 
 double cross(const Vec2 & a, const Vec2 & b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -194,12 +206,14 @@ struct Path
 {
   std::vector<Vec2> pts;
   std::vector<double> s;
-  std::vector<char> connector;  // per piece
+  // Per piece: kLane, kConnector (over the pass), or kTurnOffLane (a driven line's arc off its
+  // lane before or after the pass).
+  std::vector<char> connector;
   // Per piece, the direction of the lane it runs on, for telling lanes alongside apart from
   // crossing ones; empty: the piece's own (a polygon's pieces are its lanes').
   std::vector<Vec2> lane_dirs;
 
-  void add(const Vec2 & p, bool is_connector)
+  void add(const Vec2 & p, char kind)
   {
     if (!pts.empty()) {
       const double d = (p - pts.back()).norm();
@@ -207,7 +221,7 @@ struct Path
         return;
       }
       s.push_back(s.back() + d);
-      connector.push_back(is_connector ? 1 : 0);
+      connector.push_back(kind);
     } else {
       s.push_back(0.0);
     }
@@ -245,11 +259,11 @@ Path lane_path(const GeometricGraph & gg, const TgEdge & e, double ext_m)
   if (p.size() < 2) {
     return path;
   }
-  path.add(p.front() - ext_m * (p[1] - p[0]).normalized(), false);
+  path.add(p.front() - ext_m * (p[1] - p[0]).normalized(), kLane);
   for (const auto & q : p) {
-    path.add(q, false);
+    path.add(q, kLane);
   }
-  path.add(p.back() + ext_m * (p.back() - p[p.size() - 2]).normalized(), false);
+  path.add(p.back() + ext_m * (p.back() - p[p.size() - 2]).normalized(), kLane);
   return path;
 }
 
@@ -291,9 +305,12 @@ struct Through
   }
 };
 
-// The line a car drives along polygon path t (driven_line, one pass): straight runs merged
-// into one piece each (the sweep test is per piece), pieces over the pass flagged connectors.
-Through driven_through(const Through & t, const StopLineParams & p)
+// The line a car drives along polygon path t (driven_line): straight runs merged into one
+// piece each (the sweep test is per piece), each piece of its kind. `neighbours` are
+// the crossroads at the far ends of its lanes, as passes of no length: a trip passes them
+// too, which moves the line's anchors and corner bounds near them.
+Through driven_through(const Through & t, const std::vector<PassSpan> & neighbours,
+                       const StopLineParams & p)
 {
   // Only the stretch a stop line or clearing point can reach: beyond it the line is pinned to
   // the lane (its anchors, 2 aprons from the pass) and nothing here depends on it.
@@ -304,18 +321,21 @@ Through driven_through(const Through & t, const StopLineParams & p)
     const double lo = std::max(t.path.s[k], t.entry_s - reach);
     const double hi = std::min(t.path.s[k + 1], t.exit_s + reach);
     if (lo <= hi) {
-      poly.add(t.path.at(k, lo), false);
-      poly.add(t.path.at(k, hi), false);
+      poly.add(t.path.at(k, lo), kLane);
+      poly.add(t.path.at(k, hi), kLane);
     }
   }
   const double base = std::max(t.path.s.front(), t.entry_s - reach);
   for (double & x : poly.s) {
     x += base;  // back into t.path's measure
   }
-  const std::vector<Vec2> line =
-    driven_line(poly.pts, poly.s, {PassSpan{t.entry_s, t.exit_s}}, rounding);
-  // Polygon arc length of each point: the closest polygon point, searched forward.
+  std::vector<PassSpan> passes = neighbours;
+  passes.push_back({t.entry_s, t.exit_s});
+  const std::vector<Vec2> line = driven_line(poly.pts, poly.s, passes, rounding);
+  // Polygon arc length of each point (the closest polygon point, searched forward), and how
+  // far off the polygon the point is.
   std::vector<double> sigma;
+  std::vector<double> off;
   std::size_t seg = 0;
   for (const Vec2 & q : line) {
     double best = std::numeric_limits<double>::infinity();
@@ -335,7 +355,18 @@ Through driven_through(const Through & t, const StopLineParams & p)
     }
     seg = best_seg;
     sigma.push_back(sigma.empty() ? best_s : std::max(best_s, sigma.back()));
+    off.push_back(best);
   }
+  // A piece over the pass is a connector; one off the lanes before the entry or after the exit
+  // (a turn's arc cutting the corner) a turn off the lane.
+  auto turning = [&](std::size_t i0, std::size_t i1) -> char {
+    const double mid = 0.5 * (sigma[i0] + sigma[i1]);
+    if (mid >= t.entry_s && mid <= t.exit_s) {
+      return kConnector;
+    }
+    return std::max(off[i0], off[i1]) > rounding.simplify_tolerance_m + kOffLaneM ? kTurnOffLane
+                                                                                 : kLane;
+  };
   // Keep the corners of the line only: a point between two collinear pieces goes.
   std::vector<std::size_t> keep;
   for (std::size_t i = 0; i < line.size(); ++i) {
@@ -345,12 +376,8 @@ Through driven_through(const Through & t, const StopLineParams & p)
     if (keep.size() >= 2 && i + 1 < line.size()) {
       const Vec2 a = line[keep.back()] - line[keep[keep.size() - 2]];
       const Vec2 b = line[i] - line[keep.back()];
-      auto over_pass = [&](std::size_t i0, std::size_t i1) {
-        const double mid = 0.5 * (sigma[i0] + sigma[i1]);
-        return mid >= t.entry_s && mid <= t.exit_s;
-      };
       const bool same_kind =
-        over_pass(keep[keep.size() - 2], keep.back()) == over_pass(keep.back(), i);
+        turning(keep[keep.size() - 2], keep.back()) == turning(keep.back(), i);
       if (same_kind && std::abs(cross(a, b)) <= 1e-9 * a.norm() * b.norm() && a.dot(b) > 0.0) {
         keep.back() = i;  // the previous point lay on the straight from its predecessor to here
         continue;
@@ -366,11 +393,11 @@ Through driven_through(const Through & t, const StopLineParams & p)
     k = std::clamp<std::size_t>(k, 1, poly.pieces()) - 1;
     return poly.dir(k);
   };
-  for (const std::size_t i : keep) {
-    const double mid = d.sigma.empty() ? sigma[i] : 0.5 * (d.sigma.back() + sigma[i]);
-    const std::size_t before = d.path.pieces();
-    d.path.add(line[i], mid >= t.entry_s && mid <= t.exit_s);
-    if (d.path.pieces() > before) {
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    const std::size_t i = keep[k];
+    const double mid = k == 0 ? sigma[i] : 0.5 * (sigma[keep[k - 1]] + sigma[i]);
+    d.path.add(line[i], k > 0 ? turning(keep[k - 1], i) : kLane);
+    if (k > 0) {
       d.path.lane_dirs.push_back(polygon_dir(mid));
     }
     d.sigma.push_back(sigma[i]);
@@ -387,7 +414,7 @@ struct Sweep
   Vec2 centre;
   double radius{0.0};
   Vec2 dir;  // of the lane it runs on (Path::lane_dir), unit
-  bool connector{false};
+  char kind{kLane};
   double allowance_m{0.0};
   std::uint32_t in;
   std::uint32_t out;
@@ -415,8 +442,8 @@ std::vector<Sweep> sweeps_of(const Through & t, double w0, double w1, const Stop
     sw.centre = 0.5 * (path.at(k, a) + path.at(k, b));
     sw.radius = 0.5 * (b - a) + std::hypot(hl, hw);
     sw.dir = path.lane_dir(k);
-    sw.connector = path.connector[k] != 0;
-    sw.allowance_m = sw.connector ? t.allowance_m : 0.0;
+    sw.kind = path.connector[k];
+    sw.allowance_m = sw.kind == kConnector ? t.allowance_m : 0.0;
     sw.in = t.in;
     sw.out = t.out;
     out.push_back(std::move(sw));
@@ -462,7 +489,7 @@ double farthest_blocked(const Path & body, double origin_s, double sign, double 
     candidates.clear();
     for (const Sweep * sw : obstacles) {
       double margin = p.clearance_m + sw->allowance_m;
-      if (!sw->connector && std::abs(cross(lane_t, sw->dir)) <= kParallelSin) {
+      if (sw->kind != kConnector && std::abs(cross(lane_t, sw->dir)) <= kParallelSin) {
         margin = 0.0;
       }
       const Vec2 w = pa - sw->centre;
@@ -616,13 +643,13 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
         }
         Through t{in, out, {}, 0.0, 0.0, 0.0, {}, false, 0.0, 0.0};
         for (std::size_t k = 0; k + 1 < li.pts.size(); ++k) {
-          t.path.add(li.pts[k], false);
+          t.path.add(li.pts[k], kLane);
         }
         t.entry_s = t.path.s.back();
-        t.path.add(lo.pts[1], true);
+        t.path.add(lo.pts[1], kConnector);
         t.exit_s = t.path.s.back();
         for (std::size_t k = 2; k < lo.pts.size(); ++k) {
-          t.path.add(lo.pts[k], false);
+          t.path.add(lo.pts[k], kLane);
         }
         t.sigma = t.path.s;
         t.poly_entry_s = t.entry_s;
@@ -644,9 +671,21 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
         const TgEdge & ei = tg.edge(paths[i].in);
         const TgEdge & eo = tg.edge(paths[i].out);
         const bool u_turn = ei.street == eo.street && ei.forward != eo.forward;
-        if (!u_turn && !turns_in_a_loop(gg, tg, paths[i].in, paths[i].out)) {
-          paths.push_back(driven_through(paths[i], p));
+        if (u_turn || turns_in_a_loop(gg, tg, paths[i].in, paths[i].out)) {
+          continue;
         }
+        // The in-lane starts at the path's second point (after the extension), the out-lane
+        // ends at its last but one.
+        const Path & path = paths[i].path;
+        std::vector<PassSpan> neighbours;
+        if (tg.node(ei.from).is_crossroad()) {
+          neighbours.push_back({path.s[1], path.s[1]});
+        }
+        if (tg.node(eo.to).is_crossroad()) {
+          const double end = path.s[path.s.size() - 2];
+          neighbours.push_back({end, end});
+        }
+        paths.push_back(driven_through(paths[i], neighbours, p));
       }
     }
 
@@ -697,7 +736,7 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
           double & value = is_stop ? lim.stop_setback_m : lim.clear_advance_m;
           std::vector<const Sweep *> obstacles;
           for (const Sweep & sw : all) {
-            if ((is_stop ? sw.in : sw.out) != e && (sw.connector || !capped)) {
+            if ((is_stop ? sw.in : sw.out) != e && (sw.kind != kLane || !capped)) {
               obstacles.push_back(&sw);
             }
           }
@@ -717,13 +756,16 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
               continue;
             }
             const double o = is_stop ? t.entry_s : t.exit_s;
-            const double dr = farthest_blocked(t.path, o, sign, cap, obstacles, p);
+            // The cap on the driven line: where the polygon's measure reaches it.
+            const double cap_r = is_stop ? o - t.r_at(t.poly_entry_s - cap)
+                                         : t.r_at(t.poly_exit_s + cap) - o;
+            const double dr = farthest_blocked(t.path, o, sign, cap_r, obstacles, p);
             if (dr < 0.0) {
               continue;
             }
-            at_cap = at_cap || dr >= cap;
             const double dp =
               is_stop ? t.poly_entry_s - t.sigma_at(o - dr) : t.sigma_at(o + dr) - t.poly_exit_s;
+            at_cap = at_cap || dr >= cap_r || dp >= cap;
             d = std::max(d, std::min(dp, cap));
           }
           if (at_cap && !capped) {

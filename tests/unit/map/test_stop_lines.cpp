@@ -457,7 +457,7 @@ TEST(MapStopLines, KremsEveryStopLineAndClearingPoint)
   EXPECT_EQ(check.capped_stop, city.report().stop_lines_capped);
   // Capping is the exception, not the rule (short lanes between close nodes, and carriageways
   // that meet at a few degrees and overlap for tens of metres): 25 of 841 on the polygon alone,
-  // 43 since the stop lines hold for the lines cars drive too (StopLineParams::driven_lines).
+  // 47 since the stop lines hold for the lines cars drive too (StopLineParams::driven_lines).
   EXPECT_LT(check.capped_stop, check.stop_lines / 16);
   for (const double s : check.setbacks) {
     EXPECT_LE(s, city.stop_line_params().max_setback_m);

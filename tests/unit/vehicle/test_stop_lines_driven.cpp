@@ -7,14 +7,16 @@
 // leaving on another out-lane. On Krems a car standing at its stop line was touched by a car
 // turning right whose corridor cut the corner by 1 m (N = 100, seed 2, crossroad 16).
 //
-// Each path is the itinerary of its two lanes alone, so a corridor's shape near a crossroad
-// is the one a real trip gets wherever the lanes are longer than the corridor's street
-// anchors (16 m); capped stop lines and clearing points promise nothing and are skipped, and
-// so are U-turns and turn loops (StopLineParams::driven_lines: trips take neither). On the
-// polygon-only stop lines of session 25 the bodies touched in 540 of 13 967 pairs on Krems.
+// Each path is an itinerary of its two lanes, with the straightest lane before and after them
+// where those end at crossroads (the corridor near a crossroad depends on the ones next to it;
+// other trips through those may round their corners differently). Capped stop lines and
+// clearing points promise to clear the turns only and are skipped, and so are U-turns and turn loops
+// (StopLineParams::driven_lines: trips take neither).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,34 +58,88 @@ struct DrivenPath
   std::vector<Pose> poses;
 };
 
+core::Vec2 end_direction(const map::CityMap & city, std::uint32_t lane, bool at_end)
+{
+  const auto & ids = city.tg().edge(lane).gg_nodes;
+  const core::Vec2 a = city.gg().node(at_end ? ids[ids.size() - 2] : ids[0]).position;
+  const core::Vec2 b = city.gg().node(at_end ? ids.back() : ids[1]).position;
+  return (b - a).normalized();
+}
+
+bool taken_by_trips(const map::CityMap & city, std::uint32_t in, std::uint32_t out)
+{
+  const auto & tg = city.tg();
+  const bool u_turn =
+    tg.edge(in).street == tg.edge(out).street && tg.edge(in).forward != tg.edge(out).forward;
+  return !u_turn && !map::turns_in_a_loop(city.gg(), tg, in, out);
+}
+
+// The straightest lane a trip takes before `lane` (before = true) or after it, if its far
+// end is a crossroad: the corridor near a crossroad depends on the ones next to it.
+std::optional<std::uint32_t> straight_on(const map::CityMap & city, std::uint32_t lane, bool before)
+{
+  const auto & tg = city.tg();
+  const std::uint32_t node = before ? tg.edge(lane).from : tg.edge(lane).to;
+  if (!tg.node(node).is_crossroad()) {
+    return std::nullopt;
+  }
+  std::optional<std::uint32_t> best;
+  double best_dot = -2.0;
+  const core::Vec2 here = end_direction(city, lane, !before);
+  for (const std::uint32_t e : before ? tg.node(node).in_edges : tg.node(node).out_edges) {
+    if (!(before ? taken_by_trips(city, e, lane) : taken_by_trips(city, lane, e))) {
+      continue;
+    }
+    const double dot = end_direction(city, e, before).dot(here);
+    if (dot > best_dot) {
+      best_dot = dot;
+      best = e;
+    }
+  }
+  return best;
+}
+
 std::vector<DrivenPath> driven_paths(const map::CityMap & city, std::uint32_t v)
 {
   const auto & tg = city.tg();
   std::vector<DrivenPath> out;
   for (const std::uint32_t in : tg.node(v).in_edges) {
     for (const std::uint32_t o : tg.node(v).out_edges) {
-      const bool u_turn =
-        tg.edge(in).street == tg.edge(o).street && tg.edge(in).forward != tg.edge(o).forward;
-      if (u_turn || map::turns_in_a_loop(city.gg(), tg, in, o)) {
+      if (!taken_by_trips(city, in, o)) {
         continue;
       }
       map::Route route;
-      route.nodes = {tg.edge(in).from, v, tg.edge(o).to};
       route.edges = {in, o};
+      if (const auto pred = straight_on(city, in, true)) {
+        route.edges.insert(route.edges.begin(), *pred);
+      }
+      if (const auto succ = straight_on(city, o, false)) {
+        route.edges.push_back(*succ);
+      }
+      route.nodes = {tg.edge(route.edges.front()).from};
+      for (const std::uint32_t e : route.edges) {
+        route.nodes.push_back(tg.edge(e).to);
+      }
       const map::Itinerary it(city, route);
-      if (it.crossroads().empty()) {
+      const auto pass = std::find_if(it.crossroads().begin(), it.crossroads().end(),
+                                     [&](const auto & c) { return c.node == v && c.in_edge == in; });
+      if (pass == it.crossroads().end()) {
         continue;
       }
-      const auto & pass = it.crossroads().front();
       const tiji::Corridor corridor = vehicle_corridor(it, city.stop_line_params());
-      DrivenPath p{in, o, pass.stop_s_m, pass.clear_s_m,
+      DrivenPath p{in, o, pass->stop_s_m, pass->clear_s_m,
                    city.crossroad_limits(in).stop_capped, city.crossroad_limits(o).clear_capped, {}};
+      // Only around this crossroad: what a stop line or clearing point can reach.
+      const double lo = pass->stop_s_m - 30.0;
+      const double hi = pass->clear_s_m + 30.0;
       double s_prev = 0.0;
       for (double cs = 0.0; cs <= corridor.length_m(); cs += kStepM) {
         const core::Vec2 c = corridor.position(cs);
         const double s = it.project(c, s_prev - 2.0, s_prev + 10.0);
         s_prev = s;
-        p.poses.push_back({c, corridor.heading_rad(cs), s});
+        if (s >= lo && s <= hi) {
+          p.poses.push_back({c, corridor.heading_rad(cs), s});
+        }
       }
       out.push_back(std::move(p));
     }
@@ -200,8 +256,17 @@ std::vector<Violation> check_city(const map::CityMap & city, const char * name)
                 violations.begin(), violations.end(),
                 [&](const Violation & x) { return all_long(city, x); })),
               kLongLaneM, broken(city, violations), kToleranceM);
-  for (std::size_t i = 0; i < violations.size() && i < 12; ++i) {
-    const Violation & x = violations[i];
+  // Every one on long lanes, then a few of the others.
+  std::vector<Violation> shown;
+  std::copy_if(violations.begin(), violations.end(), std::back_inserter(shown),
+               [&](const Violation & x) { return all_long(city, x); });
+  for (std::size_t i = 0, others = 0; i < violations.size() && others < 8; ++i) {
+    if (!all_long(city, violations[i])) {
+      shown.push_back(violations[i]);
+      ++others;
+    }
+  }
+  for (const Violation & x : shown) {
     const auto & tg = city.tg();
     std::printf("  crossroad %u: standing %u->%u at its %s, crossing %u->%u (lanes %.1f %.1f / %.1f %.1f m), depth >= %.2f m\n", x.node,
                 x.standing_in, x.standing_out, x.at_stop_line ? "stop line" : "clearing point",
