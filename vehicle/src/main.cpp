@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <optional>
+#include <tuple>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -270,6 +272,9 @@ int run_vehicle(const config::Config & cfg)
   double next_state_s = -1e300;
   std::uint32_t platoon_leader = wire::kNone;
   double late_leader_logged_s = -1e300;
+  // Who held us last, and where: logged when that changes (not each time the same car holds us
+  // again at the same place, which it may do every other step while the two cars creep).
+  std::tuple<std::uint32_t, std::uint32_t, long> held_by_logged{wire::kNone, wire::kNone, 0};
   RefusalLog refusals;
   double last_s = ticker.next();
   const double control_period = 1.0 / cfg.get_double("vehicle.control_rate_hz");
@@ -434,6 +439,20 @@ int run_vehicle(const config::Config & cfg)
       spdlog::warn("t={:.1f} s: vehicle {} found {:.1f} m ahead in our lane, inside our stopping "
                    "distance {:.1f} m at {:.1f} m/s (its states heard for {:.1f} s)", l.t_s, l.id,
                    l.gap_m, l.stop_m, l.v_mps, l.heard_for_s);
+    }
+    if (const auto & h = onboard.held_by()) {
+      const std::tuple<std::uint32_t, std::uint32_t, long> key{h->vehicle_id, h->crossroad_id,
+                                                               std::lround(h->hold_s_m)};
+      if (key != held_by_logged) {
+        held_by_logged = key;
+        if (h->crossroad_id != wire::kNone) {
+          spdlog::info("t={:.1f} s: gives way to vehicle {} at crossroad {} (stop point s={:.1f} m)",
+                       now, h->vehicle_id, h->crossroad_id, h->hold_s_m);
+        } else {
+          spdlog::info("t={:.1f} s: holds before a lane exit (s={:.1f} m) for vehicle {}, which is "
+                       "in or coming into its sweep", now, h->hold_s_m, h->vehicle_id);
+        }
+      }
     }
     if (onboard.platooning().leader_id() != platoon_leader) {
       platoon_leader = onboard.platooning().leader_id();

@@ -471,7 +471,8 @@ std::vector<kinematics::PlacedFootprint> Onboard::predicted_bodies(const traffic
   return out;
 }
 
-bool Onboard::lane_exit_clear(const LaneExitGuard & guard, double now_s, const std::optional<Leader> & lead)
+std::optional<std::uint32_t> Onboard::lane_exit_blocker(const LaneExitGuard & guard, double now_s,
+                                                        const std::optional<Leader> & lead)
 {
   // How long we are there at most: to the stretch's end at its turn bound, slowed by half
   // again, plus a margin (a car that holds starts from standstill).
@@ -526,12 +527,12 @@ bool Onboard::lane_exit_clear(const LaneExitGuard & guard, double now_s, const s
       }
       for (const auto & ours : guard.sweep) {
         if (kinematics::footprints_overlap(ours, theirs, kLaneExitClearanceM)) {
-          return false;
+          return id;
         }
       }
     }
   }
-  return true;
+  return std::nullopt;
 }
 
 std::vector<Onboard::Pass> Onboard::make_passes() const
@@ -972,8 +973,9 @@ double Onboard::stop_law(double stop_s, double dt_s) const
   return std::sqrt(2.0 * params_.plan_brake_fraction * params_.a_max_mps2 * room);
 }
 
-bool Onboard::others_inside_or_coming(const Pass & pass, double now_s, double my_clear_s,
-                                      const std::optional<Leader> & lead) const
+std::optional<std::uint32_t> Onboard::others_inside_or_coming(const Pass & pass, double now_s,
+                                                              double my_clear_s,
+                                                              const std::optional<Leader> & lead) const
 {
   const double my_arrive_s = priority::fastest_travel(std::max(0.0, pass.where.entry_s_m - front()),
                                                       v_, trip_.v_max_mps, params_.a_max_mps2)
@@ -1005,7 +1007,7 @@ bool Onboard::others_inside_or_coming(const Pass & pass, double now_s, double my
     if (a->inside) {
       // The car we follow through the crossroad is no conflict: we keep our gap to it.
       if (!(lead && lead->id == id)) {
-        return true;
+        return id;
       }
       continue;
     }
@@ -1019,7 +1021,7 @@ bool Onboard::others_inside_or_coming(const Pass & pass, double now_s, double my
     if (!trip_.dynamic_obstacle) {
       // Agents always give way to uncontrolled vehicles (thesis: dynamic obstacles first).
       if (v.dynamic_obstacle()) {
-        return true;
+        return id;
       }
       continue;  // other agents: the owner's slots keep us apart
     }
@@ -1029,7 +1031,7 @@ bool Onboard::others_inside_or_coming(const Pass & pass, double now_s, double my
       const double stop_m = kinematics::braking_distance(a->v_mps, a_max) + 0.5 * a->v_mps + 2.0;
       if (v.state->crossroad_id == pass.where.node && a->v_mps > 0.5 &&
           a->front_to_entry_m <= stop_m) {
-        return true;
+        return id;
       }
       continue;
     }
@@ -1037,14 +1039,22 @@ bool Onboard::others_inside_or_coming(const Pass & pass, double now_s, double my
     // so two that wait for each other always agree who goes.
     const bool near_tie = std::abs(their_arrive_s - my_arrive_s) < 0.5;
     if (near_tie ? id < trip_.vehicle_id : their_arrive_s < my_arrive_s) {
-      return true;
+      return id;
     }
   }
-  return false;
+  return std::nullopt;
 }
 
-bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const
+bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead,
+                        std::optional<std::uint32_t> * gives_way_to) const
 {
+  auto nobody_in_the_way = [&](double clear_s) {
+    const std::optional<std::uint32_t> other = others_inside_or_coming(pass, now_s, clear_s, lead);
+    if (gives_way_to != nullptr) {
+      *gives_way_to = other;
+    }
+    return !other;
+  };
   const double clear_s = clear_time_s(pass);
   // Do not block the box: there must be room for the whole car beyond the exit.
   if (lead && lead->rear_s < pass.where.exit_s_m + params_.length_m + params_.min_gap_m &&
@@ -1052,7 +1062,7 @@ bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Lea
     return false;
   }
   if (trip_.dynamic_obstacle) {
-    return !others_inside_or_coming(pass, now_s, clear_s, lead);
+    return nobody_in_the_way(clear_s);
   }
   if (!pass.slot) {
     return false;
@@ -1072,7 +1082,7 @@ bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Lea
   if (now_s + clear_s > slot.t_exit_s) {
     return false;
   }
-  return !others_inside_or_coming(pass, now_s, clear_s, lead);
+  return nobody_in_the_way(clear_s);
 }
 
 void Onboard::release(Pass & pass, double now_s)
@@ -1140,6 +1150,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   // front is at the hold: a sweep found clear from 20 m back is stale once the car has waited
   // behind its leader. Only a car that can no longer stop before the hold keeps going.
   std::set<std::uint32_t> held_at_passes;
+  held_by_.reset();
   const double rear_axle_s = rear() + params_.rear_axle_offset_m;
   for (LaneExitGuard & g : lane_exit_guards_) {
     if (g.committed || g.s_end_m < rear_axle_s) {
@@ -1153,7 +1164,8 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
     if (room > brake_m + v_ * dt_s + 2.0) {
       continue;
     }
-    const bool clear = lane_exit_clear(g, now_s, lead);
+    const std::optional<std::uint32_t> blocker = lane_exit_blocker(g, now_s, lead);
+    const bool clear = !blocker;
     const bool can_stop = room - v_ * dt_s >= kinematics::braking_distance(v_, params_.a_max_mps2);
     if (clear || (g.cleared && !can_stop)) {
       g.cleared = true;
@@ -1166,6 +1178,9 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
       ++counters_.lane_exit_waits;
     }
     v_target = std::min(v_target, stop_law(g.hold_front_s, dt_s));
+    if (!held_by_) {
+      held_by_ = HeldBy{*blocker, wire::kNone, g.hold_front_s};
+    }
     if (g.hold_at_pass != wire::kNone) {
       held_at_passes.insert(g.hold_at_pass);
     }
@@ -1178,7 +1193,15 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
     const bool deciding = room_to(stop_s) <= brake_m + v_ * dt_s + 2.0;
     const std::vector<Pass *> together = decided_with(*pass, dt_s);
     const bool enter = deciding && std::all_of(together.begin(), together.end(), [&](const Pass * p) {
-      return held_at_passes.count(p->where.node) == 0 && may_enter(*p, now_s, lead);
+      if (held_at_passes.count(p->where.node) > 0) {
+        return false;
+      }
+      std::optional<std::uint32_t> gives_way_to;
+      const bool may = may_enter(*p, now_s, lead, &gives_way_to);
+      if (gives_way_to && !held_by_) {
+        held_by_ = HeldBy{*gives_way_to, p->where.node, stop_s};
+      }
+      return may;
     });
     if (enter) {
       for (Pass * p : together) {

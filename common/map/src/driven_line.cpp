@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "coopnav/core/angles.hpp"
@@ -317,6 +318,36 @@ double crossroad_weight(const std::vector<PassSpan> & passes, double s, double a
     weight = std::max(weight, std::clamp(1.0 - outside / std::max(apron_m, 1e-6), 0.0, 1.0));
   }
   return weight;
+}
+
+std::vector<PolygonProjection> project_forward(const std::vector<core::Vec2> & line,
+                                               const std::vector<core::Vec2> & points,
+                                               const std::vector<double> & s, double s_from_m)
+{
+  std::size_t seg = 0;
+  while (seg + 2 < s.size() && s[seg + 1] <= s_from_m) {
+    ++seg;
+  }
+  std::vector<PolygonProjection> out;
+  out.reserve(line.size());
+  for (const core::Vec2 & q : line) {
+    PolygonProjection best{s.empty() ? 0.0 : s[seg], std::numeric_limits<double>::infinity()};
+    std::size_t best_seg = seg;
+    double walked = 0.0;  // beyond the previous match's segment, however long that one is
+    for (std::size_t j = seg; j + 1 < points.size() && walked < 40.0; ++j) {
+      const core::Vec2 ab = points[j + 1] - points[j];
+      const double t = std::clamp((q - points[j]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+      const double d = (points[j] + t * ab - q).norm();
+      if (d < best.off_m) {
+        best = {s[j] + t * (s[j + 1] - s[j]), d};
+        best_seg = j;
+      }
+      walked += j > seg ? ab.norm() : 0.0;
+    }
+    seg = best_seg;
+    out.push_back(best);
+  }
+  return out;
 }
 
 std::vector<core::Vec2> driven_line(const std::vector<core::Vec2> & points,

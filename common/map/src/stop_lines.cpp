@@ -332,30 +332,12 @@ Through driven_through(const Through & t, const std::vector<PassSpan> & neighbou
   std::vector<PassSpan> passes = neighbours;
   passes.push_back({t.entry_s, t.exit_s});
   const std::vector<Vec2> line = driven_line(poly.pts, poly.s, passes, rounding);
-  // Polygon arc length of each point (the closest polygon point, searched forward), and how
-  // far off the polygon the point is.
+  // Polygon arc length of each point, never going back, and how far off the polygon it is.
   std::vector<double> sigma;
   std::vector<double> off;
-  std::size_t seg = 0;
-  for (const Vec2 & q : line) {
-    double best = std::numeric_limits<double>::infinity();
-    double best_s = poly.s[seg];
-    std::size_t best_seg = seg;
-    const double from = sigma.empty() ? poly.s.front() : sigma.back();
-    for (std::size_t j = seg; j < poly.pieces() && poly.s[j] < from + 40.0; ++j) {
-      const Vec2 ab = poly.pts[j + 1] - poly.pts[j];
-      const double u = std::clamp((q - poly.pts[j]).dot(ab) / std::max(ab.squaredNorm(), 1e-12),
-                                  0.0, 1.0);
-      const double d = (poly.pts[j] + u * ab - q).norm();
-      if (d < best) {
-        best = d;
-        best_s = poly.s[j] + u * (poly.s[j + 1] - poly.s[j]);
-        best_seg = j;
-      }
-    }
-    seg = best_seg;
-    sigma.push_back(sigma.empty() ? best_s : std::max(best_s, sigma.back()));
-    off.push_back(best);
+  for (const PolygonProjection & q : project_forward(line, poly.pts, poly.s, poly.s.front())) {
+    sigma.push_back(sigma.empty() ? q.s_m : std::max(q.s_m, sigma.back()));
+    off.push_back(q.off_m);
   }
   // A piece over the pass is a connector; one off the lanes before the entry or after the exit
   // (a turn's arc cutting the corner) a turn off the lane.

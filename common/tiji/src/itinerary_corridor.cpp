@@ -25,40 +25,6 @@ std::vector<map::PassSpan> passes_of(const map::Itinerary & it)
   return out;
 }
 
-// Arc length on the itinerary of each point: the closest point, searched forward from the
-// previous match (the itinerary may pass the same place twice).
-std::vector<double> arc_lengths_on(const Points & pts, const map::Itinerary & it, double s_from)
-{
-  const auto & ip = it.points();
-  const auto & is = it.arc_lengths();
-  std::size_t seg = 0;
-  while (seg + 2 < is.size() && is[seg + 1] <= s_from) {
-    ++seg;
-  }
-  std::vector<double> out;
-  out.reserve(pts.size());
-  for (const core::Vec2 & q : pts) {
-    double best = 1e18;
-    double best_s = is[seg];
-    std::size_t best_seg = seg;
-    double walked = 0.0;  // beyond the previous match's segment, however long that one is
-    for (std::size_t j = seg; j + 1 < ip.size() && walked < 40.0; ++j) {
-      const core::Vec2 ab = ip[j + 1] - ip[j];
-      const double t = std::clamp((q - ip[j]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-      const double d = (ip[j] + t * ab - q).norm();
-      if (d < best) {
-        best = d;
-        best_s = is[j] + t * (is[j + 1] - is[j]);
-        best_seg = j;
-      }
-      walked += j > seg ? ab.norm() : 0.0;
-    }
-    seg = best_seg;
-    out.push_back(best_s);
-  }
-  return out;
-}
-
 // Full extra width over the pass and its aprons, tapering to none (a kerb does not step).
 std::vector<double> widths_along(const Points & pts, const map::Itinerary & it, double s_from,
                                  const CorridorOptions & o)
@@ -66,9 +32,9 @@ std::vector<double> widths_along(const Points & pts, const map::Itinerary & it, 
   const std::vector<map::PassSpan> passes = passes_of(it);
   std::vector<double> out;
   out.reserve(pts.size());
-  for (const double s : arc_lengths_on(pts, it, s_from)) {
-    out.push_back(it.lane_width_m(s) + o.crossroad_extra_width_m *
-                                         map::crossroad_weight(passes, s, o.crossroad_apron_m));
+  for (const auto & q : map::project_forward(pts, it.points(), it.arc_lengths(), s_from)) {
+    out.push_back(it.lane_width_m(q.s_m) + o.crossroad_extra_width_m *
+                                             map::crossroad_weight(passes, q.s_m, o.crossroad_apron_m));
   }
   return out;
 }

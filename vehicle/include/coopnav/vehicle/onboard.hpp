@@ -267,6 +267,16 @@ public:
     double heard_for_s{0.0}; ///< since its states (re)appeared in our traffic picture
   };
   const std::optional<LateLeader> & late_leader() const { return late_leader_; }
+  /// The car another car holds back at the last step, and where: what a standoff is made of
+  /// (each of two cars held by the other), so the process logs it when it changes.
+  struct HeldBy
+  {
+    std::uint32_t vehicle_id{0};
+    std::uint32_t crossroad_id{wire::kNone};  ///< giving way before this crossroad's stop line,
+                                              ///< or kNone: holding before a lane exit
+    double hold_s_m{0.0};                     ///< where our front holds [m of itinerary]
+  };
+  const std::optional<HeldBy> & held_by() const { return held_by_; }
   /// The latest order refused because its sender did not own the crossroad as far as we knew
   /// (counted in orders_rejected), with what our ownership table held for that crossroad.
   struct RefusedOrder
@@ -445,7 +455,9 @@ private:
   double itinerary_s_of(double corridor_s_m) const;
   /// Its inverse: the corridor arc length where the corridor reaches itinerary arc length s.
   double corridor_s_of(double s_m) const;
-  bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead) const;
+  /// `gives_way_to`, if given, is set to the car we give way to when that is why not.
+  bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead,
+                 std::optional<std::uint32_t> * gives_way_to = nullptr) const;
   /// `open` and the passes after it whose stop points the car could no longer stop before
   /// once committed to `open` at its speed now, and the one after `open` if its stop point is
   /// less than a car length past `open`'s entry along the corridor: decided together.
@@ -459,7 +471,9 @@ private:
   /// Nobody (but the cars of our own lanes) is in the guard's sweep or will come into it while
   /// we are there; a standing car counts as coming only if it goes first (a dynamic obstacle
   /// before an agent, else the lower id), so two cars that wait for each other agree who goes.
-  bool lane_exit_clear(const LaneExitGuard & guard, double now_s, const std::optional<Leader> & lead);
+  /// Returns the first car found in the way, or nothing if clear.
+  std::optional<std::uint32_t> lane_exit_blocker(const LaneExitGuard & guard, double now_s,
+                                                 const std::optional<Leader> & lead);
   /// Body poses of `known` along its itinerary (or straight on, if its route is unknown) from
   /// where it is now over reach_m, or until it turns into one of `our_lanes`.
   std::vector<kinematics::PlacedFootprint> predicted_bodies(const traffic::KnownVehicle & known,
@@ -482,8 +496,10 @@ private:
   bool dodge_window_clear(double range_m) const;
   /// Makes `trajectory` (starting now) the plan the car executes.
   void install_plan(kinematics::Trajectory trajectory, double now_s, bool success, bool fixed);
-  bool others_inside_or_coming(const Pass & pass, double now_s, double my_clear_s,
-                               const std::optional<Leader> & lead) const;
+  /// The car inside the region, or coming, that we give way to at `pass`, if any.
+  std::optional<std::uint32_t> others_inside_or_coming(const Pass & pass, double now_s,
+                                                       double my_clear_s,
+                                                       const std::optional<Leader> & lead) const;
   void release(Pass & pass, double now_s);
 
   const map::CityMap & city_;
@@ -507,6 +523,7 @@ private:
   std::uint32_t last_leader_id_{wire::kNone};
   bool hold_departure_{false};
   std::optional<LateLeader> late_leader_;
+  std::optional<HeldBy> held_by_;
   std::optional<RefusedOrder> refused_order_;
   std::optional<Unheard> unheard_;
   std::vector<wire::Release> releases_;

@@ -73,6 +73,22 @@ std::vector<core::Vec2> driven_line(const std::vector<core::Vec2> & points,
                                     const std::vector<PassSpan> & passes,
                                     const RoundingOptions & options);
 
+/// Where a point of a line lies on a polygon: its closest polygon point's arc length, and how
+/// far off the polygon it is.
+struct PolygonProjection
+{
+  double s_m;
+  double off_m;
+};
+
+/// Each of `line` projected on the polygon (`points`, arc lengths `s`): the closest point,
+/// searched forward from the previous point's match over the next 40 m of polygon (a polygon
+/// may pass the same place twice, as a trip turning round does), starting at arc length
+/// `s_from_m`.
+std::vector<PolygonProjection> project_forward(const std::vector<core::Vec2> & line,
+                                               const std::vector<core::Vec2> & points,
+                                               const std::vector<double> & s, double s_from_m);
+
 /// 1 over a pass and its aprons, tapering to 0 over the next apron length (how much of a
 /// junction's width is there at arc length s).
 double crossroad_weight(const std::vector<PassSpan> & passes, double s_m, double apron_m);
