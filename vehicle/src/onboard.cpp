@@ -174,6 +174,24 @@ double percentile(std::vector<T> v, double q)
   return v[k];
 }
 
+// The corridor arc length where a corridor reaches itinerary arc length s, from its table of
+// itinerary arc lengths every kTableStepM (tiji::itinerary_s_along, non-decreasing): the first
+// corridor point that has reached s.
+double corridor_s_in(const std::vector<double> & table, double s_m)
+{
+  const auto it = std::lower_bound(table.begin(), table.end(), s_m);
+  if (it == table.begin()) {
+    return 0.0;
+  }
+  if (it == table.end()) {
+    return static_cast<double>(table.size() - 1) * kTableStepM;
+  }
+  const auto j = static_cast<std::size_t>(it - table.begin());
+  const double span = table[j] - table[j - 1];
+  const double f = span > 1e-9 ? (s_m - table[j - 1]) / span : 1.0;
+  return (static_cast<double>(j - 1) + f) * kTableStepM;
+}
+
 }  // namespace
 
 tiji::Corridor vehicle_corridor(const map::Itinerary & itinerary, const map::StopLineParams & lines)
@@ -311,6 +329,24 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     // own lane exits here (a narrow bend has room for one car: the two cars that meet there
     // must each wait outside the other's sweep, or both would wait for ever).
     const std::vector<kinematics::PlacedFootprint> beside = swept_beside(exit, body);
+    // ... and of our own sweep where it comes back (a turn loop's way out runs beside, or
+    // across, the lane it came in by): a car that follows another into a dead end waits where
+    // the leader's loop does not reach (Krems 431, seed 5: it stood 4 m before its loop, in
+    // the way of the leader coming out).
+    // Its way back into the lane counts too: the car is back within its lane's margin there,
+    // not yet on its centre (at 431, 0.7 m off it, 2 m past the stretch).
+    g.sweep = tiji::bodies_along(corridor, exit, body, kTableStepM);
+    auto clear_of_own_sweep = [&](const kinematics::PlacedFootprint & here, double cs) {
+      const double to = std::min(corridor.length_m(), exit.cs_end_m + 2.0 * params_.length_m);
+      for (double cs_j = cs + params_.length_m + 1.0; cs_j <= to; cs_j += kTableStepM) {
+        const core::Vec2 p = corridor.position(cs_j);
+        if (kinematics::footprints_overlap(here, {body, p.x(), p.y(), corridor.heading_rad(cs_j)},
+                                           kLaneExitClearanceM)) {
+          return false;
+        }
+      }
+      return true;
+    };
     // ... and before the corridor starts to turn: a car that stops in a turn tighter than it
     // can take stands where its plan put it, not on the corridor's arc. Clear of the lanes
     // beside matters more than straight: where nothing within reach is both, the first clear
@@ -319,10 +355,17 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     std::optional<double> cs_clear;
     std::optional<double> cs_both;
     const double cs_back = std::max(0.0, exit.cs_begin_m - kLaneExitHoldBackM);
+    // A sweep that comes back near itself (a loop): cars ahead of us on it are not kept apart
+    // by following them, since its way out passes where we are on its way in.
+    for (double cs = std::max(0.0, exit.cs_begin_m - 1.0); cs <= exit.cs_end_m && !g.comes_back;
+         cs += kTableStepM) {
+      const core::Vec2 p = corridor.position(cs);
+      g.comes_back = !clear_of_own_sweep({body, p.x(), p.y(), corridor.heading_rad(cs)}, cs);
+    }
     for (double cs = exit.cs_begin_m; cs >= cs_back && !cs_both; cs -= kTableStepM) {
       const core::Vec2 p = corridor.position(cs);
       const kinematics::PlacedFootprint here{body, p.x(), p.y(), corridor.heading_rad(cs)};
-      const bool clear = std::none_of(beside.begin(), beside.end(), [&](const auto & b) {
+      const bool clear = clear_of_own_sweep(here, cs) && std::none_of(beside.begin(), beside.end(), [&](const auto & b) {
         return kinematics::footprints_overlap(here, b, kLaneExitClearanceM + kLaneExitTrackingM);
       });
       const bool straight =
@@ -346,7 +389,6 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     for (double s = g.s_begin_m; s <= g.s_end_m + params_.length_m; s += kTableStepM) {
       g.v_limit_mps = std::min(g.v_limit_mps, turn_speed_mps(s));
     }
-    g.sweep = tiji::bodies_along(corridor, exit, body, kTableStepM);
     core::Vec2 lo{1e18, 1e18};
     core::Vec2 hi{-1e18, -1e18};
     for (const auto & b : g.sweep) {
@@ -409,7 +451,7 @@ std::vector<kinematics::PlacedFootprint> Onboard::predicted_bodies(const traffic
   const kinematics::Footprint body{st.length_m, st.width_m, 0.5 * st.length_m};
   // Where it says it is, first: a car stopped in its own lane exit is not on its lane's line.
   std::vector<kinematics::PlacedFootprint> out{{body, st.x_m, st.y_m, st.theta_rad}};
-  const map::Itinerary * theirs = nullptr;
+  const TheirItinerary * theirs = nullptr;
   if (known.route && known.route->route_seq == st.route_seq) {
     auto it = their_itineraries_.find(st.vehicle_id);
     if (it == their_itineraries_.end() || it->second.route_seq != st.route_seq) {
@@ -428,37 +470,61 @@ std::vector<kinematics::PlacedFootprint> Onboard::predicted_bodies(const traffic
           route.edges.push_back(e);
           route.nodes.push_back(tg.edge(e).to);
         }
-        it = their_itineraries_.insert_or_assign(st.vehicle_id, TheirItinerary{st.route_seq, map::Itinerary(city_, route)}).first;
+        TheirItinerary their{st.route_seq, map::Itinerary(city_, route), std::nullopt, {}};
+        if (their.itinerary.points().size() >= 2) {
+          their.corridor = vehicle_corridor(their.itinerary, city_.stop_line_params());
+          their.itinerary_s = tiji::itinerary_s_along(*their.corridor, their.itinerary, kTableStepM);
+        }
+        it = their_itineraries_.insert_or_assign(st.vehicle_id, std::move(their)).first;
       } else {
         their_itineraries_.erase(st.vehicle_id);
         it = their_itineraries_.end();
       }
     }
     if (it != their_itineraries_.end()) {
-      theirs = &it->second.itinerary;
+      theirs = &it->second;
     }
   }
   const double age = std::clamp(now_s - st.stamp_s, 0.0, kLaneExitExtrapolateS);
   const double moved = st.v_mps * age;
   const double reach = std::clamp(reach_m, 0.0, kLaneExitReachM);
   if (theirs != nullptr && std::isfinite(st.s_m)) {
-    const double s0 = std::clamp(st.s_m + moved, 0.0, theirs->length_m());
+    const map::Itinerary & route = theirs->itinerary;
+    const double s0 = std::clamp(st.s_m + moved, 0.0, route.length_m());
     // Where it turns into one of our lanes it goes our way ahead of us: from there the car
     // following law keeps us apart, as from the cars already on them.
-    double s_end = std::min(s0 + reach, theirs->length_m());
-    for (const auto & lane : theirs->lanes()) {
+    double s_end = std::min(s0 + reach, route.length_m());
+    for (const auto & lane : route.lanes()) {
       if (lane.end_s_m > s0 && lane.begin_s_m < s_end && our_lanes.count(lane.tg_edge) > 0) {
         s_end = std::max(s0, lane.begin_s_m);
         break;
       }
     }
-    for (double d = 0.0; s0 + d <= s_end + 1e-9; d += 1.0) {
-      const double s = std::min(s0 + d, theirs->length_m());
-      const core::Vec2 p = theirs->position(s);
-      out.push_back({body, p.x(), p.y(), theirs->heading_rad(s)});
-      if (s >= theirs->length_m()) {
-        break;
+    if (!theirs->corridor) {
+      for (double d = 0.0; s0 + d <= s_end + 1e-9; d += 1.0) {
+        const double s = std::min(s0 + d, route.length_m());
+        const core::Vec2 p = route.position(s);
+        out.push_back({body, p.x(), p.y(), route.heading_rad(s)});
+        if (s >= route.length_m()) {
+          break;
+        }
       }
+      return out;
+    }
+    // On the line it drives, not on its lanes' polygon: near a corner the two are up to a
+    // couple of metres apart (Krems 139: an agent standing at its stop line was 1.5 m from
+    // its polygon pose, which a dynamic obstacle's lane-exit sweep touched; the obstacle held
+    // for good, and the agent gave way to it). The corridor is its rear axle's path; the
+    // states' s is the body centre's, which is `ahead` further on.
+    const tiji::Corridor & corridor = *theirs->corridor;
+    const double rear_offset = std::clamp(params_.rear_axle_offset_m, 0.0, 0.5 * st.length_m);
+    const double ahead = 0.5 * st.length_m - rear_offset;
+    const kinematics::Footprint on_axle{st.length_m, st.width_m, rear_offset};
+    const double cs0 = std::max(0.0, corridor_s_in(theirs->itinerary_s, s0) - ahead);
+    const double cs_end = std::max(cs0, corridor_s_in(theirs->itinerary_s, s_end) - ahead);
+    for (double cs = cs0; cs <= cs_end + 1e-9; cs += 1.0) {
+      const core::Vec2 p = corridor.position(cs);
+      out.push_back({on_axle, p.x(), p.y(), corridor.heading_rad(cs)});
     }
     return out;
   }
@@ -493,14 +559,30 @@ std::optional<std::uint32_t> Onboard::lane_exit_blocker(const LaneExitGuard & gu
   for (auto it = their_itineraries_.begin(); it != their_itineraries_.end();) {
     it = picture_.find(it->first) ? std::next(it) : their_itineraries_.erase(it);
   }
+  static const std::set<std::uint32_t> kNoLanes;
+  const core::Vec2 heading{std::cos(car_.theta_rad), std::sin(car_.theta_rad)};
   for (const auto & [id, known] : picture_.vehicles()) {
-    if (id == trip_.vehicle_id || !known.on_road() || now_s - known.received_s > kBoxMemoryS ||
-        (lead && lead->id == id) || our_lanes.count(known.state->tg_edge) > 0) {
+    if (id == trip_.vehicle_id || !known.on_road() || now_s - known.received_s > kBoxMemoryS) {
       continue;
     }
     const wire::VehicleState & st = *known.state;
-    if (!std::isfinite(st.x_m) || !std::isfinite(st.y_m) || !std::isfinite(st.v_mps)) {
+    if (!std::isfinite(st.x_m) || !std::isfinite(st.y_m) || !std::isfinite(st.v_mps) ||
+        !std::isfinite(st.theta_rad)) {
       continue;  // the picture keeps only checked samples; this guards our own arithmetic
+    }
+    // ... but only while they go our way. One on our lanes that heads against us has turned
+    // round at the dead end we drive to, or is turning round there: no car-following law
+    // keeps us apart (neither is the other's leader), and its loop sweeps both lanes of the
+    // stub (Krems 431, seed 5: an uncontrolled car that followed an agent into a dead end
+    // drove into the agent coming out of its loop). It is checked like any other car, over
+    // its whole reach (our lanes are not our way for it).
+    // Over a loop (guard.comes_back) only the cars behind us are: its way out passes where
+    // those ahead of us on its way in are, so we go in once they are out of it.
+    const bool on_our_lanes = our_lanes.count(st.tg_edge) > 0;
+    const bool our_way = std::abs(core::wrap_angle(st.theta_rad - car_.theta_rad)) < kSameLaneHeadingRad;
+    const bool behind = (core::Vec2{st.x_m, st.y_m} - car_.position()).dot(heading) < 0.0;
+    if ((on_our_lanes || (lead && lead->id == id)) && our_way && (behind || !guard.comes_back)) {
+      continue;
     }
     double reach = 0.0;
     if (st.v_mps > kLaneExitStandingMps) {
@@ -519,7 +601,7 @@ std::optional<std::uint32_t> Onboard::lane_exit_blocker(const LaneExitGuard & gu
     if (far > guard.radius_m + std::min(reach, kLaneExitReachM) + st.v_mps * kLaneExitExtrapolateS + 10.0) {
       continue;
     }
-    for (const auto & theirs : predicted_bodies(known, now_s, reach, our_lanes)) {
+    for (const auto & theirs : predicted_bodies(known, now_s, reach, on_our_lanes ? kNoLanes : our_lanes)) {
       const double reach_m = 0.5 * std::hypot(theirs.body.length_m, theirs.body.width_m) +
                              guard.radius_m + 2.0 * kLaneExitClearanceM;
       if (std::hypot(theirs.x_m - guard.centre.x(), theirs.y_m - guard.centre.y()) > reach_m) {
@@ -562,22 +644,7 @@ double Onboard::turn_speed_mps(double s_m) const
   return std::min(turn_speed_table_[i], turn_speed_table_[j]);
 }
 
-double Onboard::corridor_s_of(double s_m) const
-{
-  // itinerary_s_table_ is non-decreasing: the first corridor point that has reached s.
-  const auto & t = itinerary_s_table_;
-  const auto it = std::lower_bound(t.begin(), t.end(), s_m);
-  if (it == t.begin()) {
-    return 0.0;
-  }
-  if (it == t.end()) {
-    return static_cast<double>(t.size() - 1) * kTableStepM;
-  }
-  const auto j = static_cast<std::size_t>(it - t.begin());
-  const double span = t[j] - t[j - 1];
-  const double f = span > 1e-9 ? (s_m - t[j - 1]) / span : 1.0;
-  return (static_cast<double>(j - 1) + f) * kTableStepM;
-}
+double Onboard::corridor_s_of(double s_m) const { return corridor_s_in(itinerary_s_table_, s_m); }
 
 double Onboard::itinerary_s_of(double corridor_s_m) const
 {

@@ -375,16 +375,20 @@ private:
     core::Vec2 centre;        ///< of the sweep's bounding circle
     double radius_m{0.0};
     bool hold_clear{true};    ///< the hold is clear of the lanes' beside sweeps
+    bool comes_back{false};   ///< the sweep passes near itself again (a turn loop)
     bool cleared{false};      ///< found clear at the last decision
     bool committed{false};    ///< decided for good (clear at the hold, or past it)
     bool waited{false};
   };
-  /// Another car's itinerary, built from its route announcement (route_seq) to predict where
-  /// it drives.
+  /// Another car's itinerary, built from its route announcement (route_seq), and the corridor
+  /// it drives along it (vehicle_corridor, as every car of the city builds its own), to
+  /// predict where it drives.
   struct TheirItinerary
   {
     std::uint32_t route_seq{0};
     map::Itinerary itinerary;
+    std::optional<tiji::Corridor> corridor;  ///< none if it cannot be built: the polygon then
+    std::vector<double> itinerary_s;         ///< tiji::itinerary_s_along(corridor) every kTableStepM
   };
 
   /// The tables derived from the itinerary and its corridor (itinerary_s_of, turn_speed_mps,
@@ -474,7 +478,7 @@ private:
   /// Returns the first car found in the way, or nothing if clear.
   std::optional<std::uint32_t> lane_exit_blocker(const LaneExitGuard & guard, double now_s,
                                                  const std::optional<Leader> & lead);
-  /// Body poses of `known` along its itinerary (or straight on, if its route is unknown) from
+  /// Body poses of `known` along its corridor (or straight on, if its route is unknown) from
   /// where it is now over reach_m, or until it turns into one of `our_lanes`.
   std::vector<kinematics::PlacedFootprint> predicted_bodies(const traffic::KnownVehicle & known,
                                                             double now_s, double reach_m,

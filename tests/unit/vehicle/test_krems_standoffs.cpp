@@ -1,0 +1,146 @@
+// Two scenes of the Krems N = 100 runs (session 26), rebuilt with two Onboards that hear each
+// other every step and no owner (an agent without a slot stands at its stop line):
+//  - crossroad 139: a dynamic obstacle turning right from lane 48 onto lane 421 held before the
+//    crossroad for good (its lane-exit guard on 421 found an agent standing at its stop line on
+//    lane 422, alongside), while that agent gave way to it: a standoff until the run's cut;
+//  - dead end 431: an agent turned round in the stub while a dynamic obstacle that followed it
+//    in drove into its loop (neither took the other for a car of its lane).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coopnav/kinematics/footprint.hpp"
+#include "coopnav/map/city_map.hpp"
+#include "coopnav/vehicle/onboard.hpp"
+#include "shared_maps.hpp"
+
+namespace coopnav::vehicle::test
+{
+namespace
+{
+
+constexpr double kDt = 0.05;
+
+// Loaded once for every scene (a few seconds); null where ../shared/maps is absent.
+const map::CityMap * krems()
+{
+  static const std::string path = coopnav::testing::shared_map("krems.osm");
+  static const std::unique_ptr<map::CityMap> city =
+    path.empty() ? nullptr : std::make_unique<map::CityMap>(map::load_city(path));
+  return city.get();
+}
+
+scenario::Trip trip_along(const map::CityMap & city, std::uint32_t id, const std::vector<std::uint32_t> & edges,
+                          double depart_s, bool dynamic)
+{
+  scenario::Trip t;
+  t.vehicle_id = id;
+  t.dynamic_obstacle = dynamic;
+  t.start_edge = edges.front();
+  t.goal_edge = edges.back();
+  t.route.nodes = {city.tg().edge(edges.front()).from};
+  for (const std::uint32_t e : edges) {
+    t.route.edges.push_back(e);
+    t.route.nodes.push_back(city.tg().edge(e).to);
+    t.route.cost_m += city.tg().edge(e).length_m;
+  }
+  t.depart_s = depart_s;
+  t.v_max_mps = 9.5;
+  return t;
+}
+
+struct SceneRun
+{
+  int overlaps{0};          ///< steps at which the two bodies touched
+  double min_gap_m{1e9};    ///< closest the bodies came (to 5 cm)
+  bool b_arrived{false};
+};
+
+// a and b drive their trips for up to `horizon_s`; each hears the other every step.
+SceneRun run_scene(const map::CityMap & city, const scenario::Trip & ta, const scenario::Trip & tb,
+                   double horizon_s)
+{
+  const OnboardParams params;
+  Onboard a(city, ta, params);
+  Onboard b(city, tb, params);
+  a.on_route(b.route_message(0.0));
+  b.on_route(a.route_message(0.0));
+  SceneRun run;
+  for (int k = 0; k < static_cast<int>(horizon_s / kDt) && !b.ended(); ++k) {
+    const double now = k * kDt;
+    // A car is heard once it is on the road (the second one spawns where the first did).
+    if (b.departed()) {
+      a.on_state(b.state_message(now), now);
+    }
+    if (a.departed()) {
+      b.on_state(a.state_message(now), now);
+    }
+    a.step(now, kDt);
+    b.step(now, kDt);
+    if (!a.departed() || !b.departed() || a.ended() || b.ended()) {
+      continue;
+    }
+    const auto & x = a.car_state();
+    const auto & y = b.car_state();
+    const kinematics::PlacedFootprint fa{kinematics::Footprint::from(a.car_params()), x.x_m, x.y_m, x.theta_rad};
+    const kinematics::PlacedFootprint fb{kinematics::Footprint::from(b.car_params()), y.x_m, y.y_m, y.theta_rad};
+    if (kinematics::footprints_overlap(fa, fb)) {
+      ++run.overlaps;
+    }
+    for (double gap = 0.0; gap < std::min(run.min_gap_m, 2.0); gap += 0.05) {
+      if (kinematics::footprints_overlap(fa, fb, gap)) {
+        run.min_gap_m = gap;
+        break;
+      }
+    }
+  }
+  run.b_arrived = b.ended();
+  return run;
+}
+
+// Agent 48 of seed 3 stands at its stop line of 139 on lane 422 (no slot, no owner); dynamic
+// obstacle 28 comes from lane 48 and turns right onto lane 421, alongside 422, whose corridor
+// leaves its lane past the crossroad. The obstacle goes, and the bodies never touch.
+TEST(KremsStandoffs, Crossroad139DynamicObstaclePassesTheAgentStandingAtItsStopLine)
+{
+  const map::CityMap * city = krems();
+  if (city == nullptr) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const scenario::Trip agent = trip_along(*city, 48, {422, 423}, 0.0, false);
+  const scenario::Trip obstacle = trip_along(*city, 28, {51, 48, 421}, 20.0, true);
+  const SceneRun run = run_scene(*city, agent, obstacle, 120.0);
+  std::printf("139: obstacle arrived %d, overlaps %d, closest %.2f m\n", run.b_arrived, run.overlaps,
+              run.min_gap_m);
+  EXPECT_TRUE(run.b_arrived);
+  EXPECT_EQ(run.overlaps, 0);
+}
+
+// Agent 45 of seed 5 turns round in the dead-end stub 431 (lane 934 in, 935 out: a forward-only
+// loop across both lanes); dynamic obstacle 72 follows it in a few seconds later and turns
+// round too. Whenever the obstacle sets off, the bodies never touch and both arrive.
+TEST(KremsStandoffs, DeadEnd431TwoCarsTurningRoundNeverTouch)
+{
+  const map::CityMap * city = krems();
+  if (city == nullptr) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  for (const double later_s : {3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 14.0}) {
+    SCOPED_TRACE("the obstacle sets off " + std::to_string(later_s) + " s after the agent");
+    const scenario::Trip agent = trip_along(*city, 45, {934, 935}, 0.0, false);
+    const scenario::Trip obstacle = trip_along(*city, 72, {934, 935, 84}, later_s, true);
+    const SceneRun run = run_scene(*city, agent, obstacle, 120.0);
+    std::printf("431, %.0f s later: obstacle arrived %d, overlaps %d, closest %.2f m\n", later_s,
+                run.b_arrived, run.overlaps, run.min_gap_m);
+    EXPECT_TRUE(run.b_arrived);
+    EXPECT_EQ(run.overlaps, 0);
+  }
+}
+
+}  // namespace
+}  // namespace coopnav::vehicle::test
