@@ -74,6 +74,10 @@ constexpr double kDecidedApartM = 1.0;
 // Below kCreepMps, a failed plan's acceleration is raised to at least kCreepAccelMps2 (the
 // laws' permitting), so that the best trajectory of a failed plan never holds a car still.
 constexpr double kCreepMps = 1.0;
+// How long an agent and an uncontrolled car both stand before the agent stops giving way to
+// it (Onboard::others_inside_or_coming) [s]: longer than any start-up of a car held by
+// another car, well short of the minutes of a standoff.
+constexpr double kStandoffS = 5.0;
 constexpr double kCreepAccelMps2 = 0.5;
 // Below this the car counts as standing (and a standing car the laws hold needs no plan).
 constexpr double kStandstillMps = 0.05;
@@ -742,6 +746,12 @@ void Onboard::on_state(const wire::VehicleState & state, double now_s)
     appeared_s_[state.vehicle_id] = now_s;
   }
   picture_.update(state, now_s);
+  const auto * heard = picture_.find(state.vehicle_id);
+  if (heard != nullptr && heard->state && heard->state->v_mps < kLaneExitStandingMps) {
+    standing_since_.emplace(state.vehicle_id, heard->state->stamp_s);
+  } else {
+    standing_since_.erase(state.vehicle_id);
+  }
 }
 
 void Onboard::on_route(const wire::RouteAnnouncement & route) { picture_.update(route); }
@@ -1086,9 +1096,21 @@ std::optional<std::uint32_t> Onboard::others_inside_or_coming(const Pass & pass,
       continue;  // they cannot reach the region before we are through
     }
     if (!trip_.dynamic_obstacle) {
-      // Agents always give way to uncontrolled vehicles (thesis: dynamic obstacles first).
+      // Agents always give way to uncontrolled vehicles (thesis: dynamic obstacles first), but
+      // for one that has stood still as long as we have waited here, kStandoffS or more: it
+      // waits for something, maybe for us. At Krems 139 an uncontrolled car's lane exit swept
+      // within 2 cm of an agent standing at its stop line (a cluster of crossroads 1 m apart,
+      // which the stop lines cannot keep clear for every way on), so it held for the agent,
+      // which gave way to it: both waited until the run's cut. The agent goes; the
+      // uncontrolled car then waits for a car that sets off into its way (its guard, and at
+      // crossroads rule 2's exception for an agent that can no longer stop).
       if (v.dynamic_obstacle()) {
-        return id;
+        const auto stood = standing_since_.find(id);
+        const bool both_waiting = waiting_since_s_ && stood != standing_since_.end() &&
+                                  now_s - std::max(*waiting_since_s_, stood->second) >= kStandoffS;
+        if (!both_waiting) {
+          return id;
+        }
       }
       continue;  // other agents: the owner's slots keep us apart
     }
@@ -1837,6 +1859,11 @@ void Onboard::step(double now_s, double dt_s)
   }
 
   last_step_s_ = now_s;
+  if (v_ < kLaneExitStandingMps) {
+    waiting_since_s_ = waiting_since_s_.value_or(now_s);
+  } else {
+    waiting_since_s_.reset();
+  }
   const double front_before = front();
   const auto lead = leader(now_s);
   if (lead && lead->id != last_leader_id_) {

@@ -1,5 +1,5 @@
 // Two scenes of the Krems N = 100 runs (session 26), rebuilt with two Onboards that hear each
-// other every step and no owner (an agent without a slot stands at its stop line):
+// other every step, and the crossroad owner:
 //  - crossroad 139: a dynamic obstacle turning right from lane 48 onto lane 421 held before the
 //    crossroad for good (its lane-exit guard on 421 found an agent standing at its stop line on
 //    lane 422, alongside), while that agent gave way to it: a standoff until the run's cut;
@@ -11,12 +11,15 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "coopnav/infrastructure/crossroad_owner.hpp"
 #include "coopnav/kinematics/footprint.hpp"
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/vehicle/onboard.hpp"
+#include "onboard_harness.hpp"
 #include "shared_maps.hpp"
 
 namespace coopnav::vehicle::test
@@ -57,11 +60,14 @@ scenario::Trip trip_along(const map::CityMap & city, std::uint32_t id, const std
 struct SceneRun
 {
   int overlaps{0};          ///< steps at which the two bodies touched
-  double min_gap_m{1e9};    ///< closest the bodies came (to 5 cm)
+  double min_gap_m{2.0};    ///< closest the bodies came (to 5 cm; 2 = never closer)
+  bool a_arrived{false};
   bool b_arrived{false};
+  int b_lane_exit_waits{0};
 };
 
-// a and b drive their trips for up to `horizon_s`; each hears the other every step.
+// a and b drive their trips for up to `horizon_s`; each hears the other every step, and the
+// crossroad owner (one for every crossroad of both, messages delivered at once) both.
 SceneRun run_scene(const map::CityMap & city, const scenario::Trip & ta, const scenario::Trip & tb,
                    double horizon_s)
 {
@@ -70,18 +76,47 @@ SceneRun run_scene(const map::CityMap & city, const scenario::Trip & ta, const s
   Onboard b(city, tb, params);
   a.on_route(b.route_message(0.0));
   b.on_route(a.route_message(0.0));
+  std::set<std::uint32_t> crossroads;
+  for (const Onboard * car : {&a, &b}) {
+    for (const auto & pass : car->itinerary().crossroads()) {
+      crossroads.insert(pass.node);
+    }
+  }
+  infrastructure::CrossroadOwner owner(0, {crossroads.begin(), crossroads.end()}, infrastructure::OwnerParams{});
+  own_all(a);
+  own_all(b);
   SceneRun run;
   for (int k = 0; k < static_cast<int>(horizon_s / kDt) && !b.ended(); ++k) {
     const double now = k * kDt;
     // A car is heard once it is on the road (the second one spawns where the first did).
-    if (b.departed()) {
-      a.on_state(b.state_message(now), now);
+    for (Onboard * car : {&a, &b}) {
+      Onboard & other = car == &a ? b : a;
+      if (car->departed() && !car->ended()) {
+        const wire::VehicleState st = car->state_message(now);
+        other.on_state(st, now);
+        owner.on_route(car->route_message(now));
+        owner.on_state(st, now);
+      }
     }
-    if (a.departed()) {
-      b.on_state(a.state_message(now), now);
+    const auto out = owner.step(now);
+    for (const auto & order : out.orders) {
+      for (Onboard * car : {&a, &b}) {
+        if (const auto ack = car->on_order(order, now)) {  // none if the order is not for it
+          owner.on_ack(*ack, now);
+        }
+      }
+    }
+    for (const auto & table : out.slots) {
+      a.on_slots(table, now);
+      b.on_slots(table, now);
     }
     a.step(now, kDt);
     b.step(now, kDt);
+    for (Onboard * car : {&a, &b}) {
+      for (const auto & r : car->take_releases()) {
+        owner.on_release(r);
+      }
+    }
     if (!a.departed() || !b.departed() || a.ended() || b.ended()) {
       continue;
     }
@@ -99,26 +134,38 @@ SceneRun run_scene(const map::CityMap & city, const scenario::Trip & ta, const s
       }
     }
   }
+  run.a_arrived = a.ended();
   run.b_arrived = b.ended();
+  run.b_lane_exit_waits = b.counters().lane_exit_waits;
   return run;
 }
 
-// Agent 48 of seed 3 stands at its stop line of 139 on lane 422 (no slot, no owner); dynamic
-// obstacle 28 comes from lane 48 and turns right onto lane 421, alongside 422, whose corridor
-// leaves its lane past the crossroad. The obstacle goes, and the bodies never touch.
-TEST(KremsStandoffs, Crossroad139DynamicObstaclePassesTheAgentStandingAtItsStopLine)
+// Agent 48 of seed 3 comes to crossroad 139 on lane 422 and crosses it and 149 (1 m further)
+// onto lane 453; dynamic obstacle 28 comes from lane 48 and turns right onto lane 421, alongside
+// 422. The obstacle's corridor leaves lane 48 before 139 and sweeps within 2 cm of the agent
+// standing at its stop line, so the obstacle holds for it; the agent gave way to the obstacle
+// (rule 2) until the run's cut. Over departures that bring them there together or apart: both
+// arrive, the bodies never touch, and in some the obstacle held for the agent.
+TEST(KremsStandoffs, Crossroad139AgentAndDynamicObstacleDoNotWaitForEachOther)
 {
   const map::CityMap * city = krems();
   if (city == nullptr) {
     GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
   }
-  const scenario::Trip agent = trip_along(*city, 48, {422, 423}, 0.0, false);
-  const scenario::Trip obstacle = trip_along(*city, 28, {51, 48, 421}, 20.0, true);
-  const SceneRun run = run_scene(*city, agent, obstacle, 120.0);
-  std::printf("139: obstacle arrived %d, overlaps %d, closest %.2f m\n", run.b_arrived, run.overlaps,
-              run.min_gap_m);
-  EXPECT_TRUE(run.b_arrived);
-  EXPECT_EQ(run.overlaps, 0);
+  int held = 0;
+  for (double later_s = -16.0; later_s <= 2.0; later_s += 1.0) {
+    SCOPED_TRACE("the obstacle sets off " + std::to_string(later_s) + " s after the agent");
+    const scenario::Trip agent = trip_along(*city, 48, {422, 423, 453}, std::max(0.0, -later_s), false);
+    const scenario::Trip obstacle = trip_along(*city, 28, {51, 48, 421}, std::max(0.0, later_s), true);
+    const SceneRun run = run_scene(*city, agent, obstacle, 120.0);
+    std::printf("139, %.0f s later: agent arrived %d, obstacle %d (lane-exit waits %d), overlaps %d, "
+                "closest %.2f m\n", later_s, run.a_arrived, run.b_arrived, run.b_lane_exit_waits,
+                run.overlaps, run.min_gap_m);
+    EXPECT_TRUE(run.a_arrived && run.b_arrived);
+    EXPECT_EQ(run.overlaps, 0);
+    held += run.b_lane_exit_waits;
+  }
+  EXPECT_GT(held, 0) << "the scene did not bring the obstacle to hold for the agent";
 }
 
 // Agent 45 of seed 5 turns round in the dead-end stub 431 (lane 934 in, 935 out: a forward-only

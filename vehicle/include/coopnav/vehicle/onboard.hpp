@@ -524,6 +524,8 @@ private:
   std::vector<std::uint32_t> spawn_after_;
   std::set<std::uint32_t> heard_;
   std::map<std::uint32_t, double> appeared_s_;  ///< when each car's state (re)appeared
+  std::map<std::uint32_t, double> standing_since_;  ///< stamp from which each car stands still
+  std::optional<double> waiting_since_s_;  ///< since when we stand still
   std::uint32_t last_leader_id_{wire::kNone};
   bool hold_departure_{false};
   std::optional<LateLeader> late_leader_;
