@@ -260,8 +260,24 @@ Onboard::Onboard(const map::CityMap & city, const scenario::Trip & trip,
 double Onboard::goal_s() const
 {
   const auto & lanes = itinerary_.lanes();
-  const double last_lane_end = lanes.empty() ? itinerary_.length_m() : lanes.back().end_s_m;
-  return std::max(s_start_, last_lane_end - 0.5 * params_.length_m);
+  if (lanes.empty()) {
+    return std::max(s_start_, itinerary_.length_m() - 0.5 * params_.length_m);
+  }
+  // The front at the lane's end, or, where that is a crossroad, at its stop line: the end of a
+  // lane is inside the sweeps of the cars crossing there, which do not know we stop before
+  // it (Krems 139, N = 100 seed 5: a car turning there touched an agent arriving at the end
+  // of lane 424). Not before the lane's start, though: on a lane shorter than the car and its
+  // stop line the trip ends at the lane's end (drawn trips do not end on such lanes,
+  // scenario::make_trips).
+  const auto & last = lanes.back();
+  double front_s = last.end_s_m;
+  if (city_.tg().node(city_.tg().edge(last.tg_edge).to).is_crossroad()) {
+    const double at_stop_line = last.end_s_m - city_.crossroad_limits(last.tg_edge).stop_setback_m;
+    if (at_stop_line - params_.length_m >= last.begin_s_m) {
+      front_s = at_stop_line;
+    }
+  }
+  return std::max(s_start_, front_s - 0.5 * params_.length_m);
 }
 
 void Onboard::build_route_tables()

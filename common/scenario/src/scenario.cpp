@@ -71,7 +71,7 @@ std::optional<DrawnRoute> best_route_from(const map::CityMap & city,
   for (int attempt = 0; attempt < kAttempts; ++attempt) {
     const auto goal = static_cast<std::uint32_t>(draw.index(tg.num_edges()));
     const auto & last = tg.edge(goal);
-    if (goal == start || last.street == first.street) {
+    if (goal == start || last.street == first.street || !has_room_to_stop(city, goal)) {
       continue;
     }
     auto middle = routing::astar(tg, first.to, last.from);
@@ -144,6 +144,17 @@ map::Route pinned_route(const map::CityMap & city, const std::vector<std::uint32
 }
 
 }  // namespace
+
+bool has_room_to_stop(const map::CityMap & city, std::uint32_t lane)
+{
+  const auto & e = city.tg().edge(lane);
+  if (!city.tg().node(e.to).is_crossroad()) {
+    return true;
+  }
+  const auto & limits = city.crossroad_limits(lane);
+  return !limits.stop_capped &&
+         e.lane_length_m >= limits.stop_setback_m + city.stop_line_params().car_length_m;
+}
 
 bool has_turn_loop(const map::CityMap & city, const map::Route & route)
 {

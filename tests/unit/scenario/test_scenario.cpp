@@ -362,6 +362,37 @@ TEST(Scenario, DrawnTripsAvoidTurningRoundInShortDeadEnds)
   }
 }
 
+TEST(Scenario, DrawnTripsEndWhereTheCarFitsBeforeTheStopLine)
+{
+  // The check: on the grid every lane is long enough; on Krems the 1 m lane 424 between
+  // crossroads 149 and 139 (a trip ended on it there, into a car turning at 139) is not.
+  for (std::uint32_t e = 0; e < grid3().tg().num_edges(); ++e) {
+    EXPECT_TRUE(has_room_to_stop(grid3(), e));
+  }
+  if (!krems()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const auto & tg = krems()->tg();
+  std::size_t without_room = 0;
+  for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
+    if (tg.node(tg.edge(e).to).is_crossroad() && tg.edge(e).lane_length_m < 2.0) {
+      EXPECT_FALSE(has_room_to_stop(*krems(), e)) << "lane " << e;
+    }
+    without_room += has_room_to_stop(*krems(), e) ? 0 : 1;
+  }
+  EXPECT_GT(without_room, 0u);
+  EXPECT_LT(without_room, tg.num_edges() / 4) << "most lanes take a trip's end";
+  ScenarioParams bench;
+  bench.vehicles = 100;
+  bench.max_route_m = 300.0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    bench.seed = seed;
+    for (const auto & t : make_trips(*krems(), bench)) {
+      EXPECT_TRUE(has_room_to_stop(*krems(), t.goal_edge)) << "seed " << seed << " vehicle " << t.vehicle_id;
+    }
+  }
+}
+
 TEST(Scenario, NoVehicles)
 {
   ScenarioParams p;

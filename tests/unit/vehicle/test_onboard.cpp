@@ -297,6 +297,14 @@ TEST(Onboard, DynamicObstacleAloneDrivesToItsGoal)
       }
       ASSERT_TRUE(car.ended());
       EXPECT_GT(car.s_m(), car.itinerary().crossroads().back().exit_s_m);
+      // It ends at the stop line of its last lane's crossroad, out of the sweeps there (it
+      // arrives driving: up to one step's travel past it).
+      const auto & last = car.itinerary().lanes().back();
+      if (grid3().tg().node(grid3().tg().edge(last.tg_edge).to).is_crossroad()) {
+        const double setback = grid3().crossroad_limits(last.tg_edge).stop_setback_m;
+        EXPECT_GT(setback, 0.5);
+        EXPECT_LE(car.s_m() + 0.5 * params.length_m, last.end_s_m - setback + trip.v_max_mps * kDt);
+      }
       // Never faster than the free-flow profile from its departure.
       EXPECT_GE(car.arrival_s() - car.departure_s(), car.free_flow_s() - kDt);
       EXPECT_EQ(car.state_message(k * kDt).state, wire::LayerState::STATE_END);

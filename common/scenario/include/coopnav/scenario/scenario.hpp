@@ -63,6 +63,13 @@ struct Trip
 /// more pins than vehicles, fewer than 3 nodes, an unknown node, two nodes no lane joins.
 std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params);
 
+/// True if a trip can end on `lane`: a trip ends with the car's front at the lane's stop line
+/// where the lane ends at a crossroad (the lane's end is inside the sweeps of the cars
+/// crossing there, which do not know the trip ends before it; Krems 139, N = 100 seed 5), so
+/// the stop line must not be capped and the car must fit on the lane before it. Drawn trips
+/// end only on such lanes.
+bool has_room_to_stop(const map::CityMap & city, std::uint32_t lane);
+
 /// True if `route` turns by more than 120 degrees at a crossroad (between the directions of
 /// its lanes over their last and first 8 m): the vehicles' corridor makes such a turn a loop
 /// wider than the junction, whose sweep reaches over where other lanes' cars wait. Drawn
