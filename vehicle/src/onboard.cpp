@@ -75,9 +75,18 @@ constexpr double kDecidedApartM = 1.0;
 // laws' permitting), so that the best trajectory of a failed plan never holds a car still.
 constexpr double kCreepMps = 1.0;
 // How long an agent and an uncontrolled car both stand before the agent stops giving way to
-// it (Onboard::others_inside_or_coming) [s]: longer than any start-up of a car held by
-// another car, well short of the minutes of a standoff.
+// it at a crossroad (Onboard::others_inside_or_coming) [s]: longer than any start-up of a car
+// held by another car, well short of the minutes of a standoff. The uncontrolled car gives way
+// from kStandoffYieldS on, and to the agent that sets off for kStandoffSetOffS after, so both
+// agree who goes well before either moves.
 constexpr double kStandoffS = 5.0;
+constexpr double kStandoffYieldS = kStandoffS - 1.0;
+constexpr double kStandoffSetOffS = 3.0;
+// Below this a car stands still for the standoff rule [m/s] (the crossroad rule's "can no
+// longer stop" exception starts above it).
+constexpr double kStandingStillMps = 0.5;
+// News older than this is not trusted to say a car still stands [s] (states come at 10 Hz).
+constexpr double kStandingNewsS = 1.0;
 constexpr double kCreepAccelMps2 = 0.5;
 // Below this the car counts as standing (and a standing car the laws hold needs no plan).
 constexpr double kStandstillMps = 0.05;
@@ -263,21 +272,12 @@ double Onboard::goal_s() const
   if (lanes.empty()) {
     return std::max(s_start_, itinerary_.length_m() - 0.5 * params_.length_m);
   }
-  // The front at the lane's end, or, where that is a crossroad, at its stop line: the end of a
-  // lane is inside the sweeps of the cars crossing there, which do not know we stop before
-  // it (Krems 139, N = 100 seed 5: a car turning there touched an agent arriving at the end
-  // of lane 424). Not before the lane's start, though: on a lane shorter than the car and its
-  // stop line the trip ends at the lane's end (drawn trips do not end on such lanes,
-  // scenario::make_trips).
+  // The front at the lane's end, or, where that is a crossroad, at its stop line
+  // (scenario::goal_setback_m; Krems 139, N = 100 seed 5: a car turning there touched an agent
+  // arriving at the end of lane 424).
   const auto & last = lanes.back();
-  double front_s = last.end_s_m;
-  if (city_.tg().node(city_.tg().edge(last.tg_edge).to).is_crossroad()) {
-    const double at_stop_line = last.end_s_m - city_.crossroad_limits(last.tg_edge).stop_setback_m;
-    if (at_stop_line - params_.length_m >= last.begin_s_m) {
-      front_s = at_stop_line;
-    }
-  }
-  return std::max(s_start_, front_s - 0.5 * params_.length_m);
+  const double setback = scenario::goal_setback_m(city_, last.tg_edge, params_.length_m).value_or(0.0);
+  return std::max(s_start_, last.end_s_m - setback - 0.5 * params_.length_m);
 }
 
 void Onboard::build_route_tables()
@@ -491,9 +491,11 @@ std::vector<kinematics::PlacedFootprint> Onboard::predicted_bodies(const traffic
           route.nodes.push_back(tg.edge(e).to);
         }
         TheirItinerary their{st.route_seq, map::Itinerary(city_, route), std::nullopt, {}};
-        if (their.itinerary.points().size() >= 2) {
+        try {
           their.corridor = vehicle_corridor(their.itinerary, city_.stop_line_params());
           their.itinerary_s = tiji::itinerary_s_along(*their.corridor, their.itinerary, kTableStepM);
+        } catch (const std::invalid_argument &) {
+          their.corridor.reset();  // a geometry no corridor is built on: its polygon, then
         }
         it = their_itineraries_.insert_or_assign(st.vehicle_id, std::move(their)).first;
       } else {
@@ -575,7 +577,7 @@ std::optional<std::uint32_t> Onboard::lane_exit_blocker(const LaneExitGuard & gu
       our_lanes.insert(lane.tg_edge);
     }
   }
-  // The cache follows the picture: cars it forgot (ended, gone silent) are dropped from it.
+  // The cache follows the picture: cars it no longer has are dropped from it.
   for (auto it = their_itineraries_.begin(); it != their_itineraries_.end();) {
     it = picture_.find(it->first) ? std::next(it) : their_itineraries_.erase(it);
   }
@@ -599,10 +601,17 @@ std::optional<std::uint32_t> Onboard::lane_exit_blocker(const LaneExitGuard & gu
     // Over a loop (guard.comes_back) only the cars behind us are: its way out passes where
     // those ahead of us on its way in are, so we go in once they are out of it.
     const bool on_our_lanes = our_lanes.count(st.tg_edge) > 0;
-    const bool our_way = std::abs(core::wrap_angle(st.theta_rad - car_.theta_rad)) < kSameLaneHeadingRad;
-    const bool behind = (core::Vec2{st.x_m, st.y_m} - car_.position()).dot(heading) < 0.0;
-    if ((on_our_lanes || (lead && lead->id == id)) && our_way && (behind || !guard.comes_back)) {
-      continue;
+    if (on_our_lanes || (lead && lead->id == id)) {
+      // Our way: along our itinerary where it is (round a bend ahead of us too).
+      const core::Vec2 p{st.x_m, st.y_m};
+      const double s_there = itinerary_.project(p, rear() - kLaneExitHoldBackM,
+                                                guard.s_end_m + params_.length_m + kLaneExitHoldBackM);
+      const bool our_way =
+        std::abs(core::wrap_angle(itinerary_.heading_rad(s_there) - st.theta_rad)) <= kSameLaneHeadingRad;
+      const bool behind = (p - car_.position()).dot(heading) < 0.0;
+      if (our_way && (behind || !guard.comes_back)) {
+        continue;
+      }
     }
     double reach = 0.0;
     if (st.v_mps > kLaneExitStandingMps) {
@@ -763,11 +772,38 @@ void Onboard::on_state(const wire::VehicleState & state, double now_s)
   }
   picture_.update(state, now_s);
   const auto * heard = picture_.find(state.vehicle_id);
-  if (heard != nullptr && heard->state && heard->state->v_mps < kLaneExitStandingMps) {
-    standing_since_.emplace(state.vehicle_id, heard->state->stamp_s);
-  } else {
-    standing_since_.erase(state.vehicle_id);
+  if (heard == nullptr || !heard->state || heard->received_s != now_s) {
+    return;  // refused (stale, garbled): it says nothing new about standing
   }
+  const std::uint32_t id = state.vehicle_id;
+  if (const auto a = appeared_s_.find(id); a != appeared_s_.end() && a->second == now_s) {
+    standing_since_.erase(id);  // (re)appeared: what it did while unheard is unknown
+  }
+  const auto stood = standing_since_.find(id);
+  if (heard->state->v_mps < kStandingStillMps) {
+    standing_since_.emplace(id, heard->state->stamp_s);
+  } else if (stood != standing_since_.end()) {
+    set_off_[id] = Stand{stood->second, heard->state->stamp_s};
+    standing_since_.erase(stood);
+  }
+}
+
+double Onboard::stood_with_us_s(std::uint32_t id, double now_s) const
+{
+  const auto stood = standing_since_.find(id);
+  const auto * known = picture_.find(id);
+  if (!waiting_since_s_ || stood == standing_since_.end() || known == nullptr ||
+      now_s - known->received_s > kStandingNewsS) {
+    return 0.0;
+  }
+  return std::max(0.0, now_s - std::max(*waiting_since_s_, stood->second));
+}
+
+bool Onboard::set_off_after_standing_with_us(std::uint32_t id, double now_s) const
+{
+  const auto s = set_off_.find(id);
+  return waiting_since_s_ && s != set_off_.end() && now_s - s->second.until_s <= kStandoffSetOffS &&
+         s->second.until_s - std::max(*waiting_since_s_, s->second.since_s) >= kStandoffYieldS;
 }
 
 void Onboard::on_route(const wire::RouteAnnouncement & route) { picture_.update(route); }
@@ -1120,22 +1156,20 @@ std::optional<std::uint32_t> Onboard::others_inside_or_coming(const Pass & pass,
       // which gave way to it: both waited until the run's cut. The agent goes; the
       // uncontrolled car then waits for a car that sets off into its way (its guard, and at
       // crossroads rule 2's exception for an agent that can no longer stop).
-      if (v.dynamic_obstacle()) {
-        const auto stood = standing_since_.find(id);
-        const bool both_waiting = waiting_since_s_ && stood != standing_since_.end() &&
-                                  now_s - std::max(*waiting_since_s_, stood->second) >= kStandoffS;
-        if (!both_waiting) {
-          return id;
-        }
+      if (v.dynamic_obstacle() && stood_with_us_s(id, now_s) < kStandoffS) {
+        return id;
       }
       continue;  // other agents: the owner's slots keep us apart
     }
     if (!v.dynamic_obstacle()) {
       // A dynamic obstacle does not run into an agent that can no longer stop before the
-      // region. A waiting agent is no reason to wait: it gives way to us (no deadlock).
+      // region. A waiting agent is no reason to wait: it gives way to us (no deadlock), unless
+      // we both have stood a while (the agent then goes: see above), or it set off after that.
       const double stop_m = kinematics::braking_distance(a->v_mps, a_max) + 0.5 * a->v_mps + 2.0;
-      if (v.state->crossroad_id == pass.where.node && a->v_mps > 0.5 &&
-          a->front_to_entry_m <= stop_m) {
+      const bool standoff = stood_with_us_s(id, now_s) >= kStandoffYieldS ||
+                            set_off_after_standing_with_us(id, now_s);
+      if (v.state->crossroad_id == pass.where.node &&
+          ((a->v_mps > kStandingStillMps && a->front_to_entry_m <= stop_m) || standoff)) {
         return id;
       }
       continue;
@@ -1866,6 +1900,14 @@ void Onboard::step(double now_s, double dt_s)
     return;
   }
   picture_.forget_stale(now_s, kForgetAfterS);
+  for (auto * records : {&standing_since_, &appeared_s_}) {
+    for (auto it = records->begin(); it != records->end();) {
+      it = picture_.find(it->first) ? std::next(it) : records->erase(it);
+    }
+  }
+  for (auto it = set_off_.begin(); it != set_off_.end();) {
+    it = now_s - it->second.until_s > kStandoffSetOffS ? set_off_.erase(it) : std::next(it);
+  }
   if (!departed_) {
     if (now_s < trip_.depart_s || hold_departure_ || !spawn_clear(now_s)) {
       return;
@@ -1875,7 +1917,7 @@ void Onboard::step(double now_s, double dt_s)
   }
 
   last_step_s_ = now_s;
-  if (v_ < kLaneExitStandingMps) {
+  if (v_ < kStandingStillMps) {
     waiting_since_s_ = waiting_since_s_.value_or(now_s);
   } else {
     waiting_since_s_.reset();

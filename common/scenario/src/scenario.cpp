@@ -145,15 +145,22 @@ map::Route pinned_route(const map::CityMap & city, const std::vector<std::uint32
 
 }  // namespace
 
-bool has_room_to_stop(const map::CityMap & city, std::uint32_t lane)
+std::optional<double> goal_setback_m(const map::CityMap & city, std::uint32_t lane, double car_length_m)
 {
   const auto & e = city.tg().edge(lane);
   if (!city.tg().node(e.to).is_crossroad()) {
-    return true;
+    return 0.0;
   }
   const auto & limits = city.crossroad_limits(lane);
-  return !limits.stop_capped &&
-         e.lane_length_m >= limits.stop_setback_m + city.stop_line_params().car_length_m;
+  if (limits.stop_capped || e.lane_length_m < limits.stop_setback_m + car_length_m) {
+    return std::nullopt;
+  }
+  return limits.stop_setback_m;
+}
+
+bool has_room_to_stop(const map::CityMap & city, std::uint32_t lane)
+{
+  return goal_setback_m(city, lane, city.stop_line_params().car_length_m).has_value();
 }
 
 bool has_turn_loop(const map::CityMap & city, const map::Route & route)

@@ -86,7 +86,7 @@ SceneRun run_scene(const map::CityMap & city, const scenario::Trip & ta, const s
   own_all(a);
   own_all(b);
   SceneRun run;
-  for (int k = 0; k < static_cast<int>(horizon_s / kDt) && !b.ended(); ++k) {
+  for (int k = 0; k < static_cast<int>(horizon_s / kDt) && !(a.ended() && b.ended()); ++k) {
     const double now = k * kDt;
     // A car is heard once it is on the road (the second one spawns where the first did).
     for (Onboard * car : {&a, &b}) {

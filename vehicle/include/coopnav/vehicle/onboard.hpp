@@ -267,7 +267,7 @@ public:
     double heard_for_s{0.0}; ///< since its states (re)appeared in our traffic picture
   };
   const std::optional<LateLeader> & late_leader() const { return late_leader_; }
-  /// The car another car holds back at the last step, and where: what a standoff is made of
+  /// The car that held us back at the last step, and where: what a standoff is made of
   /// (each of two cars held by the other), so the process logs it when it changes.
   struct HeldBy
   {
@@ -500,6 +500,10 @@ private:
   bool dodge_window_clear(double range_m) const;
   /// Makes `trajectory` (starting now) the plan the car executes.
   void install_plan(kinematics::Trajectory trajectory, double now_s, bool success, bool fixed);
+  /// How long car `id` and we have both stood still, by fresh news (0 if either moves).
+  double stood_with_us_s(std::uint32_t id, double now_s) const;
+  /// Car `id` set off lately (kStandoffSetOffS) after standing with us kStandoffYieldS or more.
+  bool set_off_after_standing_with_us(std::uint32_t id, double now_s) const;
   /// The car inside the region, or coming, that we give way to at `pass`, if any.
   std::optional<std::uint32_t> others_inside_or_coming(const Pass & pass, double now_s,
                                                        double my_clear_s,
@@ -524,8 +528,15 @@ private:
   std::vector<std::uint32_t> spawn_after_;
   std::set<std::uint32_t> heard_;
   std::map<std::uint32_t, double> appeared_s_;  ///< when each car's state (re)appeared
+  /// A car's stand still (below kStandingStillMps), by the stamps of its states.
+  struct Stand
+  {
+    double since_s{0.0};
+    double until_s{0.0};
+  };
   std::map<std::uint32_t, double> standing_since_;  ///< stamp from which each car stands still
-  std::optional<double> waiting_since_s_;  ///< since when we stand still
+  std::map<std::uint32_t, Stand> set_off_;  ///< the last stand of each car that set off lately
+  std::optional<double> waiting_since_s_;  ///< since when we stand still (after departure)
   std::uint32_t last_leader_id_{wire::kNone};
   bool hold_departure_{false};
   std::optional<LateLeader> late_leader_;

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <stdexcept>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -63,11 +64,16 @@ struct Trip
 /// more pins than vehicles, fewer than 3 nodes, an unknown node, two nodes no lane joins.
 std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params);
 
-/// True if a trip can end on `lane`: a trip ends with the car's front at the lane's stop line
-/// where the lane ends at a crossroad (the lane's end is inside the sweeps of the cars
-/// crossing there, which do not know the trip ends before it; Krems 139, N = 100 seed 5), so
-/// the stop line must not be capped and the car must fit on the lane before it. Drawn trips
-/// end only on such lanes.
+/// How far before the end of `lane` a trip ending there stops the front of a car of
+/// `car_length_m` [m]: 0 where the lane ends at a dead end or in a street; where it ends at a
+/// crossroad, its stop line (the lane's end is inside the sweeps of the cars crossing there,
+/// which do not know the trip ends before it; Krems 139, N = 100 seed 5). Nothing where the
+/// stop line is capped or the car does not fit on the lane before it (the trip then ends at
+/// the lane's end: Onboard::goal_s).
+std::optional<double> goal_setback_m(const map::CityMap & city, std::uint32_t lane, double car_length_m);
+
+/// True if a trip of the city's car (StopLineParams::car_length_m) can end on `lane` before
+/// its stop line (goal_setback_m). Drawn trips end only on such lanes.
 bool has_room_to_stop(const map::CityMap & city, std::uint32_t lane);
 
 /// True if `route` turns by more than 120 degrees at a crossroad (between the directions of
