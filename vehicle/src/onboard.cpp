@@ -953,6 +953,30 @@ bool Onboard::spawn_clear(double now_s) const
   return true;
 }
 
+bool Onboard::start_clear_of_lane_exits(double now_s)
+{
+  // A trip that starts at (or in) a lane exit is past its hold once it moves, and the guard
+  // would be committed unchecked: its departure waits instead (Krems, N = 50 seed 2: a car
+  // that spawned 3 m before a bend drove into the sweep of the car coming round it the other
+  // way, 21 m away).
+  held_by_.reset();
+  const double rear_axle_s = rear() + params_.rear_axle_offset_m;
+  for (LaneExitGuard & g : lane_exit_guards_) {
+    if (g.s_end_m < rear_axle_s || front() < g.hold_front_s - kLaneExitCommitM) {
+      continue;
+    }
+    if (const auto blocker = lane_exit_blocker(g, now_s, leader(now_s))) {
+      if (!g.waited) {
+        g.waited = true;
+        ++counters_.lane_exit_waits;
+      }
+      held_by_ = HeldBy{*blocker, wire::kNone, front()};
+      return false;
+    }
+  }
+  return true;
+}
+
 std::optional<Onboard::Leader> Onboard::leader(double now_s) const
 {
   std::optional<Leader> best;
@@ -1909,7 +1933,8 @@ void Onboard::step(double now_s, double dt_s)
     it = now_s - it->second.until_s > kStandoffSetOffS ? set_off_.erase(it) : std::next(it);
   }
   if (!departed_) {
-    if (now_s < trip_.depart_s || hold_departure_ || !spawn_clear(now_s)) {
+    if (now_s < trip_.depart_s || hold_departure_ || !spawn_clear(now_s) ||
+        !start_clear_of_lane_exits(now_s)) {
       return;
     }
     departed_ = true;

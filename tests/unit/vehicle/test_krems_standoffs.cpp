@@ -1,10 +1,12 @@
-// Two scenes of the Krems N = 100 runs (session 26), rebuilt with two Onboards that hear each
-// other every step, and the crossroad owner:
+// Scenes of the Krems runs (sessions 26-27), rebuilt with two Onboards that hear each other
+// every step, and the crossroad owner:
 //  - crossroad 139: a dynamic obstacle turning right from lane 48 onto lane 421 held before the
 //    crossroad for good (its lane-exit guard on 421 found an agent standing at its stop line on
 //    lane 422, alongside), while that agent gave way to it: a standoff until the run's cut;
 //  - dead end 431: an agent turned round in the stub while a dynamic obstacle that followed it
-//    in drove into its loop (neither took the other for a car of its lane).
+//    in drove into its loop (neither took the other for a car of its lane);
+//  - the bend before crossroad 85: a car that spawned before a bend drove into the sweep of a
+//    car coming round it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -185,6 +187,28 @@ TEST(KremsStandoffs, DeadEnd431TwoCarsTurningRoundNeverTouch)
     std::printf("431, %.0f s later: obstacle arrived %d, overlaps %d, closest %.2f m\n", later_s,
                 run.b_arrived, run.overlaps, run.min_gap_m);
     EXPECT_TRUE(run.b_arrived);
+    EXPECT_EQ(run.overlaps, 0);
+  }
+}
+
+// Agent 6 of seed 2 (N = 50) comes round the bend at the end of lane 286 towards crossroad
+// 85, whose corridor leaves its lane; agent 48 spawns 3 m before the same bend on lane 285, the
+// other way. It spawned when 6 was 21 m away (the spawn check's 20 m), was past its lane-exit
+// hold from the start, and drove into 6's sweep. Whenever it departs, it waits for the sweep.
+TEST(KremsStandoffs, Bend85ACarSpawningBeforeABendWaitsForTheCarComingRoundIt)
+{
+  const map::CityMap * city = krems();
+  if (city == nullptr) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  for (double later_s = 14.0; later_s <= 21.0; later_s += 0.5) {
+    SCOPED_TRACE("agent 48 departs " + std::to_string(later_s) + " s after agent 6");
+    const scenario::Trip coming = trip_along(*city, 6, {286, 284}, 0.0, false);
+    const scenario::Trip spawning = trip_along(*city, 48, {285, 300, 53}, later_s, false);
+    const SceneRun run = run_scene(*city, coming, spawning, 120.0);
+    std::printf("85, %.1f s later: both arrived %d, overlaps %d, closest %.2f m\n", later_s,
+                run.a_arrived && run.b_arrived, run.overlaps, run.min_gap_m);
+    EXPECT_TRUE(run.a_arrived && run.b_arrived);
     EXPECT_EQ(run.overlaps, 0);
   }
 }

@@ -415,6 +415,9 @@ private:
   /// The first pass neither committed to nor done: the next stop line that must hold.
   Pass * next_open_pass();
   bool spawn_clear(double now_s) const;
+  /// The sweeps of the lane exits the car is at or past on its spawn point are clear
+  /// (lane_exit_blocker), so it may depart.
+  bool start_clear_of_lane_exits(double now_s);
   /// The nearest vehicle ahead in our lane: arc length of its rear on our itinerary and its
   /// speed; nullopt if nobody is ahead within follow_range_m. One that fell silent counts
   /// as ahead until we are past its braking distance beyond its last pose.
