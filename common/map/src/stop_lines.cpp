@@ -305,6 +305,26 @@ struct Through
   }
 };
 
+// The polygon path in -> out: the in-lane (with its extension before the start), the
+// connector, the out-lane (with its extension after the end).
+Through polygon_through(std::uint32_t in, std::uint32_t out, const Path & li, const Path & lo)
+{
+  Through t{in, out, {}, 0.0, 0.0, 0.0, {}, false, 0.0, 0.0};
+  for (std::size_t k = 0; k + 1 < li.pts.size(); ++k) {
+    t.path.add(li.pts[k], kLane);
+  }
+  t.entry_s = t.path.s.back();
+  t.path.add(lo.pts[1], kConnector);
+  t.exit_s = t.path.s.back();
+  for (std::size_t k = 2; k < lo.pts.size(); ++k) {
+    t.path.add(lo.pts[k], kLane);
+  }
+  t.sigma = t.path.s;
+  t.poly_entry_s = t.entry_s;
+  t.poly_exit_s = t.exit_s;
+  return t;
+}
+
 // The line a car drives along polygon path t (driven_line): straight runs merged into one
 // piece each (the sweep test is per piece), each piece of its kind. `neighbours` are
 // the crossroads at the far ends of its lanes, as passes of no length: a trip passes them
@@ -555,6 +575,82 @@ Vec2 lane_direction(const GeometricGraph & gg, const TgEdge & lane, bool at_end,
 
 }  // namespace
 
+namespace
+{
+
+// The turn-round setback of the in-lanes of dead end `node` (see
+// LaneCrossroadLimits::turn_round_setback_m): the U-turn's driven line is a forward-only loop
+// (RoundingOptions::u_turn_radius_m) that leaves the in-lane before its end, swings across
+// both lanes and comes back on the out-lane. A car of the in-lane must keep the clearance from
+// the arcs and not overlap the way out (which runs alongside); what the loop drives on the
+// in-lane itself is where a follower would be.
+void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lanes,
+                      const TgNode & node, const StopLineParams & p, std::vector<LaneCrossroadLimits> & limits)
+{
+  for (const std::uint32_t in : node.in_edges) {
+    for (const std::uint32_t out : node.out_edges) {
+      const TgEdge & ei = tg.edge(in);
+      const TgEdge & eo = tg.edge(out);
+      const Path & li = lanes[in];
+      const Path & lo = lanes[out];
+      if (ei.street != eo.street || ei.forward == eo.forward || li.pieces() < 3 || lo.pieces() < 3) {
+        continue;
+      }
+      const Through t = polygon_through(in, out, li, lo);
+      std::vector<PassSpan> neighbours;
+      if (tg.node(ei.from).is_crossroad()) {
+        neighbours.push_back({t.path.s[1], t.path.s[1]});
+        const double end = t.path.s[t.path.s.size() - 2];
+        neighbours.push_back({end, end});
+      }
+      const Through loop = driven_through(t, neighbours, p);
+      const double L = p.car_length_m;
+      // The loop: the run of pieces off the lanes around the connector (a bend of the lanes
+      // further back is rounded off them too, and the car of the in-lane drives it as well).
+      // The loop's first swing crosses the lane's line: only a stretch on the lane as long as a
+      // car ends it.
+      const Path & line = loop.path;
+      std::size_t first = 0;
+      while (first < line.pieces() && line.s[first + 1] <= loop.entry_s) {
+        ++first;
+      }
+      std::size_t last = first;
+      auto on_the_lane = [&](std::size_t k) {
+        double run = 0.0;
+        for (std::size_t j = k; j < line.pieces() && line.connector[j] == kLane && run < L; ++j) {
+          run += line.s[j + 1] - line.s[j];
+        }
+        for (std::size_t j = k; j-- > 0 && line.connector[j] == kLane && run < L;) {
+          run += line.s[j + 1] - line.s[j];
+        }
+        return line.connector[k] == kLane && run >= L;
+      };
+      while (first > 0 && !on_the_lane(first - 1)) {
+        --first;
+      }
+      while (last + 1 < line.pieces() && !on_the_lane(last + 1)) {
+        ++last;
+      }
+      if (first >= line.pieces()) {
+        continue;
+      }
+      const std::vector<Sweep> sweeps = sweeps_of(loop, line.s[first], line.s[last + 1], p);
+      std::vector<const Sweep *> obstacles;
+      for (const Sweep & sw : sweeps) {
+        obstacles.push_back(&sw);
+      }
+      // A loop reaches further back than a crossroad's turns: twice the stop lines' cap.
+      const double cap = std::min(2.0 * p.max_setback_m, li.s[li.s.size() - 2] - li.s[1]);
+      const double d = farthest_blocked(li, li.s[li.s.size() - 2], -1.0, cap, obstacles, p);
+      LaneCrossroadLimits & lim = limits[in];
+      lim.turn_round_capped = lim.turn_round_capped || d >= cap;
+      lim.turn_round_setback_m = std::max(lim.turn_round_setback_m, d < 0.0 ? 0.0 : std::min(d + kEpsM, cap));
+    }
+  }
+}
+
+}  // namespace
+
 bool turns_in_a_loop(const GeometricGraph & gg, const TopologicalGraph & tg, std::uint32_t in,
                      std::uint32_t out)
 {
@@ -605,11 +701,13 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
 
   for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
     const TgNode & node = tg.node(v);
+    if (node.is_dead_end()) {
+      solve_turn_round(tg, lanes, node, p, limits);
+    }
     if (!node.is_crossroad()) {
       continue;
     }
-    // The paths: in-lane (with its extension before the start), connector, out-lane (with its
-    // extension after the end).
+    // The paths (polygon_through), each with its turn allowance.
     std::vector<Through> paths;
     for (const std::uint32_t in : node.in_edges) {
       for (const std::uint32_t out : node.out_edges) {
@@ -623,19 +721,7 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
         if (li.pieces() < 3 || lo.pieces() < 3) {
           continue;
         }
-        Through t{in, out, {}, 0.0, 0.0, 0.0, {}, false, 0.0, 0.0};
-        for (std::size_t k = 0; k + 1 < li.pts.size(); ++k) {
-          t.path.add(li.pts[k], kLane);
-        }
-        t.entry_s = t.path.s.back();
-        t.path.add(lo.pts[1], kConnector);
-        t.exit_s = t.path.s.back();
-        for (std::size_t k = 2; k < lo.pts.size(); ++k) {
-          t.path.add(lo.pts[k], kLane);
-        }
-        t.sigma = t.path.s;
-        t.poly_entry_s = t.entry_s;
-        t.poly_exit_s = t.exit_s;
+        Through t = polygon_through(in, out, li, lo);
         const double h_in = li.heading(li.pieces() - 2);
         const double h_out = lo.heading(1);
         t.allowance_m =

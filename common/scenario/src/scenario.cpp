@@ -148,10 +148,16 @@ map::Route pinned_route(const map::CityMap & city, const std::vector<std::uint32
 std::optional<double> goal_setback_m(const map::CityMap & city, std::uint32_t lane, double car_length_m)
 {
   const auto & e = city.tg().edge(lane);
+  const auto & limits = city.crossroad_limits(lane);
+  if (city.tg().node(e.to).is_dead_end()) {
+    if (limits.turn_round_capped || e.lane_length_m < limits.turn_round_setback_m + car_length_m) {
+      return std::nullopt;
+    }
+    return limits.turn_round_setback_m;
+  }
   if (!city.tg().node(e.to).is_crossroad()) {
     return 0.0;
   }
-  const auto & limits = city.crossroad_limits(lane);
   if (limits.stop_capped || e.lane_length_m < limits.stop_setback_m + car_length_m) {
     return std::nullopt;
   }

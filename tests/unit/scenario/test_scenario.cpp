@@ -362,6 +362,28 @@ TEST(Scenario, DrawnTripsAvoidTurningRoundInShortDeadEnds)
   }
 }
 
+TEST(Scenario, TripsEndingInADeadEndEndBeforeTheLoopOfACarTurningRound)
+{
+  // One street between two dead ends: a trip ends the loop's sweep (and its clearance) before
+  // the lane's end, so that a car turning round there never reaches it (Krems 374, seed 6).
+  const map::CityMap line = map::load_city("grid:1x2");
+  for (std::uint32_t e = 0; e < line.tg().num_edges(); ++e) {
+    const auto setback = goal_setback_m(line, e, line.stop_line_params().car_length_m);
+    ASSERT_TRUE(setback.has_value()) << "lane " << e;
+    EXPECT_DOUBLE_EQ(*setback, line.crossroad_limits(e).turn_round_setback_m);
+    EXPECT_GT(*setback, 2.0 * line.stop_line_params().wheelbase_m);  // at least the loop's radius
+  }
+  if (!krems()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const auto & tg = krems()->tg();
+  for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
+    if (tg.node(tg.edge(e).to).is_dead_end() && krems()->crossroad_limits(e).turn_round_capped) {
+      EXPECT_FALSE(has_room_to_stop(*krems(), e)) << "lane " << e;
+    }
+  }
+}
+
 TEST(Scenario, DrawnTripsEndWhereTheCarFitsBeforeTheStopLine)
 {
   // The check: on the grid every lane is long enough; on Krems the 1 m lane 424 between

@@ -5,6 +5,8 @@
 //    lane 422, alongside), while that agent gave way to it: a standoff until the run's cut;
 //  - dead end 431: an agent turned round in the stub while a dynamic obstacle that followed it
 //    in drove into its loop (neither took the other for a car of its lane);
+//  - dead end 374: an agent whose trip ends in the dead end drove into the loop of an agent
+//    turning round there (it does not loop itself, so it had no lane-exit guard);
 //  - the bend before crossroad 85: a car that spawned before a bend drove into the sweep of a
 //    car coming round it.
 #include <gtest/gtest.h>
@@ -187,6 +189,30 @@ TEST(KremsStandoffs, DeadEnd431TwoCarsTurningRoundNeverTouch)
     std::printf("431, %.0f s later: obstacle arrived %d, overlaps %d, closest %.2f m\n", later_s,
                 run.b_arrived, run.overlaps, run.min_gap_m);
     EXPECT_TRUE(run.b_arrived);
+    EXPECT_EQ(run.overlaps, 0);
+  }
+}
+
+// Agent 69 of seed 6 turns round in the dead end 374 (lane 897 in, 898 out) and drives back to
+// crossroad 373; agent 80 follows it in on the same lanes, its trip ending in the dead end. 80
+// does not loop, so it has no lane-exit guard, and 69 swinging across its lane was neither its
+// leader nor a car of its lane: it drove at 9.8 m/s into 69's loop. Its trip now ends before
+// the loop's sweep (the lane's turn-round setback, 14 m). Whenever 80 sets off, both arrive
+// and the bodies never touch (13-15 s later they did, before).
+TEST(KremsStandoffs, DeadEnd374ATripEndingInTheDeadEndEndsClearOfACarTurningRoundThere)
+{
+  const map::CityMap * city = krems();
+  if (city == nullptr) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  for (double later_s = 1.0; later_s <= 20.0; later_s += 1.0) {
+    SCOPED_TRACE("agent 80 sets off " + std::to_string(later_s) + " s after agent 69");
+    const scenario::Trip turning = trip_along(*city, 69, {831, 841, 897, 898}, 0.0, false);
+    const scenario::Trip ending = trip_along(*city, 80, {831, 841, 897}, later_s, false);
+    const SceneRun run = run_scene(*city, turning, ending, 120.0);
+    std::printf("374, %.0f s later: both arrived %d, overlaps %d, closest %.2f m\n", later_s,
+                run.a_arrived && run.b_arrived, run.overlaps, run.min_gap_m);
+    EXPECT_TRUE(run.a_arrived && run.b_arrived);
     EXPECT_EQ(run.overlaps, 0);
   }
 }

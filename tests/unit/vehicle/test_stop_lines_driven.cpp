@@ -12,6 +12,9 @@
 // other trips through those may round their corners differently). Capped stop lines and
 // clearing points promise to clear the turns only and are skipped, and so are U-turns and turn loops
 // (StopLineParams::driven_lines: trips take neither).
+//
+// The turn-round setbacks of dead ends (LaneCrossroadLimits::turn_round_setback_m) the same
+// way: a car whose trip ends there never touches one turning round in the dead end.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +25,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coopnav/core/angles.hpp"
 #include "coopnav/kinematics/footprint.hpp"
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/map/itinerary.hpp"
@@ -99,6 +103,23 @@ std::optional<std::uint32_t> straight_on(const map::CityMap & city, std::uint32_
   return best;
 }
 
+// Poses of the corridor a car drives along `it` whose itinerary arc length is in [lo, hi].
+std::vector<Pose> corridor_poses(const map::CityMap & city, const map::Itinerary & it, double lo, double hi)
+{
+  const tiji::Corridor corridor = vehicle_corridor(it, city.stop_line_params());
+  std::vector<Pose> poses;
+  double s_prev = 0.0;
+  for (double cs = 0.0; cs <= corridor.length_m(); cs += kStepM) {
+    const core::Vec2 c = corridor.position(cs);
+    const double s = it.project(c, s_prev - 2.0, s_prev + 10.0);
+    s_prev = s;
+    if (s >= lo && s <= hi) {
+      poses.push_back({c, corridor.heading_rad(cs), s});
+    }
+  }
+  return poses;
+}
+
 std::vector<DrivenPath> driven_paths(const map::CityMap & city, std::uint32_t v)
 {
   const auto & tg = city.tg();
@@ -126,22 +147,10 @@ std::vector<DrivenPath> driven_paths(const map::CityMap & city, std::uint32_t v)
       if (pass == it.crossroads().end()) {
         continue;
       }
-      const tiji::Corridor corridor = vehicle_corridor(it, city.stop_line_params());
-      DrivenPath p{in, o, pass->stop_s_m, pass->clear_s_m,
-                   city.crossroad_limits(in).stop_capped, city.crossroad_limits(o).clear_capped, {}};
       // Only around this crossroad: what a stop line or clearing point can reach.
-      const double lo = pass->stop_s_m - 30.0;
-      const double hi = pass->clear_s_m + 30.0;
-      double s_prev = 0.0;
-      for (double cs = 0.0; cs <= corridor.length_m(); cs += kStepM) {
-        const core::Vec2 c = corridor.position(cs);
-        const double s = it.project(c, s_prev - 2.0, s_prev + 10.0);
-        s_prev = s;
-        if (s >= lo && s <= hi) {
-          p.poses.push_back({c, corridor.heading_rad(cs), s});
-        }
-      }
-      out.push_back(std::move(p));
+      out.push_back({in, o, pass->stop_s_m, pass->clear_s_m, city.crossroad_limits(in).stop_capped,
+                     city.crossroad_limits(o).clear_capped,
+                     corridor_poses(city, it, pass->stop_s_m - 30.0, pass->clear_s_m + 30.0)});
     }
   }
   return out;
@@ -273,6 +282,131 @@ std::vector<Violation> check_city(const map::CityMap & city, const char * name)
                 x.moving_in, x.moving_out, tg.edge(x.standing_in).lane_length_m, tg.edge(x.standing_out).lane_length_m, tg.edge(x.moving_in).lane_length_m, tg.edge(x.moving_out).lane_length_m, x.depth_m);
   }
   return violations;
+}
+
+map::Route route_of(const map::CityMap & city, std::vector<std::uint32_t> edges)
+{
+  map::Route route;
+  route.edges = std::move(edges);
+  route.nodes = {city.tg().edge(route.edges.front()).from};
+  for (const std::uint32_t e : route.edges) {
+    route.nodes.push_back(city.tg().edge(e).to);
+  }
+  return route;
+}
+
+// How a car that follows another tells it for its leader (Onboard::leader: kSameLaneLateralM,
+// kSameLaneHeadingRad): a car turning round that is still this close to the follower's line,
+// heading along it, is followed, not driven into.
+constexpr double kLeaderLateralM = 2.0;
+constexpr double kLeaderHeadingRad = 0.9;
+
+struct TurnRoundCheck
+{
+  std::size_t lanes{0};     ///< dead-end lanes with a lane back, not capped
+  std::size_t touched{0};   ///< where a car ending its trip there is touched by the loop
+};
+
+// For every dead end: a car whose trip ends on its in-lane drives its own corridor until its
+// front is `setback` before the lane end (or the city's turn-round setback), and stands there
+// (up to kQueueM further back); a car turning round there drives the corridor of in-lane then
+// out-lane. The two must never touch where they can meet: while the one turning round is on
+// the other's line heading its way, the other follows it (it is its leader), so only once its
+// rear is past the standing car's front can that car be at its goal; once it is off that line
+// (its loop, its way out) the other may be anywhere on its way to the goal.
+TurnRoundCheck check_turn_rounds(const map::CityMap & city, bool at_setback, const char * name)
+{
+  const auto & tg = city.tg();
+  const kinematics::CarParams car;
+  const double half = 0.5 * car.length_m;
+  TurnRoundCheck check;
+  for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
+    if (!tg.node(v).is_dead_end()) {
+      continue;
+    }
+    for (const std::uint32_t in : tg.node(v).in_edges) {
+      const std::uint32_t back = tg.edge(in).reverse_lane;
+      const auto & limits = city.crossroad_limits(in);
+      if (back == map::kInvalidId || limits.turn_round_capped) {
+        continue;
+      }
+      std::vector<std::uint32_t> edges{in};
+      if (const auto pred = straight_on(city, in, true)) {
+        edges.insert(edges.begin(), *pred);
+      }
+      const map::Itinerary ending_it(city, route_of(city, edges));
+      const double front_s =
+        ending_it.lanes().back().end_s_m - (at_setback ? limits.turn_round_setback_m : 0.0);
+      const std::vector<Pose> ending =
+        corridor_poses(city, map::Itinerary(city, route_of(city, edges)), front_s - half - 40.0, front_s - half);
+      const std::vector<Pose> its_line =
+        corridor_poses(city, map::Itinerary(city, route_of(city, edges)), front_s - half - 40.0, front_s + 80.0);
+      edges.push_back(back);
+      if (const auto succ = straight_on(city, back, false)) {
+        edges.push_back(*succ);
+      }
+      const std::vector<Pose> turning =
+        corridor_poses(city, map::Itinerary(city, route_of(city, edges)), front_s - half - 40.0, front_s + 80.0);
+      const auto followed = [&](const Pose & q) {
+        return std::any_of(its_line.begin(), its_line.end(), [&](const Pose & r) {
+          return (q.centre - r.centre).norm() <= kLeaderLateralM &&
+                 std::abs(core::wrap_angle(q.heading - r.heading)) <= kLeaderHeadingRad;
+        });
+      };
+      ++check.lanes;
+      bool touched = false;
+      for (const Pose & b : turning) {
+        if (b.s > ending_it.lanes().back().end_s_m + tg.edge(back).lane_length_m) {
+          break;  // past the way out: the next crossroad's traffic
+        }
+        const bool off_the_line = !followed(b);
+        if (!off_the_line && b.s - half <= front_s + OnboardParams{}.min_gap_m) {
+          continue;
+        }
+        for (const Pose & a : ending) {
+          if (a.s < ending_it.lanes().back().begin_s_m + half) {
+            continue;  // still in the crossroad before the lane: its owner's traffic
+          }
+          const bool standing = a.s >= front_s - half - kQueueM;
+          touched = touched || ((standing || off_the_line) &&
+                                (a.centre - b.centre).norm() < car.length_m + car.width_m &&
+                                kinematics::footprints_overlap(body(a, car), body(b, car), -kToleranceM));
+        }
+      }
+      if (touched) {
+        ++check.touched;
+        if (at_setback) {
+          std::printf("  dead end %u: a car ending on lane %u (%.1f m) %.2f m before its end is touched by one turning round\n",
+                      v, in, tg.edge(in).lane_length_m, limits.turn_round_setback_m);
+        }
+      }
+    }
+  }
+  std::printf("%s: %zu dead-end lanes with a way back; a car ending its trip %s touched by one turning round on %zu\n",
+              name, check.lanes, at_setback ? "at the turn-round setback" : "at the lane end", check.touched);
+  return check;
+}
+
+TEST(StopLinesDriven, GridCityACarStandingAtATurnRoundSetbackIsClearOfTheLoop)
+{
+  const map::CityMap city = map::load_city("grid:1x2");
+  const TurnRoundCheck at_setback = check_turn_rounds(city, true, "grid:1x2");
+  EXPECT_EQ(at_setback.lanes, 2u);
+  EXPECT_EQ(at_setback.touched, 0u);
+  EXPECT_EQ(check_turn_rounds(city, false, "grid:1x2").touched, 2u);  // the check can fail
+}
+
+TEST(StopLinesDriven, KremsACarStandingAtATurnRoundSetbackIsClearOfTheLoop)
+{
+  const std::string path = shared_map("krems.osm");
+  if (path.empty()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const map::CityMap city = map::load_city(path);
+  const TurnRoundCheck at_setback = check_turn_rounds(city, true, "krems");
+  EXPECT_GT(at_setback.lanes, 50u);
+  EXPECT_EQ(at_setback.touched, 0u);
+  EXPECT_GT(check_turn_rounds(city, false, "krems").touched, at_setback.lanes / 2);
 }
 
 TEST(StopLinesDriven, GridCityStandingCarsAreClearOfTheCorridorsOfOtherPaths)

@@ -81,6 +81,16 @@ struct LaneCrossroadLimits
   /// allows: a car standing there is NOT clear of every other path.
   bool stop_capped{false};
   bool clear_capped{false};  ///< the same for the clearing point
+  /// Where `to` is a dead end that cars turn round in: a car whose front bumper stands this far
+  /// or further before the lane end keeps clear of the loop of a car turning round there (its
+  /// arcs off the lane and its way out on the lane back), in [0, cap]. 0 elsewhere. A car does
+  /// not follow one that turns round (neither is the other's leader once the loop swings off the
+  /// lane): a trip that ends in the dead end ends here (scenario::goal_setback_m; Krems 374,
+  /// N = 100 seed 6: a car whose trip ended at the stub's end drove into one turning round).
+  /// The cap is twice StopLineParams::max_setback_m, or the lane's length. Krems: 99 dead-end
+  /// lanes, median 14.5 m (the loop starts its first swing 12 m before the lane end).
+  double turn_round_setback_m{0.0};
+  bool turn_round_capped{false};  ///< the loop's sweep reaches further back than the cap
 };
 
 /// \brief Geometric stop lines and clearing points of every crossroad of a city.
@@ -117,7 +127,9 @@ struct LaneCrossroadLimits
 /// The exact test per (piece of the standing car's lane, piece of a sweep) is a segment
 /// clipped against the Minkowski difference of the sweep and the body, grown by the margin.
 ///
-/// Dead ends get zeros. Deterministic. Krems (335 crossroads, 841 stop lines): ~20 ms.
+/// Dead ends get zero stop lines and clearing points; their in-lanes get the turn-round setback
+/// (the same test against the sweep of the U-turn's driven line, from where it leaves the
+/// in-lane). Deterministic. Krems (335 crossroads, 841 stop lines): ~20 ms.
 /// \pre gg and tg come from one build_city (connectors run from lane ends to lane starts).
 /// \return one entry per TG edge, indexed by edge id.
 std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph & gg,

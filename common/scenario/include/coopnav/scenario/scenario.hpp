@@ -65,10 +65,11 @@ struct Trip
 std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & params);
 
 /// How far before the end of `lane` a trip ending there stops the front of a car of
-/// `car_length_m` [m]: 0 where the lane ends at a dead end or in a street; where it ends at a
-/// crossroad, its stop line (the lane's end is inside the sweeps of the cars crossing there,
-/// which do not know the trip ends before it; Krems 139, N = 100 seed 5). Nothing where the
-/// stop line is capped or the car does not fit on the lane before it (the trip then ends at
+/// `car_length_m` [m]: 0 where the lane ends in a street; where it ends at a crossroad, its stop
+/// line (the lane's end is inside the sweeps of the cars crossing there, which do not know the
+/// trip ends before it; Krems 139, N = 100 seed 5); where it ends at a dead end, its turn-round
+/// setback (clear of the loop of a car turning round there; Krems 374, N = 100 seed 6). Nothing
+/// where that is capped or the car does not fit on the lane before it (the trip then ends at
 /// the lane's end: Onboard::goal_s).
 std::optional<double> goal_setback_m(const map::CityMap & city, std::uint32_t lane, double car_length_m);
 
