@@ -356,16 +356,24 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     // Its way back into the lane counts too: the car is back within its lane's margin there,
     // not yet on its centre (at 431, 0.7 m off it, 2 m past the stretch).
     g.sweep = tiji::bodies_along(corridor, exit, body, kTableStepM);
+    // Our body on the way on from every place tested below, placed once (on the grid of the
+    // tested places, which step back from the stretch's start).
+    const double cs_back = std::max(0.0, exit.cs_begin_m - kLaneExitHoldBackM);
+    const double to = std::min(corridor.length_m(), exit.cs_end_m + 2.0 * params_.length_m);
+    std::vector<double> way_on_cs;
+    std::vector<kinematics::PlacedFootprint> way_on;
+    for (double m = std::floor((cs_back + params_.length_m + 1.0 - exit.cs_begin_m) / kTableStepM);
+         exit.cs_begin_m + m * kTableStepM <= to; m += 1.0) {
+      const double cs_j = exit.cs_begin_m + m * kTableStepM;
+      const core::Vec2 p = corridor.position(cs_j);
+      way_on_cs.push_back(cs_j);
+      way_on.push_back({body, p.x(), p.y(), corridor.heading_rad(cs_j)});
+    }
     auto clear_of_own_sweep = [&](const kinematics::PlacedFootprint & here, double cs) {
-      const double to = std::min(corridor.length_m(), exit.cs_end_m + 2.0 * params_.length_m);
-      for (double cs_j = cs + params_.length_m + 1.0; cs_j <= to; cs_j += kTableStepM) {
-        const core::Vec2 p = corridor.position(cs_j);
-        if (kinematics::footprints_overlap(here, {body, p.x(), p.y(), corridor.heading_rad(cs_j)},
-                                           kLaneExitClearanceM)) {
-          return false;
-        }
-      }
-      return true;
+      const auto from = std::lower_bound(way_on_cs.begin(), way_on_cs.end(), cs + params_.length_m + 1.0 - 1e-9);
+      return std::none_of(way_on.begin() + (from - way_on_cs.begin()), way_on.end(), [&](const auto & there) {
+        return kinematics::footprints_overlap(here, there, kLaneExitClearanceM);
+      });
     };
     // ... and before the corridor starts to turn: a car that stops in a turn tighter than it
     // can take stands where its plan put it, not on the corridor's arc. Clear of the lanes
@@ -374,7 +382,6 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     // for each other).
     std::optional<double> cs_clear;
     std::optional<double> cs_both;
-    const double cs_back = std::max(0.0, exit.cs_begin_m - kLaneExitHoldBackM);
     // A sweep that comes back near itself (a loop): cars ahead of us on it are not kept apart
     // by following them, since its way out passes where we are on its way in.
     for (double cs = std::max(0.0, exit.cs_begin_m - 1.0); cs <= exit.cs_end_m && !g.comes_back;
@@ -961,11 +968,12 @@ bool Onboard::start_clear_of_lane_exits(double now_s)
   // way, 21 m away).
   held_by_.reset();
   const double rear_axle_s = rear() + params_.rear_axle_offset_m;
+  const auto lead = leader(now_s);
   for (LaneExitGuard & g : lane_exit_guards_) {
     if (g.s_end_m < rear_axle_s || front() < g.hold_front_s - kLaneExitCommitM) {
       continue;
     }
-    if (const auto blocker = lane_exit_blocker(g, now_s, leader(now_s))) {
+    if (const auto blocker = lane_exit_blocker(g, now_s, lead)) {
       if (!g.waited) {
         g.waited = true;
         ++counters_.lane_exit_waits;

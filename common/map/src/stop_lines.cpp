@@ -283,6 +283,9 @@ struct Through
   bool driven{false};         // the driven line, not the polygon
   double poly_entry_s{0.0};
   double poly_exit_s{0.0};
+  // A path through two crossroads joined by a short lane (StopLineParams::cluster_lane_m): that
+  // lane, entry_s..exit_s spanning both; kInvalidId for a path through one crossroad.
+  std::uint32_t via{kInvalidId};
 
   // Polygon arc length at arc length r of path, and back.
   double sigma_at(double r) const { return interpolate(path.s, sigma, r); }
@@ -306,14 +309,27 @@ struct Through
 };
 
 // The polygon path in -> out: the in-lane (with its extension before the start), the
-// connector, the out-lane (with its extension after the end).
-Through polygon_through(std::uint32_t in, std::uint32_t out, const Path & li, const Path & lo)
+// connector, the out-lane (with its extension after the end). Through a cluster, the short lane
+// `via` (without its extensions) lies between two connectors, where via_span gets it.
+Through polygon_through(std::uint32_t in, std::uint32_t out, const Path & li, const Path & lo,
+                        const Path * via = nullptr, PassSpan * via_span = nullptr)
 {
   Through t{in, out, {}, 0.0, 0.0, 0.0, {}, false, 0.0, 0.0};
   for (std::size_t k = 0; k + 1 < li.pts.size(); ++k) {
     t.path.add(li.pts[k], kLane);
   }
   t.entry_s = t.path.s.back();
+  if (via != nullptr) {
+    for (std::size_t k = 1; k + 1 < via->pts.size(); ++k) {
+      t.path.add(via->pts[k], kConnector);
+      if (k == 1 && via_span != nullptr) {
+        via_span->entry_s_m = t.path.s.back();
+      }
+    }
+    if (via_span != nullptr) {
+      via_span->exit_s_m = t.path.s.back();
+    }
+  }
   t.path.add(lo.pts[1], kConnector);
   t.exit_s = t.path.s.back();
   for (std::size_t k = 2; k < lo.pts.size(); ++k) {
@@ -406,6 +422,7 @@ Through driven_through(const Through & t, const std::vector<PassSpan> & neighbou
   }
   d.entry_s = d.r_at(t.entry_s);
   d.exit_s = d.r_at(t.exit_s);
+  d.via = t.via;
   return d;
 }
 
@@ -420,6 +437,7 @@ struct Sweep
   double allowance_m{0.0};
   std::uint32_t in;
   std::uint32_t out;
+  std::uint32_t via{kInvalidId};  // Through::via
 };
 
 std::vector<Sweep> sweeps_of(const Through & t, double w0, double w1, const StopLineParams & p)
@@ -448,6 +466,7 @@ std::vector<Sweep> sweeps_of(const Through & t, double w0, double w1, const Stop
     sw.allowance_m = sw.kind == kConnector ? t.allowance_m : 0.0;
     sw.in = t.in;
     sw.out = t.out;
+    sw.via = t.via;
     out.push_back(std::move(sw));
   }
   return out;
@@ -683,6 +702,72 @@ double turn_allowance_m(const StopLineParams & p, double chord_m, double turn_ra
   return std::sqrt(r * r + p.wheelbase_m * p.wheelbase_m) - r;
 }
 
+namespace
+{
+
+// The lines cars drive through two crossroads joined by a lane shorter than
+// StopLineParams::cluster_lane_m, in-lane -> short lane -> out-lane, by the crossroad they pass
+// (each such line under both). The owners decide a car's pass of both as one, so the car does
+// not stop on the short lane, and its corridor turns over both corners at once, which neither
+// crossroad's own paths show (Krems 149/139, N = 100 seed 4: a car crossing both touched one
+// standing at its stop line on lane 422 of 139).
+std::vector<std::vector<Through>> paths_through_clusters(const GeometricGraph & gg, const TopologicalGraph & tg,
+                                                         const std::vector<Path> & lanes,
+                                                         const StopLineParams & p)
+{
+  std::vector<std::vector<Through>> by_node(tg.num_nodes());
+  if (!p.driven_lines || !(p.cluster_lane_m > 0.0)) {
+    return by_node;
+  }
+  auto straight_or_turn = [&](std::uint32_t in, std::uint32_t out) {
+    const TgEdge & ei = tg.edge(in);
+    const TgEdge & eo = tg.edge(out);
+    return !(ei.street == eo.street && ei.forward != eo.forward) && !turns_in_a_loop(gg, tg, in, out);
+  };
+  for (std::uint32_t m = 0; m < tg.num_edges(); ++m) {
+    const TgEdge & em = tg.edge(m);
+    const Path & lm = lanes[m];
+    if (em.lane_length_m >= p.cluster_lane_m || lm.pieces() < 3 || !tg.node(em.from).is_crossroad() ||
+        !tg.node(em.to).is_crossroad()) {
+      continue;
+    }
+    for (const std::uint32_t in : tg.node(em.from).in_edges) {
+      for (const std::uint32_t out : tg.node(em.to).out_edges) {
+        const TgEdge & ei = tg.edge(in);
+        const TgEdge & eo = tg.edge(out);
+        const Path & li = lanes[in];
+        const Path & lo = lanes[out];
+        if (li.pieces() < 3 || lo.pieces() < 3 || !straight_or_turn(in, m) || !straight_or_turn(m, out) ||
+            (ei.street == eo.street && ei.forward != eo.forward)) {
+          continue;
+        }
+        PassSpan on_m{0.0, 0.0};
+        Through t = polygon_through(in, out, li, lo, &lm, &on_m);
+        t.via = m;
+        t.allowance_m = p.off_tracking ? turn_allowance_m(p, t.exit_s - t.entry_s,
+                                                          core::angle_diff(lo.heading(1), li.heading(li.pieces() - 2)))
+                                       : 0.0;
+        // Both crossroads as the car's itinerary has them (the span over both is added by
+        // driven_through), and the ones at the far ends of the in- and out-lane.
+        std::vector<PassSpan> neighbours{{t.entry_s, on_m.entry_s_m}, {on_m.exit_s_m, t.exit_s}};
+        if (tg.node(ei.from).is_crossroad()) {
+          neighbours.push_back({t.path.s[1], t.path.s[1]});
+        }
+        if (tg.node(eo.to).is_crossroad()) {
+          const double end = t.path.s[t.path.s.size() - 2];
+          neighbours.push_back({end, end});
+        }
+        const Through joined = driven_through(t, neighbours, p);
+        by_node[em.from].push_back(joined);
+        by_node[em.to].push_back(joined);
+      }
+    }
+  }
+  return by_node;
+}
+
+}  // namespace
+
 std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph & gg,
                                                           const TopologicalGraph & tg,
                                                           const StopLineParams & p)
@@ -699,14 +784,10 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
     return l.pieces() < 2 ? 0.0 : l.s[l.s.size() - 2] - l.s[1];
   };
 
-  for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
+  const std::vector<std::vector<Through>> joined = paths_through_clusters(gg, tg, lanes, p);
+  // One crossroad's stop lines and clearing points.
+  auto solve_crossroad = [&](std::uint32_t v) {
     const TgNode & node = tg.node(v);
-    if (node.is_dead_end()) {
-      solve_turn_round(tg, lanes, node, p, limits);
-    }
-    if (!node.is_crossroad()) {
-      continue;
-    }
     // The paths (polygon_through), each with its turn allowance.
     std::vector<Through> paths;
     for (const std::uint32_t in : node.in_edges) {
@@ -756,6 +837,7 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
         paths.push_back(driven_through(paths[i], neighbours, p));
       }
     }
+    paths.insert(paths.end(), joined[v].begin(), joined[v].end());
 
     // Fixed point: the sweeps run from the stop lines to the clearing points, which only grow.
     // Where lanes themselves overlap (carriageways meeting at a small angle, lanes shorter than
@@ -803,8 +885,13 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
           bool & capped = is_stop ? lim.stop_capped : lim.clear_capped;
           double & value = is_stop ? lim.stop_setback_m : lim.clear_advance_m;
           std::vector<const Sweep *> obstacles;
+          // The lines through a cluster count for its long lanes: a car on a short lane between
+          // two crossroads is on its way through both, and does not wait there unless a decision
+          // on both failed (the short lanes keep the limits of each crossroad alone).
+          const bool cluster_lane = tg.edge(e).lane_length_m < p.cluster_lane_m;
           for (const Sweep & sw : all) {
-            if ((is_stop ? sw.in : sw.out) != e && (sw.kind != kLane || !capped)) {
+            if ((is_stop ? sw.in : sw.out) != e && (sw.via == kInvalidId || (is_stop && !cluster_lane)) &&
+                (sw.kind != kLane || !capped)) {
               obstacles.push_back(&sw);
             }
           }
@@ -865,6 +952,20 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
           }
           changed = false;
         }
+      }
+    }
+  };
+  // A joined line's window reaches the stop line and clearing point of the other crossroad
+  // too: a second round over the crossroads starts from the first round's.
+  const bool any_joined =
+    std::any_of(joined.begin(), joined.end(), [](const auto & at) { return !at.empty(); });
+  for (int round_of_nodes = 0; round_of_nodes < (any_joined ? 2 : 1); ++round_of_nodes) {
+    for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
+      if (tg.node(v).is_dead_end() && round_of_nodes == 0) {
+        solve_turn_round(tg, lanes, tg.node(v), p, limits);
+      }
+      if (tg.node(v).is_crossroad()) {
+        solve_crossroad(v);
       }
     }
   }

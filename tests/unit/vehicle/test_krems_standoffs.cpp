@@ -42,6 +42,19 @@ const map::CityMap * krems()
   return city.get();
 }
 
+// The same with each crossroad's stop lines solved alone (StopLineParams::cluster_lane_m 0, as
+// until session 28), where the 139 scene is the standoff the rule solves.
+const map::CityMap * krems_each_crossroad_alone()
+{
+  static const std::string path = coopnav::testing::shared_map("krems.osm");
+  static const std::unique_ptr<map::CityMap> city = [] {
+    map::StopLineParams alone;
+    alone.cluster_lane_m = 0.0;
+    return path.empty() ? nullptr : std::make_unique<map::CityMap>(map::load_city(path, alone));
+  }();
+  return city.get();
+}
+
 scenario::Trip trip_along(const map::CityMap & city, std::uint32_t id, const std::vector<std::uint32_t> & edges,
                           double depart_s, bool dynamic)
 {
@@ -146,30 +159,38 @@ SceneRun run_scene(const map::CityMap & city, const scenario::Trip & ta, const s
 
 // Agent 48 of seed 3 comes to crossroad 139 on lane 422 and crosses it and 149 (1 m further)
 // onto lane 453; dynamic obstacle 28 comes from lane 48 and turns right onto lane 421, alongside
-// 422. The obstacle's corridor leaves lane 48 before 139 and sweeps within 2 cm of the agent
-// standing at its stop line, so the obstacle holds for it; the agent gave way to the obstacle
-// (rule 2) until the run's cut. Over departures that bring them there together or apart: both
-// arrive, the bodies never touch, and in some the obstacle held for the agent.
+// 422. With each crossroad's stop lines solved alone, the obstacle's corridor leaves lane 48
+// before 139 and sweeps within 2 cm of the agent standing at its stop line, so the obstacle
+// holds for it; the agent gave way to the obstacle (rule 2) until the run's cut. Over
+// departures that bring them there together or apart: both arrive, the bodies never touch,
+// and in some the obstacle held for the agent. With the stop lines of the 149/139 cluster (the
+// default since session 28) the agent waits 1.7 m further back: no hold is needed.
 TEST(KremsStandoffs, Crossroad139AgentAndDynamicObstacleDoNotWaitForEachOther)
 {
   const map::CityMap * city = krems();
   if (city == nullptr) {
     GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
   }
-  int held = 0;
-  for (double later_s = -16.0; later_s <= 2.0; later_s += 1.0) {
-    SCOPED_TRACE("the obstacle sets off " + std::to_string(later_s) + " s after the agent");
-    const scenario::Trip agent = trip_along(*city, 48, {422, 423, 453}, std::max(0.0, -later_s), false);
-    const scenario::Trip obstacle = trip_along(*city, 28, {51, 48, 421}, std::max(0.0, later_s), true);
-    const SceneRun run = run_scene(*city, agent, obstacle, 120.0);
-    std::printf("139, %.0f s later: agent arrived %d, obstacle %d (lane-exit waits %d), overlaps %d, "
-                "closest %.2f m\n", later_s, run.a_arrived, run.b_arrived, run.b_lane_exit_waits,
-                run.overlaps, run.min_gap_m);
-    EXPECT_TRUE(run.a_arrived && run.b_arrived);
-    EXPECT_EQ(run.overlaps, 0);
-    held += run.b_lane_exit_waits;
+  for (const map::CityMap * map : {krems_each_crossroad_alone(), city}) {
+    const bool alone = map != city;
+    int held = 0;
+    for (double later_s = -16.0; later_s <= 2.0; later_s += 1.0) {
+      SCOPED_TRACE("the obstacle sets off " + std::to_string(later_s) + " s after the agent" +
+                   (alone ? ", each crossroad's stop lines alone" : ""));
+      const scenario::Trip agent = trip_along(*map, 48, {422, 423, 453}, std::max(0.0, -later_s), false);
+      const scenario::Trip obstacle = trip_along(*map, 28, {51, 48, 421}, std::max(0.0, later_s), true);
+      const SceneRun run = run_scene(*map, agent, obstacle, 120.0);
+      std::printf("139%s, %.0f s later: agent arrived %d, obstacle %d (lane-exit waits %d), overlaps %d, "
+                  "closest %.2f m\n", alone ? " (alone)" : "", later_s, run.a_arrived, run.b_arrived,
+                  run.b_lane_exit_waits, run.overlaps, run.min_gap_m);
+      EXPECT_TRUE(run.a_arrived && run.b_arrived);
+      EXPECT_EQ(run.overlaps, 0);
+      held += run.b_lane_exit_waits;
+    }
+    if (alone) {
+      EXPECT_GT(held, 0) << "the scene did not bring the obstacle to hold for the agent";
+    }
   }
-  EXPECT_GT(held, 0) << "the scene did not bring the obstacle to hold for the agent";
 }
 
 // Agent 45 of seed 5 turns round in the dead-end stub 431 (lane 934 in, 935 out: a forward-only

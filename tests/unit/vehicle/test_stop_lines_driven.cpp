@@ -9,7 +9,9 @@
 //
 // Each path is an itinerary of its two lanes, with the straightest lane before and after them
 // where those end at crossroads (the corridor near a crossroad depends on the ones next to it;
-// other trips through those may round their corners differently). Capped stop lines and
+// other trips through those may round their corners differently); the cars crossing also take
+// the paths through two crossroads joined by a lane shorter than 10 m (the owners decide such a
+// pass as one, and a trip's corridor turns over both corners at once). Capped stop lines and
 // clearing points promise to clear the turns only and are skipped, and so are U-turns and turn loops
 // (StopLineParams::driven_lines: trips take neither).
 //
@@ -29,6 +31,7 @@
 #include "coopnav/kinematics/footprint.hpp"
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/map/itinerary.hpp"
+#include "coopnav/scenario/scenario.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 #include "shared_maps.hpp"
 
@@ -60,6 +63,7 @@ struct DrivenPath
   bool stop_capped;
   bool clear_capped;
   std::vector<Pose> poses;
+  std::uint32_t via{map::kInvalidId};  // the short lane of a path through a cluster
 };
 
 core::Vec2 end_direction(const map::CityMap & city, std::uint32_t lane, bool at_end)
@@ -101,6 +105,17 @@ std::optional<std::uint32_t> straight_on(const map::CityMap & city, std::uint32_
     }
   }
   return best;
+}
+
+map::Route route_of(const map::CityMap & city, std::vector<std::uint32_t> edges)
+{
+  map::Route route;
+  route.edges = std::move(edges);
+  route.nodes = {city.tg().edge(route.edges.front()).from};
+  for (const std::uint32_t e : route.edges) {
+    route.nodes.push_back(city.tg().edge(e).to);
+  }
+  return route;
 }
 
 // Poses of the corridor a car drives along `it` whose itinerary arc length is in [lo, hi].
@@ -156,6 +171,50 @@ std::vector<DrivenPath> driven_paths(const map::CityMap & city, std::uint32_t v)
   return out;
 }
 
+// The paths through two crossroads joined by a lane shorter than
+// scenario::kJointOwnershipLaneM that pass v (in-lane, short lane, out-lane: the owners decide
+// the pass of both as one, and the corridor turns over both corners at once), with the stop
+// line at the first crossroad and the clearing point at the second.
+std::vector<DrivenPath> paths_through_clusters(const map::CityMap & city, std::uint32_t v)
+{
+  const auto & tg = city.tg();
+  std::vector<DrivenPath> out;
+  for (std::uint32_t m = 0; m < tg.num_edges(); ++m) {
+    const auto & em = tg.edge(m);
+    if (em.lane_length_m >= scenario::kJointOwnershipLaneM || (em.from != v && em.to != v) ||
+        !tg.node(em.from).is_crossroad() || !tg.node(em.to).is_crossroad()) {
+      continue;
+    }
+    for (const std::uint32_t in : tg.node(em.from).in_edges) {
+      for (const std::uint32_t o : tg.node(em.to).out_edges) {
+        if (!taken_by_trips(city, in, m) || !taken_by_trips(city, m, o) || !taken_by_trips(city, in, o)) {
+          continue;
+        }
+        std::vector<std::uint32_t> edges{in, m, o};
+        if (const auto pred = straight_on(city, in, true)) {
+          edges.insert(edges.begin(), *pred);
+        }
+        if (const auto succ = straight_on(city, o, false)) {
+          edges.push_back(*succ);
+        }
+        const map::Itinerary it(city, route_of(city, edges));
+        const auto & passes = it.crossroads();
+        const auto first = std::find_if(passes.begin(), passes.end(),
+                                        [&](const auto & c) { return c.node == em.from && c.in_edge == in; });
+        const auto second = std::find_if(passes.begin(), passes.end(),
+                                         [&](const auto & c) { return c.node == em.to && c.out_edge == o; });
+        if (first == passes.end() || second == passes.end()) {
+          continue;
+        }
+        out.push_back({in, o, first->stop_s_m, second->clear_s_m, city.crossroad_limits(in).stop_capped,
+                       city.crossroad_limits(o).clear_capped,
+                       corridor_poses(city, it, first->stop_s_m - 30.0, second->clear_s_m + 30.0), m});
+      }
+    }
+  }
+  return out;
+}
+
 kinematics::PlacedFootprint body(const Pose & q, const kinematics::CarParams & car)
 {
   // The reference point at the body centre (the state's x, y are the centre on the wire).
@@ -178,6 +237,10 @@ void check_crossroad(const map::CityMap & city, std::uint32_t v, const kinematic
                      std::vector<Violation> & violations, std::size_t & checked)
 {
   const std::vector<DrivenPath> paths = driven_paths(city, v);
+  std::vector<DrivenPath> moving = paths;
+  for (DrivenPath & through : paths_through_clusters(city, v)) {
+    moving.push_back(std::move(through));
+  }
   const double half = 0.5 * car.length_m;
   const double reach = car.length_m + car.width_m;
   for (const DrivenPath & st : paths) {
@@ -187,8 +250,9 @@ void check_crossroad(const map::CityMap & city, std::uint32_t v, const kinematic
       }
       const double lo = at_stop ? st.stop_s - half - kQueueM : st.clear_s + half;
       const double hi = at_stop ? st.stop_s - half : st.clear_s + half + kQueueM;
-      for (const DrivenPath & mv : paths) {
-        if (at_stop ? mv.in == st.in : mv.out == st.out) {
+      for (const DrivenPath & mv : moving) {
+        // (A car on a cluster's short lane is one passing both crossroads.)
+        if ((at_stop ? mv.in == st.in : mv.out == st.out) || st.in == mv.via || st.out == mv.via) {
           continue;
         }
         ++checked;
@@ -284,16 +348,6 @@ std::vector<Violation> check_city(const map::CityMap & city, const char * name)
   return violations;
 }
 
-map::Route route_of(const map::CityMap & city, std::vector<std::uint32_t> edges)
-{
-  map::Route route;
-  route.edges = std::move(edges);
-  route.nodes = {city.tg().edge(route.edges.front()).from};
-  for (const std::uint32_t e : route.edges) {
-    route.nodes.push_back(city.tg().edge(e).to);
-  }
-  return route;
-}
 
 // How a car that follows another tells it for its leader (Onboard::leader: kSameLaneLateralM,
 // kSameLaneHeadingRad): a car turning round that is still this close to the follower's line,
@@ -429,6 +483,12 @@ TEST(StopLinesDriven, KremsStandingCarsAreClearOfTheCorridorsOfOtherPaths)
   polygon_only.driven_lines = false;
   const map::CityMap before = map::load_city(path, polygon_only);
   EXPECT_GT(broken(before, check_city(before, "krems, polygon only")), 100u);
+  // ... and so do those of each crossroad of a cluster alone, against the lines through both
+  // (until session 28; Krems 149/139, N = 100 seed 4).
+  map::StopLineParams each_alone;
+  each_alone.cluster_lane_m = 0.0;
+  const map::CityMap alone = map::load_city(path, each_alone);
+  EXPECT_GT(broken(alone, check_city(alone, "krems, each crossroad of a cluster alone")), 0u);
 }
 
 }  // namespace

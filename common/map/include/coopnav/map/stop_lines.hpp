@@ -33,6 +33,12 @@ struct StopLineParams
   bool off_tracking{true};
   /// U-turns are paths the TG allows (every in-lane/out-lane pair is a connector).
   bool include_u_turns{true};
+  /// Two crossroads joined by a lane shorter than this are a cluster: their stop lines and
+  /// clearing points also keep clear of the lines driven through both (in-lane, short lane,
+  /// out-lane, rounded over both corners as a trip's corridor is), with driven_lines. The
+  /// owners decide such a pass as one (scenario::kJointOwnershipLaneM, the same 10 m) [m].
+  /// 0: each crossroad alone, as until session 28.
+  double cluster_lane_m{10.0};
   /// Also solve for the line cars drive (map::driven_line, rounded as driven_rounding says:
   /// the corridor of every vehicle, vehicle::vehicle_corridor), for the crossing bodies and
   /// for the standing one. A turn's arc cuts up to corner_offset_m inside its corner, and
