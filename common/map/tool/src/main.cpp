@@ -112,10 +112,16 @@ void print_stop_lines(const CityMap & city)
   const auto & tg = city.tg();
   std::vector<double> stop;
   std::vector<double> clear;
+  std::vector<double> turn_round;
+  std::size_t turn_round_capped = 0;
   for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
     const auto & lim = city.crossroad_limits(e);
     if (tg.node(tg.edge(e).to).is_crossroad()) {
       stop.push_back(lim.stop_setback_m);
+    }
+    if (tg.node(tg.edge(e).to).is_dead_end() && tg.edge(e).has_reverse_lane()) {
+      turn_round.push_back(lim.turn_round_setback_m);
+      turn_round_capped += lim.turn_round_capped ? 1 : 0;
     }
     if (tg.node(tg.edge(e).from).is_crossroad()) {
       clear.push_back(lim.clear_advance_m);
@@ -133,6 +139,8 @@ void print_stop_lines(const CityMap & city)
   };
   row("stop setbacks", stop);
   row("clear advances", clear);
+  row("turn-round setbacks (dead ends)", turn_round);
+  std::cout << "turn-round setbacks capped (no trip ends there): " << turn_round_capped << "\n";
   for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
     const auto & lim = city.crossroad_limits(e);
     const auto & edge = tg.edge(e);
@@ -164,6 +172,12 @@ int print_crossroad_limits(const CityMap & city, std::uint32_t node)
             << ")" << (n.is_crossroad() ? "" : ", not a crossroad") << "\n";
   for (const std::uint32_t e : n.in_edges) {
     const auto & lim = city.crossroad_limits(e);
+    if (n.is_dead_end()) {
+      std::cout << "  in-lane " << e << " from node " << tg.edge(e).from << " (" << tg.edge(e).lane_length_m
+                << " m): turn-round setback " << lim.turn_round_setback_m << " m before its end"
+                << (lim.turn_round_capped ? " (capped)" : "") << "\n";
+      continue;
+    }
     std::cout << "  in-lane " << e << " from node " << tg.edge(e).from << " ("
               << tg.edge(e).lane_length_m << " m): stop line " << lim.stop_setback_m
               << " m before its end" << (lim.stop_capped ? " (capped)" : "") << "\n";
