@@ -38,6 +38,8 @@ constexpr double kEpsM = 0.01;
 // Rounds of the per-crossroad fixed point before a crossroad still creeping outwards is
 // treated as overlapping lanes; in practice one or two rounds change anything.
 constexpr int kMaxRounds = 12;
+// Rounds over the crossroads of clusters (compute_crossroad_limits); Krems settles in 3.
+constexpr int kMaxClusterRounds = 6;
 constexpr double kSamePointM = 1e-9;
 // A driven line this much farther from its polygon than the simplification's tolerance has
 // left the lane [m].
@@ -633,6 +635,9 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
       while (first < line.pieces() && line.s[first + 1] <= loop.entry_s) {
         ++first;
       }
+      if (first >= line.pieces()) {
+        continue;
+      }
       std::size_t last = first;
       auto on_the_lane = [&](std::size_t k) {
         double run = 0.0;
@@ -649,9 +654,6 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
       }
       while (last + 1 < line.pieces() && !on_the_lane(last + 1)) {
         ++last;
-      }
-      if (first >= line.pieces()) {
-        continue;
       }
       const std::vector<Sweep> sweeps = sweeps_of(loop, line.s[first], line.s[last + 1], p);
       std::vector<const Sweep *> obstacles;
@@ -711,14 +713,18 @@ namespace
 // not stop on the short lane, and its corridor turns over both corners at once, which neither
 // crossroad's own paths show (Krems 149/139, N = 100 seed 4: a car crossing both touched one
 // standing at its stop line on lane 422 of 139).
+bool joins_a_cluster(const TopologicalGraph & tg, std::uint32_t lane, const StopLineParams & p)
+{
+  const TgEdge & e = tg.edge(lane);
+  return p.driven_lines && e.lane_length_m < p.cluster_lane_m && tg.node(e.from).is_crossroad() &&
+         tg.node(e.to).is_crossroad();
+}
+
 std::vector<std::vector<Through>> paths_through_clusters(const GeometricGraph & gg, const TopologicalGraph & tg,
                                                          const std::vector<Path> & lanes,
                                                          const StopLineParams & p)
 {
   std::vector<std::vector<Through>> by_node(tg.num_nodes());
-  if (!p.driven_lines || !(p.cluster_lane_m > 0.0)) {
-    return by_node;
-  }
   auto straight_or_turn = [&](std::uint32_t in, std::uint32_t out) {
     const TgEdge & ei = tg.edge(in);
     const TgEdge & eo = tg.edge(out);
@@ -727,8 +733,7 @@ std::vector<std::vector<Through>> paths_through_clusters(const GeometricGraph & 
   for (std::uint32_t m = 0; m < tg.num_edges(); ++m) {
     const TgEdge & em = tg.edge(m);
     const Path & lm = lanes[m];
-    if (em.lane_length_m >= p.cluster_lane_m || lm.pieces() < 3 || !tg.node(em.from).is_crossroad() ||
-        !tg.node(em.to).is_crossroad()) {
+    if (!joins_a_cluster(tg, m, p) || lm.pieces() < 3) {
       continue;
     }
     for (const std::uint32_t in : tg.node(em.from).in_edges) {
@@ -744,9 +749,16 @@ std::vector<std::vector<Through>> paths_through_clusters(const GeometricGraph & 
         PassSpan on_m{0.0, 0.0};
         Through t = polygon_through(in, out, li, lo, &lm, &on_m);
         t.via = m;
-        t.allowance_m = p.off_tracking ? turn_allowance_m(p, t.exit_s - t.entry_s,
-                                                          core::angle_diff(lo.heading(1), li.heading(li.pieces() - 2)))
-                                       : 0.0;
+        // The off-tracking of the sharper of the two corners (a left then a right turn nets
+        // out to no turn at all).
+        const double h_in = li.heading(li.pieces() - 2);
+        const double h_via = lm.heading(1);
+        const double h_out = lo.heading(1);
+        t.allowance_m =
+          p.off_tracking
+            ? std::max(turn_allowance_m(p, on_m.entry_s_m - t.entry_s, core::angle_diff(h_via, h_in)),
+                       turn_allowance_m(p, t.exit_s - on_m.exit_s_m, core::angle_diff(h_out, h_via)))
+            : 0.0;
         // Both crossroads as the car's itinerary has them (the span over both is added by
         // driven_through), and the ones at the far ends of the in- and out-lane.
         std::vector<PassSpan> neighbours{{t.entry_s, on_m.entry_s_m}, {on_m.exit_s_m, t.exit_s}};
@@ -885,10 +897,11 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
           bool & capped = is_stop ? lim.stop_capped : lim.clear_capped;
           double & value = is_stop ? lim.stop_setback_m : lim.clear_advance_m;
           std::vector<const Sweep *> obstacles;
-          // The lines through a cluster count for its long lanes: a car on a short lane between
-          // two crossroads is on its way through both, and does not wait there unless a decision
-          // on both failed (the short lanes keep the limits of each crossroad alone).
-          const bool cluster_lane = tg.edge(e).lane_length_m < p.cluster_lane_m;
+          // The lines through a cluster count for the stop lines of its other lanes: a car on the
+          // short lane between its two crossroads is on its way through both, and does not wait
+          // there unless a decision on both failed (that lane keeps the limits of each crossroad
+          // alone); clearing points are solved against each crossroad's own paths.
+          const bool cluster_lane = joins_a_cluster(tg, e, p);
           for (const Sweep & sw : all) {
             if ((is_stop ? sw.in : sw.out) != e && (sw.via == kInvalidId || (is_stop && !cluster_lane)) &&
                 (sw.kind != kLane || !capped)) {
@@ -955,18 +968,31 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
       }
     }
   };
-  // A joined line's window reaches the stop line and clearing point of the other crossroad
-  // too: a second round over the crossroads starts from the first round's.
-  const bool any_joined =
-    std::any_of(joined.begin(), joined.end(), [](const auto & at) { return !at.empty(); });
-  for (int round_of_nodes = 0; round_of_nodes < (any_joined ? 2 : 1); ++round_of_nodes) {
+  for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
+    if (tg.node(v).is_dead_end()) {
+      solve_turn_round(tg, lanes, tg.node(v), p, limits);
+    }
+    if (tg.node(v).is_crossroad()) {
+      solve_crossroad(v);
+    }
+  }
+  // A joined line's window reaches from the stop line at one crossroad of its cluster to the
+  // clearing point at the other, and its sweep counts at both: the crossroads of clusters are
+  // solved again, from the others' limits, until none moves (the others depend on their own
+  // lanes' limits only).
+  auto same = [](const LaneCrossroadLimits & a, const LaneCrossroadLimits & b) {
+    return a.stop_setback_m == b.stop_setback_m && a.clear_advance_m == b.clear_advance_m &&
+           a.stop_capped == b.stop_capped && a.clear_capped == b.clear_capped;
+  };
+  for (int round = 1; round < kMaxClusterRounds; ++round) {
+    const std::vector<LaneCrossroadLimits> before = limits;
     for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
-      if (tg.node(v).is_dead_end() && round_of_nodes == 0) {
-        solve_turn_round(tg, lanes, tg.node(v), p, limits);
-      }
-      if (tg.node(v).is_crossroad()) {
+      if (!joined[v].empty()) {
         solve_crossroad(v);
       }
+    }
+    if (std::equal(limits.begin(), limits.end(), before.begin(), same)) {
+      break;
     }
   }
   return limits;

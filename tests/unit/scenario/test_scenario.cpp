@@ -371,7 +371,10 @@ TEST(Scenario, TripsEndingInADeadEndEndBeforeTheLoopOfACarTurningRound)
     const auto setback = goal_setback_m(line, e, line.stop_line_params().car_length_m);
     ASSERT_TRUE(setback.has_value()) << "lane " << e;
     EXPECT_DOUBLE_EQ(*setback, line.crossroad_limits(e).turn_round_setback_m);
-    EXPECT_GT(*setback, 2.0 * line.stop_line_params().wheelbase_m);  // at least the loop's radius
+    // The loop swings out over a turning circle before it comes back: more than the car's
+    // tightest turning radius, plus its length, back from the end.
+    const auto & car = line.stop_line_params();
+    EXPECT_GT(*setback, car.wheelbase_m / std::tan(car.max_steer_rad) + car.car_length_m);
   }
   if (!krems()) {
     GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;

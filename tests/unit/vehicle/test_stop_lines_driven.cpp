@@ -187,7 +187,8 @@ std::vector<DrivenPath> paths_through_clusters(const map::CityMap & city, std::u
     }
     for (const std::uint32_t in : tg.node(em.from).in_edges) {
       for (const std::uint32_t o : tg.node(em.to).out_edges) {
-        if (!taken_by_trips(city, in, m) || !taken_by_trips(city, m, o) || !taken_by_trips(city, in, o)) {
+        const bool back = tg.edge(in).street == tg.edge(o).street && tg.edge(in).forward != tg.edge(o).forward;
+        if (!taken_by_trips(city, in, m) || !taken_by_trips(city, m, o) || back) {
           continue;
         }
         std::vector<std::uint32_t> edges{in, m, o};
@@ -250,8 +251,9 @@ void check_crossroad(const map::CityMap & city, std::uint32_t v, const kinematic
       }
       const double lo = at_stop ? st.stop_s - half - kQueueM : st.clear_s + half;
       const double hi = at_stop ? st.stop_s - half : st.clear_s + half + kQueueM;
-      for (const DrivenPath & mv : moving) {
-        // (A car on a cluster's short lane is one passing both crossroads.)
+      for (const DrivenPath & mv : at_stop ? moving : paths) {
+        // (A car on a cluster's short lane is one passing both crossroads; the clearing points
+        // are solved for each crossroad's own paths.)
         if ((at_stop ? mv.in == st.in : mv.out == st.out) || st.in == mv.via || st.out == mv.via) {
           continue;
         }

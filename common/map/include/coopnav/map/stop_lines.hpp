@@ -33,11 +33,12 @@ struct StopLineParams
   bool off_tracking{true};
   /// U-turns are paths the TG allows (every in-lane/out-lane pair is a connector).
   bool include_u_turns{true};
-  /// Two crossroads joined by a lane shorter than this are a cluster: their stop lines and
-  /// clearing points also keep clear of the lines driven through both (in-lane, short lane,
-  /// out-lane, rounded over both corners as a trip's corridor is), with driven_lines. The
-  /// owners decide such a pass as one (scenario::kJointOwnershipLaneM, the same 10 m) [m].
-  /// 0: each crossroad alone, as until session 28.
+  /// Two crossroads joined by a lane shorter than this are a cluster: the stop lines of their
+  /// other lanes also keep clear of the lines driven through both (in-lane, short lane,
+  /// out-lane, rounded over both corners as a trip's corridor is), with driven_lines; clearing
+  /// points and the short lane's own limits are solved for each crossroad alone. The owners
+  /// decide such a pass as one (scenario::kJointOwnershipLaneM, the same 10 m); chains of more
+  /// than two are taken pair by pair [m]. 0: each crossroad alone, as until session 28.
   double cluster_lane_m{10.0};
   /// Also solve for the line cars drive (map::driven_line, rounded as driven_rounding says:
   /// the corridor of every vehicle, vehicle::vehicle_corridor), for the crossing bodies and
@@ -135,7 +136,8 @@ struct LaneCrossroadLimits
 ///
 /// Dead ends get zero stop lines and clearing points; their in-lanes get the turn-round setback
 /// (the same test against the sweep of the U-turn's driven line, from where it leaves the
-/// in-lane). Deterministic. Krems (335 crossroads, 841 stop lines): ~20 ms.
+/// in-lane). Deterministic. Krems (335 crossroads, 841 stop lines): ~20 ms for each crossroad
+/// alone, then a few rounds over the crossroads of clusters.
 /// \pre gg and tg come from one build_city (connectors run from lane ends to lane starts).
 /// \return one entry per TG edge, indexed by edge id.
 std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph & gg,

@@ -74,7 +74,8 @@ std::vector<Trip> make_trips(const map::CityMap & city, const ScenarioParams & p
 std::optional<double> goal_setback_m(const map::CityMap & city, std::uint32_t lane, double car_length_m);
 
 /// True if a trip of the city's car (StopLineParams::car_length_m) can end on `lane` before
-/// its stop line (goal_setback_m). Drawn trips end only on such lanes.
+/// its stop line, or its turn-round setback at a dead end (goal_setback_m). Drawn trips end
+/// only on such lanes.
 bool has_room_to_stop(const map::CityMap & city, std::uint32_t lane);
 
 /// True if `route` turns by more than 120 degrees at a crossroad (between the directions of
