@@ -493,6 +493,33 @@ double farthest_blocked(const Path & body, double origin_s, double sign, double 
     double margin;
     const Sweep * sweep;
   };
+  // The sweeps within reach of the box around the centres' range, at the widest margin. The
+  // exact bound below runs per piece and sweep; most of a crossroad's sweeps are far from a
+  // given lane, and this test (one per sweep) drops them before it (72 % of a Krems load was
+  // the per-piece bound over every sweep).
+  Vec2 box_lo = Vec2::Constant(std::numeric_limits<double>::infinity());
+  Vec2 box_hi = -box_lo;
+  for (std::size_t k = 0; k < body.pieces(); ++k) {
+    const double a = std::max(c_lo, body.s[k]);
+    const double b = std::min(c_hi, body.s[k + 1]);
+    if (a <= b) {
+      for (const Vec2 & q : {body.at(k, a), body.at(k, b)}) {
+        box_lo = box_lo.cwiseMin(q);
+        box_hi = box_hi.cwiseMax(q);
+      }
+    }
+  }
+  if (!(box_lo.x() <= box_hi.x())) {
+    return -1.0;
+  }
+  std::vector<const Sweep *> near;
+  for (const Sweep * sw : obstacles) {
+    const double reach = body_radius + sw->radius + p.clearance_m + sw->allowance_m;
+    const Vec2 gap = (box_lo - sw->centre).cwiseMax(sw->centre - box_hi).cwiseMax(0.0);
+    if (gap.squaredNorm() <= reach * reach) {
+      near.push_back(sw);
+    }
+  }
   std::vector<Candidate> candidates;
   double worst = -1.0;
   for (std::size_t k = 0; k < body.pieces(); ++k) {
@@ -510,7 +537,7 @@ double farthest_blocked(const Path & body, double origin_s, double sign, double 
     // Bound first: the centres within reach of each sweep's bounding circle give the farthest d
     // it could block; the exact test runs farthest bound first and stops below `worst`.
     candidates.clear();
-    for (const Sweep * sw : obstacles) {
+    for (const Sweep * sw : near) {
       double margin = p.clearance_m + sw->allowance_m;
       if (sw->kind != kConnector && std::abs(cross(lane_t, sw->dir)) <= kParallelSin) {
         margin = 0.0;
@@ -968,30 +995,43 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
       }
     }
   };
+  // A joined line's window reaches from the stop line at one crossroad of its cluster to the
+  // clearing point at the other, and its sweep counts at both: the crossroads of clusters are
+  // solved again, from the others' limits, until none moves (the others depend on their own
+  // lanes' limits only). A solve is a function of the limits it reads at the far ends of its
+  // joined lines (and of its own caps, which a solve with the same inputs leaves as they are),
+  // so a crossroad whose far ends did not move since its last solve is not solved again: each
+  // solve is the bulk of a city's load.
+  auto joined_ends = [&](std::uint32_t v) {
+    std::vector<double> ends;
+    ends.reserve(2 * joined[v].size());
+    for (const Through & t : joined[v]) {
+      ends.push_back(limits[t.in].stop_setback_m);
+      ends.push_back(limits[t.out].clear_advance_m);
+    }
+    return ends;
+  };
+  std::vector<std::vector<double>> ends_solved(tg.num_nodes());
   for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
     if (tg.node(v).is_dead_end()) {
       solve_turn_round(tg, lanes, tg.node(v), p, limits);
     }
     if (tg.node(v).is_crossroad()) {
       solve_crossroad(v);
+      ends_solved[v] = joined_ends(v);
     }
   }
-  // A joined line's window reaches from the stop line at one crossroad of its cluster to the
-  // clearing point at the other, and its sweep counts at both: the crossroads of clusters are
-  // solved again, from the others' limits, until none moves (the others depend on their own
-  // lanes' limits only).
-  auto same = [](const LaneCrossroadLimits & a, const LaneCrossroadLimits & b) {
-    return a.stop_setback_m == b.stop_setback_m && a.clear_advance_m == b.clear_advance_m &&
-           a.stop_capped == b.stop_capped && a.clear_capped == b.clear_capped;
-  };
   for (int round = 1; round < kMaxClusterRounds; ++round) {
-    const std::vector<LaneCrossroadLimits> before = limits;
+    bool solved_again = false;
     for (std::uint32_t v = 0; v < tg.num_nodes(); ++v) {
-      if (!joined[v].empty()) {
-        solve_crossroad(v);
+      if (joined[v].empty() || joined_ends(v) == ends_solved[v]) {
+        continue;
       }
+      solve_crossroad(v);
+      ends_solved[v] = joined_ends(v);
+      solved_again = true;
     }
-    if (std::equal(limits.begin(), limits.end(), before.begin(), same)) {
+    if (!solved_again) {
       break;
     }
   }

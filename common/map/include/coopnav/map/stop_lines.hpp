@@ -137,8 +137,9 @@ struct LaneCrossroadLimits
 /// Dead ends get zero stop lines and clearing points; their in-lanes get the turn-round setback
 /// (the same test against the sweep of the U-turn's driven line, from where it leaves the
 /// in-lane). Deterministic. Krems (335 crossroads, 841 stop lines): ~20 ms for each crossroad
-/// alone; the lines through clusters and one more round over their crossroads (which moves
-/// nothing there) make the whole city load 343 ms instead of 116 ms, in every process.
+/// alone; the lines through clusters, and solving the crossroad of a cluster again once the
+/// other's limits moved (which moves nothing on Krems), make the whole city load ~0.2-0.3 s
+/// instead of 116 ms, in every process (docs/PERFORMANCE.md).
 /// \pre gg and tg come from one build_city (connectors run from lane ends to lane starts).
 /// \return one entry per TG edge, indexed by edge id.
 std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph & gg,
