@@ -15,9 +15,12 @@ rewrites:
                     run's summary.json flattened (messages.<topic>.<counter>, exit codes as text)
   DIR/results.md    the study's nine features per N, mean +- standard deviation (min-max) over
                     the runs, and which summary field each feature is
+  DIR/runs.json     the same rows unflattened (--tables-only rebuilds everything from it)
+
+and once the sweep ends (or is interrupted), the plots:
+
   DIR/features.png/.svg       the features against N (Fig. 6.3 analogue)
   DIR/coordination.png/.svg   agents by coordination type per N (Fig. 6.4 analogue)
-  DIR/runs.json     the same rows unflattened (--tables-only rebuilds everything from it)
 
 A run that fails (an agent not arrived, a collision, a timeout, a process that died) is kept
 with its status; the averages use every finished run (status ok or failed:...), not the

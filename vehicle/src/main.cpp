@@ -206,10 +206,9 @@ int run_vehicle(const config::Config & cfg)
   if (scenario::has_short_dead_end_turn(*fleet.city, trip.route)) {
     // Drawn trips avoid this; a pinned one (fleet.trips) or a start lane with no other way on
     // may not.
-    spdlog::warn("the route turns round in a dead end shorter than {:.0f} m: the U-turn loop puts "
-                 "the car back on its lane only near the next crossroad's stop line, across the "
-                 "centre line where cars turn into the dead end (scenario::kMinDeadEndStubM)",
-                 scenario::kMinDeadEndStubM);
+    spdlog::warn("the route turns round in a dead end too short for its U-turn loop: the car is "
+                 "not back on its lane by the stop line of the way out, and waits there across "
+                 "the lane where cars turn into the dead end (scenario::has_short_dead_end_turn)");
   }
 
   // Who hears whom (docs/ARCHITECTURE.md): the state goes into the tile the car is in, the

@@ -663,6 +663,7 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
         ++first;
       }
       if (first >= line.pieces()) {
+        limits[in].turn_round_rejoin_m = lo.s[lo.s.size() - 2] - lo.s[1];  // never back on it
         continue;
       }
       std::size_t last = first;
@@ -682,6 +683,11 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
       while (last + 1 < line.pieces() && !on_the_lane(last + 1)) {
         ++last;
       }
+      LaneCrossroadLimits & lim = limits[in];
+      const double out_len = lo.s[lo.s.size() - 2] - lo.s[1];
+      const double rejoin =
+        last + 1 < line.pieces() ? loop.sigma_at(line.s[last + 1]) - loop.poly_exit_s : out_len;
+      lim.turn_round_rejoin_m = std::max(lim.turn_round_rejoin_m, std::clamp(rejoin, 0.0, out_len));
       const std::vector<Sweep> sweeps = sweeps_of(loop, line.s[first], line.s[last + 1], p);
       std::vector<const Sweep *> obstacles;
       for (const Sweep & sw : sweeps) {
@@ -690,7 +696,6 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
       // A loop reaches further back than a crossroad's turns: twice the stop lines' cap.
       const double cap = std::min(2.0 * p.max_setback_m, li.s[li.s.size() - 2] - li.s[1]);
       const double d = farthest_blocked(li, li.s[li.s.size() - 2], -1.0, cap, obstacles, p);
-      LaneCrossroadLimits & lim = limits[in];
       lim.turn_round_capped = lim.turn_round_capped || d >= cap;
       lim.turn_round_setback_m = std::max(lim.turn_round_setback_m, d < 0.0 ? 0.0 : std::min(d + kEpsM, cap));
     }

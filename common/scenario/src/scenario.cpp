@@ -186,10 +186,16 @@ bool has_turn_loop(const map::CityMap & city, const map::Route & route)
 bool has_short_dead_end_turn(const map::CityMap & city, const map::Route & route)
 {
   const auto & tg = city.tg();
+  const double car_length_m = city.stop_line_params().car_length_m;
   for (std::size_t i = 1; i < route.edges.size(); ++i) {
-    if (tg.node(route.nodes[i]).is_dead_end() &&
-        std::min(tg.edge(route.edges[i - 1]).length_m, tg.edge(route.edges[i]).length_m) <
-          kMinDeadEndStubM) {
+    if (!tg.node(route.nodes[i]).is_dead_end()) {
+      continue;
+    }
+    const std::uint32_t out = route.edges[i];
+    const auto & way_out = tg.edge(out);
+    const double stop_m = tg.node(way_out.to).is_crossroad() ? city.crossroad_limits(out).stop_setback_m : 0.0;
+    const double rear_at_stop_m = way_out.lane_length_m - stop_m - car_length_m;
+    if (city.crossroad_limits(route.edges[i - 1]).turn_round_rejoin_m > rear_at_stop_m) {
       return true;
     }
   }

@@ -2,6 +2,7 @@
 // crossroad ownership is a partition.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <optional>
 #include <set>
@@ -342,23 +343,40 @@ TEST(Scenario, DrawnTripsAvoidTurningRoundInShortDeadEnds)
   };
   const auto shortest = *std::min_element(into_dead_ends.begin(), into_dead_ends.end(), by_length);
   const auto longest = *std::max_element(into_dead_ends.begin(), into_dead_ends.end(), by_length);
-  ASSERT_LT(tg.edge(shortest).length_m, kMinDeadEndStubM);
   EXPECT_TRUE(has_short_dead_end_turn(*krems(), turn_round_after(shortest)));
   EXPECT_FALSE(has_short_dead_end_turn(*krems(), turn_round_after(longest)));
   EXPECT_FALSE(has_short_dead_end_turn(grid3(), map::Route{{0, 1, 2}, {0, 2}, 0.0}));
-  // The fleets: CI's 50 cars, and the N = 100 bench fleet whose agent 55 turned round in a
-  // 15.4 m stub into a car turning in (seed 1).
+  // Dead end 404, 30.7 m behind crossroad 66: a car that turned round there waited at the stop
+  // line of lane 219 1.3 m from the centre of lane 218, and a car turning in ran into it (N = 100,
+  // seed 10). Longer than the 25 m that stood for a short stub until session 29.
+  ASSERT_EQ(tg.edge(218).to, 404u);
+  ASSERT_EQ(tg.edge(219).from, 404u);
+  ASSERT_GT(tg.edge(218).length_m, 25.0);
+  EXPECT_TRUE(has_short_dead_end_turn(*krems(), turn_round_after(218)));
+  std::size_t short_turns = 0;
+  std::size_t under_25m = 0;
+  for (const std::uint32_t in : into_dead_ends) {
+    const map::Route r = turn_round_after(in);
+    short_turns += has_short_dead_end_turn(*krems(), r) ? 1 : 0;
+    under_25m += std::min(tg.edge(r.edges[0]).length_m, tg.edge(r.edges[1]).length_m) < 25.0 ? 1 : 0;
+  }
+  std::printf("krems: %zu of %zu dead-end lanes too short to turn round in (%zu shorter than 25 m)\n", short_turns,
+              into_dead_ends.size(), under_25m);
+  // The fleets: CI's 50 cars, and the N = 100 bench fleets whose agent 55 turned round in a
+  // 15.4 m stub into a car turning in (seed 1) and whose agent 82 turned round at 404 (seed 10).
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     for (const auto & t : krems_fleet(seed)) {
       EXPECT_FALSE(has_short_dead_end_turn(*krems(), t.route)) << "seed " << seed << " vehicle " << t.vehicle_id;
     }
   }
-  ScenarioParams bench;
-  bench.vehicles = 100;
-  bench.max_route_m = 300.0;
-  bench.seed = 1;
-  for (const auto & t : make_trips(*krems(), bench)) {
-    EXPECT_FALSE(has_short_dead_end_turn(*krems(), t.route)) << "N = 100, vehicle " << t.vehicle_id;
+  for (const std::uint64_t seed : {1u, 10u}) {
+    ScenarioParams bench;
+    bench.vehicles = 100;
+    bench.max_route_m = 300.0;
+    bench.seed = seed;
+    for (const auto & t : make_trips(*krems(), bench)) {
+      EXPECT_FALSE(has_short_dead_end_turn(*krems(), t.route)) << "N = 100 seed " << seed << ", vehicle " << t.vehicle_id;
+    }
   }
 }
 

@@ -175,7 +175,8 @@ int print_crossroad_limits(const CityMap & city, std::uint32_t node)
     if (n.is_dead_end()) {
       std::cout << "  in-lane " << e << " from node " << tg.edge(e).from << " (" << tg.edge(e).lane_length_m
                 << " m): turn-round setback " << lim.turn_round_setback_m << " m before its end"
-                << (lim.turn_round_capped ? " (capped)" : "") << "\n";
+                << (lim.turn_round_capped ? " (capped)" : "") << "; the U-turn is back on the lane out "
+                << lim.turn_round_rejoin_m << " m along it\n";
       continue;
     }
     std::cout << "  in-lane " << e << " from node " << tg.edge(e).from << " ("

@@ -98,6 +98,12 @@ struct LaneCrossroadLimits
   /// lanes, median 14.5 m (the loop starts its first swing 12 m before the lane end).
   double turn_round_setback_m{0.0};
   bool turn_round_capped{false};  ///< the loop's sweep reaches further back than the cap
+  /// Where `to` is a dead end that cars turn round in: how far along the lane back out (from its
+  /// start) the U-turn's driven line is on that lane again for a car length [m]. A car whose
+  /// rear bumper is past it stands on the way out; one further in stands across its loop, where
+  /// cars come into the dead end (scenario::has_short_dead_end_turn). The lane's length where the
+  /// line never gets back on it; 0 elsewhere. Krems: median 12.4 m, p90 23.4 m (99 dead-end lanes).
+  double turn_round_rejoin_m{0.0};
 };
 
 /// \brief Geometric stop lines and clearing points of every crossroad of a city.

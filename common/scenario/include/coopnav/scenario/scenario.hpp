@@ -84,17 +84,16 @@ bool has_room_to_stop(const map::CityMap & city, std::uint32_t lane);
 /// trips take such a route only where their start lane allows no other (as U-turns).
 bool has_turn_loop(const map::CityMap & city, const map::Route & route);
 
-/// Shortest dead-end stub a drawn trip turns round in [m]. The car's U-turn there is a
-/// forward-only loop (tiji::CorridorOptions::u_turn_radius_m, 4.7 m for the fleet's car) that
-/// starts about 8 m before the dead end and puts the car back on its lane only about 13 m after
-/// it; the crossroad at the stub's mouth stops it 6-8 m before the node. On a shorter stub the
-/// car reaches that stop line still across the centre line, where cars turning into the stub
-/// pass (measured on Krems: a 15.4 m stub, car centre 1.6 m off its lane at the stop line, a
-/// collision with a car turning in; docs/PERFORMANCE.md "A U-turn in a short dead end").
-constexpr double kMinDeadEndStubM = 25.0;
-
-/// True if `route` turns round at a dead end whose lanes (in or out) are shorter than
-/// kMinDeadEndStubM. Drawn trips take such a route only where their start lane allows no other.
+/// True if `route` turns round at a dead end where a car waiting at the stop line of the lane
+/// back out (before the crossroad at the stub's mouth) is not yet back on that lane: the
+/// car's U-turn is a forward-only loop (tiji::CorridorOptions::u_turn_radius_m, 4.7 m for the
+/// fleet's car) that puts it back on its lane only some 10-20 m into the way out
+/// (map::LaneCrossroadLimits::turn_round_rejoin_m), and a car waiting inside its loop stands
+/// across the lane in, where cars turn into the stub. Measured on Krems: a 15.4 m stub, car
+/// centre 1.6 m off its lane at the stop line (docs/PERFORMANCE.md "A U-turn in a short dead
+/// end"), and a 30.7 m one (dead end 404, N = 100 seed 10), 1.3 m from the lane in's centre;
+/// both collided with a car turning in. Until session 29 a stub shorter than 25 m stood for
+/// this. Drawn trips take such a route only where their start lane allows no other.
 bool has_short_dead_end_turn(const map::CityMap & city, const map::Route & route);
 
 /// Reads a pinned route "3-4-5" (TG node ids joined by '-', no spaces) into its node ids.
