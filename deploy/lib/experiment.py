@@ -279,6 +279,10 @@ def write_markdown(rows, meta, path):
     tmp.replace(path)
 
 
+# A fleet where fewer of its agents arrived than this [%] is drawn as collapsed in the plots.
+COLLAPSED_ARRIVED_PCT = 50.0
+
+
 def write_plots(rows, meta, out):
     import matplotlib
     matplotlib.use("Agg")
@@ -295,6 +299,16 @@ def write_plots(rows, meta, out):
 
     title = f"{Path(meta['map']).name if not meta['map'].startswith('grid:') else meta['map']}, " \
             f"{meta['vendor']}, {meta['runs']} run(s) per N"
+    # Where most agents did not arrive (a collapsed fleet) the features describe the few that
+    # did, not the coordination: such N are shaded, and say so.
+    arrived = [statistics.mean(100.0 * s["arrived"] / s["agents"] for s in groups[n] if s["agents"]) for n in ns]
+    collapsed = [n for n, a in zip(ns, arrived) if a < COLLAPSED_ARRIVED_PCT]
+    pad = max(1.0, 0.07 * (max(ns) - min(ns)))
+
+    def shade(ax):
+        for n in collapsed:
+            ax.axvspan(n - pad / 2, n + pad / 2, color="0.85", zorder=0)
+
     fig, axes = plt.subplots(2, 3, figsize=(14, 8.5))
     panels = [
         ("(1) possible conflicts", [("possible_conflicts", "alarms per run")], "count"),
@@ -327,24 +341,26 @@ def write_plots(rows, meta, out):
     ax.grid(True, alpha=0.3)
     ax.legend()
     ax = axes.flat[5]
-    arrived = [statistics.mean(100.0 * s["arrived"] / s["agents"] for s in groups[n] if s["agents"]) for n in ns]
     rtf = [statistics.mean(s["real_time_factor"] for s in groups[n]) for n in ns]
     collisions = [sum(s["collisions"] or 0 for s in groups[n]) for n in ns]
     ax.plot(ns, arrived, marker="o", markersize=11, markerfacecolor="none", linewidth=2.5,
             label="agents arrived %")
     ax.plot(ns, [100.0 * r for r in rtf], marker="s", linestyle="--", label="real-time factor x 100")
     ax.set_ylim(0, 110)
-    ax.set_title("run health (collisions: " + ", ".join(f"N={n}: {c}" for n, c in zip(ns, collisions)) + ")",
-                 fontsize=9)
+    for n, c in zip(ns, collisions):
+        ax.annotate(f"{c}", (n, 4), ha="center", fontsize=8, color="red" if c else "0.3")
+    ax.set_title("run health (numbers at the bottom: collisions, all runs)", fontsize=10)
     ax.set_xlabel("vehicles N")
     ax.set_ylabel("%")
     ax.grid(True, alpha=0.3)
-    ax.legend()
-    pad = max(1.0, 0.07 * (max(ns) - min(ns)))
+    ax.legend(loc="center left")
     for a in axes.flat:
         a.set_xticks(ns)
         a.set_xlim(min(ns) - pad, max(ns) + pad)
-    fig.suptitle(f"coopnav: the study's features against the fleet size ({title})")
+        shade(a)
+    note = (f"\nshaded: N where under {COLLAPSED_ARRIVED_PCT:.0f} % of the agents arrived (the features "
+            "there cover only those that did)") if collapsed else ""
+    fig.suptitle(f"coopnav: the study's features against the fleet size ({title}){note}")
     fig.tight_layout()
     files = []
     for ext in ("png", "svg"):
@@ -358,14 +374,16 @@ def write_plots(rows, meta, out):
     bottom = [0.0] * len(ns)
     for name, _ in TYPES:
         share = [statistics.mean(type_shares(s)[name] for s in groups[n] if s["agents"]) for n in ns]
-        bars = ax.bar(x, share, bottom=bottom, label=name, color=COLOURS[name], width=0.6)
+        bars = ax.bar(x, share, bottom=bottom, label=name, color=COLOURS[name], width=0.6,
+                      hatch=["//" if n in collapsed else "" for n in ns])
         for b, v, base in zip(bars, share, bottom):
             if v >= 4.0:
                 ax.text(b.get_x() + b.get_width() / 2, base + v / 2, f"{v:.0f}%", ha="center",
                         va="center", fontsize=8)
         bottom = [b + v for b, v in zip(bottom, share)]
     ax.set_xticks(x)
-    ax.set_xticklabels([f"{n}\n({groups[n][0]['agents']} agents)" for n in ns])
+    ax.set_xticklabels([f"{n}\n({groups[n][0]['agents']} agents)" + ("\ncollapsed" if n in collapsed else "")
+                        for n in ns])
     ax.set_xlabel(f"vehicles N ({100 * (1 - meta['dynamic_ratio']):.0f} % agents, the rest dynamic obstacles)")
     ax.set_ylabel("% of the agents (mean over runs)")
     ax.set_ylim(0, 100)
