@@ -53,6 +53,11 @@ constexpr double kOffLaneM = 0.05;
 constexpr char kLane = 0;
 constexpr char kConnector = 1;
 constexpr char kTurnOffLane = 2;
+// A turn's arc off its lane alongside the standing car keeps this much from it: cars track
+// their corridors to a few centimetres, and a corridor rounded over two close crossroads
+// passed 1-2 cm from a car standing at its stop line alongside (Krems 149/139, N = 100 seed 4:
+// tracking 1.3 cm off it, the car crossing grazed it).
+constexpr double kAlongsideOffLaneM = 0.10;
 
 double cross(const Vec2 & a, const Vec2 & b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -540,7 +545,7 @@ double farthest_blocked(const Path & body, double origin_s, double sign, double 
     for (const Sweep * sw : near) {
       double margin = p.clearance_m + sw->allowance_m;
       if (sw->kind != kConnector && std::abs(cross(lane_t, sw->dir)) <= kParallelSin) {
-        margin = 0.0;
+        margin = sw->kind == kTurnOffLane ? kAlongsideOffLaneM : 0.0;
       }
       const Vec2 w = pa - sw->centre;
       const double reach = body_radius + sw->radius + margin;

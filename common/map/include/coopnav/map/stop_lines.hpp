@@ -128,7 +128,8 @@ struct LaneCrossroadLimits
 ///   (anti)parallel to the standing car (within 10 deg) only need to not overlap it: their
 ///   spacing is the lane layout's (>= one lane width, >= 2.25 m from the importer), not the
 ///   crossroad's, and the clearance there would push stop lines of narrow two-way streets back
-///   without end.
+///   without end. A driven line's arc off its lane alongside keeps 0.1 m (cars track their
+///   corridors to centimetres, and such an arc had passed 1-2 cm from a standing car).
 /// - Clearing point of out-lane o: the smallest advance such that a car whose rear bumper is
 ///   there or further on keeps the same margins from every path of v that leaves on another
 ///   out-lane (also from cars standing at their stop lines: the sweeps start there).
