@@ -140,7 +140,7 @@ Polygon merge_short_pieces(Polygon poly, double min_len)
 }
 
 // Fillets every corner of p, sampled every step_m; the arc at vertex v passes at most
-// max_offset[v] inside it (but not tighter than o.min_corner_radius_m).
+// max_offset[v] inside it, but not tighter than o.min_corner_radius_m (room permitting).
 Points fillet(const Points & p, const std::vector<double> & max_offset, const RoundingOptions & o)
 {
   Points out{p.front()};
@@ -220,9 +220,7 @@ Points fillet(const Points & p, const std::vector<double> & max_offset, const Ro
     }
     const core::Vec2 d_in = (p[v] - p[v - 1]).normalized();
     const double offset_per_radius = 1.0 / std::cos(half) - 1.0;  // corner point to arc
-    const double offset_radius =
-      std::max(max_offset[v] / offset_per_radius,
-               std::min(o.min_corner_radius_m, o.max_corner_offset_m / offset_per_radius));
+    const double offset_radius = std::max(max_offset[v] / offset_per_radius, o.min_corner_radius_m);
     const double tangent =
       std::min({room, std::min(o.max_fillet_radius_m, offset_radius) * std::tan(half)});
     const double radius = tangent / std::tan(half);

@@ -274,6 +274,12 @@ Path lane_path(const GeometricGraph & gg, const TgEdge & e, double ext_m)
   return path;
 }
 
+// The length of a lane_path between its two extensions: the lane itself.
+double lane_span_m(const Path & l)
+{
+  return l.pieces() < 2 ? 0.0 : l.s[l.s.size() - 2] - l.s[1];
+}
+
 // One (in-lane, out-lane) path through a crossroad: the itinerary's polygon, or the line a car
 // drives along it (driven_line), whose arc length differs from the polygon's where it cuts a
 // corner. Stop lines and clearing points are in the polygon's measure (the car measures them
@@ -668,7 +674,7 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
         ++first;
       }
       if (first >= line.pieces()) {
-        limits[in].turn_round_rejoin_m = lo.s[lo.s.size() - 2] - lo.s[1];  // never back on it
+        limits[in].turn_round_rejoin_m = lane_span_m(lo);  // never back on it
         continue;
       }
       std::size_t last = first;
@@ -689,7 +695,7 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
         ++last;
       }
       LaneCrossroadLimits & lim = limits[in];
-      const double out_len = lo.s[lo.s.size() - 2] - lo.s[1];
+      const double out_len = lane_span_m(lo);
       const double rejoin =
         last + 1 < line.pieces() ? loop.sigma_at(line.s[last + 1]) - loop.poly_exit_s : out_len;
       lim.turn_round_rejoin_m = std::max(lim.turn_round_rejoin_m, std::clamp(rejoin, 0.0, out_len));
@@ -699,7 +705,7 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
         obstacles.push_back(&sw);
       }
       // A loop reaches further back than a crossroad's turns: twice the stop lines' cap.
-      const double cap = std::min(2.0 * p.max_setback_m, li.s[li.s.size() - 2] - li.s[1]);
+      const double cap = std::min(2.0 * p.max_setback_m, lane_span_m(li));
       const double d = farthest_blocked(li, li.s[li.s.size() - 2], -1.0, cap, obstacles, p);
       lim.turn_round_capped = lim.turn_round_capped || d >= cap;
       lim.turn_round_setback_m = std::max(lim.turn_round_setback_m, d < 0.0 ? 0.0 : std::min(d + kEpsM, cap));
@@ -828,10 +834,7 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
   for (std::uint32_t e = 0; e < tg.num_edges(); ++e) {
     lanes[e] = lane_path(gg, tg.edge(e), ext);
   }
-  auto lane_len = [&](std::uint32_t e) {
-    const Path & l = lanes[e];
-    return l.pieces() < 2 ? 0.0 : l.s[l.s.size() - 2] - l.s[1];
-  };
+  auto lane_len = [&](std::uint32_t e) { return lane_span_m(lanes[e]); };
 
   const std::vector<std::vector<Through>> joined = paths_through_clusters(gg, tg, lanes, p);
   // One crossroad's stop lines and clearing points.

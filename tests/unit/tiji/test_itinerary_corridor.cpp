@@ -172,6 +172,29 @@ TEST(ItineraryCorridor, StreetBendsStayInTheirLaneCrossroadTurnsMayCutTheCorner)
   EXPECT_NEAR(closest_to_corner(tight), 5.0 * (1.0 / std::cos(a / 2.0) - 1.0), 0.03);
 }
 
+// A crossroad turn sharper than 90 degrees: the corner offset bound alone would round it
+// tighter than the car can turn (2.5 m offset, 120-degree turn: 2.5 / (1 / cos 60 deg - 1) =
+// 2.5 m radius), and the car would swing wide of the corridor the stop lines are solved for
+// (1.5 m at Krems 301). The car's smallest radius wins over the crossroad bound too.
+TEST(ItineraryCorridor, CrossroadTurnsAreNoTighterThanTheCarTurns)
+{
+  const double a = 120.0 * kPi / 180.0;
+  map::Itinerary::CrossroadPass pass;
+  pass.node = 1;
+  pass.s_m = 100.0;
+  pass.entry_s_m = 98.0;
+  pass.exit_s_m = 102.0;
+  const auto sharp = map::Itinerary::from_polyline(
+    {{0, 0}, {100, 0}, {100 + 100 * std::cos(a), 100 * std::sin(a)}}, 3.5, {pass});
+  tiji::CorridorOptions o;
+  o.max_corner_offset_m = 2.5;
+  const tiji::Corridor bound_only = tiji::corridor_from_itinerary(sharp, 0.0, 1e18, o);
+  EXPECT_NEAR(bound_only.max_abs_curvature_1pm(0.0, bound_only.length_m()), 1.0 / 2.5, 0.02);
+  o.min_corner_radius_m = 4.7;
+  const tiji::Corridor drivable = tiji::corridor_from_itinerary(sharp, 0.0, 1e18, o);
+  EXPECT_NEAR(drivable.max_abs_curvature_1pm(0.0, drivable.length_m()), 1.0 / 4.7, 0.01);
+}
+
 TEST(ItineraryCorridor, CutsAStretch)
 {
   const auto it = map::Itinerary::from_polyline({{0, 0}, {100, 0}}, 3.5);

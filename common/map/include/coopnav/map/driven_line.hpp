@@ -29,8 +29,11 @@ struct RoundingOptions
   /// centre across the centre line, into the oncoming lane; about half the margin between car
   /// and lane keeps it in its own. Never tighter than min_corner_radius_m allows.
   double street_corner_offset_m{std::numeric_limits<double>::infinity()};
-  /// Smallest arc the street bound may force [m] (the car's turning radius): a bend sharper
-  /// than the car can turn within its lane still gets an arc it can drive.
+  /// Smallest arc either offset bound may force [m] (the car's turning radius): a bend
+  /// sharper than the car can turn within its lane, or a crossroad turn sharper than 90
+  /// degrees, still gets an arc it can drive (where the pieces leave room for it). On Krems a
+  /// 116-degree turn rounded to 2.8 m within the crossroad bound had the car swing 1.5 m wide
+  /// of the line the stop lines are solved for.
   double min_corner_radius_m{0.0};
   double crossroad_apron_m{8.0};  ///< a junction's kerb radius: corners this close to a pass
                                   ///< are crossroad corners; anchors at twice this [m]
@@ -66,7 +69,7 @@ struct PassSpan
 /// each remaining corner, as large as max_fillet_radius_m allows with each fillet using at
 /// most half of each adjacent piece (so consecutive fillets never overlap), passing at most
 /// max_corner_offset_m inside a corner within crossroad_apron_m of a pass and at most
-/// street_corner_offset_m elsewhere. `passes` are every pass of the itinerary (those outside
+/// street_corner_offset_m elsewhere, and never tighter than min_corner_radius_m. `passes` are every pass of the itinerary (those outside
 /// [s.front(), s.back()] decide only where anchors may go). Sampled every step_m.
 std::vector<core::Vec2> driven_line(const std::vector<core::Vec2> & points,
                                     const std::vector<double> & s,

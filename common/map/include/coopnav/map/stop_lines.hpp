@@ -52,7 +52,8 @@ struct StopLineParams
   /// The arc at a corner within an apron of a crossroad passes at most this far inside the
   /// corner point (RoundingOptions::max_corner_offset_m) [m]: a 90-degree crossroad turn gets
   /// a 6 m radius, close to the lanes rather than across the block; a gentle bend keeps a wide
-  /// arc (up to 25 m).
+  /// arc (up to 25 m); a sharper turn no less than the car's turning radius (x
+  /// u_turn_radius_factor: RoundingOptions::min_corner_radius_m).
   double corner_offset_m{2.5};
   /// The same bound for bends away from crossroads (RoundingOptions::street_corner_offset_m)
   /// [m]: half the 0.85 m between a 1.8 m car and a 3.5 m lane's edge, rounded up, so that a
