@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
+#include <deque>
 #include <map>
 #include <optional>
 #include <set>
@@ -51,6 +53,64 @@ struct Endpoints
   // them to give up a crossroad that a higher id holds too.
   mw::Subscription<wire::CrossroadOwnership> ownership;
 };
+
+/// Wall seconds spent on one kind of work of the main loop: how often, in all, the longest.
+struct WallSpent
+{
+  int count = 0;
+  double total_s = 0.0;
+  double max_s = 0.0;
+
+  void add(double s)
+  {
+    ++count;
+    total_s += s;
+    max_s = std::max(max_s, s);
+  }
+  nlohmann::json json() const { return {{"count", count}, {"total_s", total_s}, {"max_s", max_s}}; }
+};
+
+double wall_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The tiles whose order and slot writers are yet to be made, made a few per loop pass.
+/// While the vehicles' discovery runs, making the two writers of a tile took up to 7 s of wall
+/// time at N = 100 on two cores (waiting on a lock of a Fast DDS thread starved of CPU), and
+/// the routes heard name about a hundred tiles. Made in the pass that heard them, the loop
+/// stood still past the peers' participant lease: it rejoined, heard every route again
+/// (routes are latched), made every writer again, and stood still again (docs/PERFORMANCE.md,
+/// session 30).
+class DueWriters
+{
+public:
+  void add(const std::string & partition)
+  {
+    if (queued_.insert(partition).second) {
+      due_.push_back(partition);
+    }
+  }
+  /// The tile due first, out of the queue.
+  std::string pop()
+  {
+    std::string p = std::move(due_.front());
+    due_.pop_front();
+    queued_.erase(p);
+    return p;
+  }
+  bool empty() const { return due_.empty(); }
+  std::size_t size() const { return due_.size(); }
+
+private:
+  std::deque<std::string> due_;
+  std::set<std::string> queued_;
+};
+
+/// Wall time a loop pass may spend making writers (a control period is 50 ms).
+constexpr double kWriterBudgetS = 0.02;
+/// A loop pass longer than this (wall) is logged with what it spent its time on.
+constexpr double kSlowPassS = 1.0;
 
 double percentile(std::vector<double> v, double q)
 {
@@ -125,14 +185,39 @@ int run_infrastructure(const config::Config & cfg)
   const auto coordination_partition = [&](std::uint32_t crossroad) {
     return runtime::crossroad_partition(loc, *fleet.city, crossroad);
   };
-  // The writers of a tile are made when a route through one of our crossroads there is heard,
-  // well before its car is close enough for an order, so that they have matched its readers
-  // by then (samples of a reliable volatile writer sent before the match never reach it).
-  const auto prepare_writers = [&](std::uint32_t crossroad) {
-    const std::string partition = coordination_partition(crossroad);
+  // A tile's writers are made well before a car there is close enough for an order, so that
+  // they have matched its readers by then (samples of a reliable volatile writer sent before
+  // the match never reach it): an owner's before its loop, the others' once a route through
+  // one of their crossroads there is heard (prepare_writers), a few per pass (DueWriters).
+  const auto make_writers = [&](const std::string & partition) {
     ep->order_pub.prepare(partition);
     ep->slot_pub.prepare(partition);
   };
+  DueWriters due_writers;
+  const auto prepare_writers = [&](std::uint32_t crossroad) {
+    const std::string partition = coordination_partition(crossroad);
+    if (!ep->order_pub.has(partition) || !ep->slot_pub.has(partition)) {
+      due_writers.add(partition);
+    }
+  };
+  WallSpent writers_spent;  // making the writers of a tile ahead of its orders
+  {
+    // Now, while few vehicles have joined, a writer is made in milliseconds (DueWriters says
+    // what it took in the loop). A standby's and a rejoined owner's come with the routes.
+    std::set<std::string> own_tiles;
+    for (const auto id : crossroads) {
+      own_tiles.insert(coordination_partition(id));
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const auto & partition : own_tiles) {
+      make_writers(partition);
+    }
+    spdlog::info("made the order and slot writers of the {} tiles of our crossroads in {:.2f} s (wall)",
+                 own_tiles.size(), wall_since(t0));
+  }
+  WallSpent step_spent;     // the owner's decisions (CrossroadOwner::step)
+  WallSpent publish_spent;  // writing the orders, slot tables and heartbeats of a pass
+  WallSpent pass_spent;     // passes longer than kSlowPassS
 
   const core::SimClock clock = runtime::make_clock(cfg);
   // Between the vehicles' ticks: at N = 100 an owner that woke with the 100 vehicles waited
@@ -159,6 +244,7 @@ int run_infrastructure(const config::Config & cfg)
   double hear_all_after_s = 2.0 * lease_s;
   while (!runtime::stop_requested()) {
     const double now = ticker.next();
+    const auto pass_start = std::chrono::steady_clock::now();
     if (const auto stood_wall_s = ep.rejoin_if_stalled(now)) {
       joined_s = clock.now_s();  // `now` is the tick due before the stall
       hear_all_after_s = 2.0 * lease_s + kRejoinDiscoveryS;
@@ -230,7 +316,22 @@ int run_infrastructure(const config::Config & cfg)
     for (const auto & r : ep->releases.take()) {
       owner.on_release(r);
     }
+    int writers_made = 0;
+    double writers_s = 0.0;
+    // At least one tile a pass, so that the queue drains however slow a writer is to make.
+    while (!due_writers.empty() && (writers_made == 0 || wall_since(pass_start) < kWriterBudgetS)) {
+      const std::string partition = due_writers.pop();
+      const auto t0 = std::chrono::steady_clock::now();
+      make_writers(partition);
+      const double s = wall_since(t0);
+      writers_spent.add(s);
+      writers_s += s;
+      ++writers_made;
+    }
+    const auto step_start = std::chrono::steady_clock::now();
     const auto out = owner.step(now);
+    const double step_s = wall_since(step_start);
+    step_spent.add(step_s);
     for (const auto & c : owner.take_contacts()) {
       if (c.regained_s < 0.0) {
         // The reader's match counts tell a writer that went away (discovery, liveliness) from
@@ -245,6 +346,7 @@ int run_infrastructure(const config::Config & cfg)
                      c.vehicle_id, c.regained_s - c.last_heard_s, c.s_m);
       }
     }
+    const auto publish_start = std::chrono::steady_clock::now();
     for (const auto & o : out.orders) {
       ep->order_pub.publish(o, coordination_partition(o.crossroad_id));
       spdlog::debug("crossroad {}: order {} to {} vehicles", o.crossroad_id, o.order_seq, o.vehicles.size());
@@ -255,6 +357,15 @@ int run_infrastructure(const config::Config & cfg)
     if (now >= next_heartbeat) {
       ep->ownership_pub.publish(owner.heartbeat(now, lease_s));
       next_heartbeat = now + heartbeat_period * clock.time_scale();
+    }
+    const double publish_s = wall_since(publish_start);
+    publish_spent.add(publish_s);
+    if (const double pass_s = wall_since(pass_start); pass_s > kSlowPassS) {
+      pass_spent.add(pass_s);
+      spdlog::warn("t={:.2f} s: a loop pass took {:.2f} s (wall): {:.2f} s making the writers of {} "
+                   "tiles ({} still due), {:.2f} s deciding, {:.2f} s publishing {} orders and {} "
+                   "slot tables", now, pass_s, writers_s, writers_made, due_writers.size(), step_s,
+                   publish_s, out.orders.size(), out.slots.size());
     }
   }
   const auto & c = owner.counters();
@@ -286,7 +397,11 @@ int run_infrastructure(const config::Config & cfg)
                       {"round_trip_s_p99", percentile(c.round_trips_s, 0.99)},
                       {"round_trips", c.round_trips_s.size()},
                       {"contacts_lost", c.contacts_lost},
-                      {"control_ticks_missed", ticker.missed()}};
+                      {"control_ticks_missed", ticker.missed()},
+                      {"wall_making_writers", writers_spent.json()},
+                      {"wall_deciding", step_spent.json()},
+                      {"wall_publishing", publish_spent.json()},
+                      {"wall_slow_passes", pass_spent.json()}};
   runtime::write_output(cfg, "infrastructure/" + name + ".json", j);
   runtime::write_traffic_stats(cfg, name, ep->participant->vendor(), ep.traffic());
   return runtime::kExitOk;

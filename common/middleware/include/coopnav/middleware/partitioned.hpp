@@ -28,6 +28,8 @@ public:
   explicit PartitionedPublisher(Participant& participant) : participant_(participant) {}
 
   void prepare(const std::string& partition) { writer(partition); }
+  /// Whether the writer of `partition` is made.
+  bool has(const std::string& partition) const { return writers_.count(partition) != 0; }
   bool publish(const T& sample, const std::string& partition)
   {
     return writer(partition).publish(sample);
