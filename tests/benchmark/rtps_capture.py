@@ -24,6 +24,9 @@ Many ACKNACKs per pair in seconds means a reader repeats itself to a writer that
 answer. The count field is the reader's own counter, which Fast DDS 2.9 keeps per reader over
 all its writers (seen: +3 every 70 ms from a reader repeating itself to 3 writers), so a
 high one says the reader is old or busy, not which writer it repeats itself to.
+With --sedp it adds a table on the SEDP DATA submessages (endpoint announcements): publications
+or subscriptions, an endpoint made or changed (serialized data) or removed (key only), and how
+many repeat a (participant, writer, sequence number) already seen in the capture (resends).
 Datagrams that are not RTPS (or are cut before a submessage) count as "other".
 
 Written in plain Python on the pcap format (24-byte file header, 16-byte
@@ -77,9 +80,13 @@ def payloads(path):
 INFO_DST = 0x0E
 
 
-def classify(udp, acknack=None):
+SEDP_WRITERS = {0x000003c2: "publications", 0x000004c2: "subscriptions"}
+
+
+def classify(udp, acknack=None, sedp=None):
     """(kind of writer, submessage) of one datagram's payload. A user ACKNACK's (source
-    prefix, reader, destination prefix, writer, count field) goes to the list `acknack`."""
+    prefix, reader, destination prefix, writer, count field) goes to the list `acknack`, an
+    SEDP DATA's (source prefix, writer, sequence number, has data) to the list `sedp`."""
     if len(udp) < 20 or udp[:4] != b"RTPS":
         return "other", "-"
     off = 20
@@ -96,6 +103,10 @@ def classify(udp, acknack=None):
             if len(ids) < 8:
                 return "cut", name
             reader, writer = struct.unpack(">II", ids)
+            if sedp is not None and name == "DATA" and writer in SEDP_WRITERS and len(body) >= 20:
+                e = "<" if flags & 1 else ">"
+                high, low = struct.unpack(e + "iI", body[12:20])
+                sedp.append((udp[8:20], writer, (high << 32) | low, bool(flags & 0x04)))
             if writer in WRITERS:
                 return WRITERS[writer], name
             if reader in READERS:
@@ -154,14 +165,35 @@ def acknack_report(acknacks):
         print(f"| 0x{eid:08x} | {c} | {100.0 * c / len(acknacks):.1f} % |")
 
 
-def report(path, acknacks=False):
+def sedp_report(announcements, span):
+    if not announcements:
+        print("\nno SEDP DATA in the capture")
+        return
+    seen = set()
+    rows = collections.Counter()
+    for prefix, writer, sn, has_data in announcements:
+        repeat = (prefix, writer, sn) in seen
+        seen.add((prefix, writer, sn))
+        rows[(SEDP_WRITERS[writer], "made or changed" if has_data else "removed", repeat)] += 1
+    print()
+    print(f"SEDP DATA: {len(announcements)} from {len({a[0] for a in announcements})} participants")
+    print()
+    print("| endpoints | announcement | resent | submessages | per s |")
+    print("|---|---|---|---|---|")
+    for (kind, what, repeat), c in sorted(rows.items()):
+        rate = f"{c / span:.1f}" if span > 0 else "-"
+        print(f"| {kind} | {what} | {'yes' if repeat else 'no'} | {c} | {rate} |")
+
+
+def report(path, acknacks=False, sedp=False):
     counts = collections.Counter()
     first = last = None
     found = [] if acknacks else None
+    announced = [] if sedp else None
     for t, udp in payloads(path):
         first = t if first is None else first
         last = t
-        counts[classify(udp, found)] += 1
+        counts[classify(udp, found, announced)] += 1
     total = sum(counts.values())
     span = (last - first) if total > 1 else 0.0
     print(f"{path}: {total} UDP datagrams over {span:.1f} s"
@@ -174,6 +206,8 @@ def report(path, acknacks=False):
         print(f"| {kind} | {sub} | {c} | {100.0 * c / total:.1f} % | {rate} |")
     if acknacks:
         acknack_report(found)
+    if sedp:
+        sedp_report(announced, span)
     return 0 if total else 1
 
 
@@ -202,10 +236,12 @@ def main():
     ap.add_argument("--out", help="keep the capture here (default: a temporary file)")
     ap.add_argument("--acknacks", action="store_true",
                     help="add the table of user readers' ACKNACKs per (reader, writer) pair")
+    ap.add_argument("--sedp", action="store_true",
+                    help="add the table of SEDP endpoint announcements (made, removed, resent)")
     args = ap.parse_args()
     if args.read:
         try:
-            return report(args.read, args.acknacks)
+            return report(args.read, args.acknacks, args.sedp)
         except (OSError, ValueError) as e:
             sys.exit(f"rtps_capture: {e}")
     if args.seconds <= 0:
@@ -213,7 +249,7 @@ def main():
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="rtps-capture-")) / "capture.pcap"
     capture(args.seconds, out)
     print(f"capture kept in {out}", file=sys.stderr)
-    return report(out, args.acknacks)
+    return report(out, args.acknacks, args.sedp)
 
 
 if __name__ == "__main__":
