@@ -34,6 +34,32 @@ constexpr double kMaxCatchUpS = 30.0;
 // A car its crossroad's owner has not listed as heard for this long (sim s; heartbeats come
 // at 2 Hz) makes its state and route writers anew; still unheard as long again, it rejoins.
 constexpr double kRenewUnheardAfterS = 5.0;
+/// A car refused entry at a stop line this long (sim s) logs why, at most once per period.
+constexpr double kLongRefusalS = 10.0;
+constexpr double kRefusalLogPeriodS = 15.0;
+
+/// One line for the log: "crossroad 338 (decided with 337): its slot opens at t=40.60 s, ...".
+std::string describe(const vehicle::Onboard::EntryRefusal & r)
+{
+  using Why = vehicle::Onboard::EntryRefusal::Why;
+  const std::string where = r.crossroad_id == r.stop_line_of
+                              ? fmt::format("crossroad {}", r.crossroad_id)
+                              : fmt::format("crossroad {} (decided with {})", r.crossroad_id, r.stop_line_of);
+  switch (r.why) {
+    case Why::HeldAtLaneExit: return where + ": a lane exit guard holds at its stop line";
+    case Why::BoxBlocked: return where + ": the car ahead stands less than a car length past its exit";
+    case Why::NoSlot: return where + ": no slot";
+    case Why::OwnerLapsed: return where + ": the slot's owner does not hold the crossroad as far as we know";
+    case Why::TooEarly:
+      return where + fmt::format(": its slot opens at t={:.2f} s, and our front could be there at t={:.2f} s", r.b_s, r.a_s);
+    case Why::TooLate:
+      return where + fmt::format(": its slot was to be entered by t={:.2f} s", r.b_s);
+    case Why::CannotClear:
+      return where + fmt::format(": its slot ends at t={:.2f} s, and we would be out at t={:.2f} s at the earliest", r.b_s, r.a_s);
+    case Why::GivesWay: return where + fmt::format(": gives way to vehicle {}", r.other);
+  }
+  return where;
+}
 
 /// Every DDS entity of the vehicle process, made anew (participant included) when it rejoins
 /// (runtime::Rejoining says why). In a vehicle that stood still, new endpoints on the old
@@ -274,6 +300,8 @@ int run_vehicle(const config::Config & cfg)
   // Who held us last, and where: logged when that changes (not each time the same car holds us
   // again at the same place, which it may do every other step while the two cars creep).
   std::tuple<std::uint32_t, std::uint32_t, long> held_by_logged{wire::kNone, wire::kNone, 0};
+  std::optional<double> refused_since;  // the car has stood at a stop line, not going in
+  double refusal_logged_s = -1e300;
   RefusalLog refusals;
   double last_s = ticker.next();
   const double control_period = 1.0 / cfg.get_double("vehicle.control_rate_hz");
@@ -452,6 +480,19 @@ int run_vehicle(const config::Config & cfg)
                        "in or coming into its sweep", now, h->hold_s_m, h->vehicle_id);
         }
       }
+    }
+    // A car that stands at a stop line for long says why, now and then: the one line that tells
+    // a car waiting for its turn from one that waits for a slot it can never meet.
+    if (const auto & r = onboard.entry_refusal()) {
+      const double since = refused_since.value_or(now);
+      refused_since = since;
+      if (now - since >= kLongRefusalS && now - refusal_logged_s >= kRefusalLogPeriodS) {
+        refusal_logged_s = now;
+        spdlog::info("t={:.1f} s: waits at the stop line of crossroad {} for {:.0f} s: {}", now,
+                     r->stop_line_of, now - since, describe(*r));
+      }
+    } else {
+      refused_since.reset();
     }
     if (onboard.platooning().leader_id() != platoon_leader) {
       platoon_leader = onboard.platooning().leader_id();

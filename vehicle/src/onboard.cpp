@@ -299,6 +299,12 @@ void Onboard::build_route_tables()
                                              : std::numeric_limits<double>::infinity());
   }
   lane_exit_guards_ = make_lane_exit_guards();
+  way_in_guards_.clear();
+  for (const auto & c : itinerary_.crossroads()) {
+    if (city_.tg().node(c.node).is_crossroad()) {
+      way_in_guards_.emplace(c.entry_s_m, make_way_in_guard(c));
+    }
+  }
   counters_.lane_exits += static_cast<int>(lane_exit_guards_.size());
   for (const auto & g : lane_exit_guards_) {
     counters_.lane_exit_holds_unclear += g.hold_clear ? 0 : 1;
@@ -412,23 +418,67 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
       g.hold_front_s = stop_point_s(*b);
       g.hold_at_pass = b->node;
     }
-    g.v_limit_mps = trip_.v_max_mps;
-    for (double s = g.s_begin_m; s <= g.s_end_m + params_.length_m; s += kTableStepM) {
-      g.v_limit_mps = std::min(g.v_limit_mps, turn_speed_mps(s));
-    }
-    core::Vec2 lo{1e18, 1e18};
-    core::Vec2 hi{-1e18, -1e18};
-    for (const auto & b : g.sweep) {
-      for (const core::Vec2 & c : b.body.corners(b.x_m, b.y_m, b.theta_rad)) {
-        lo = lo.cwiseMin(c);
-        hi = hi.cwiseMax(c);
-      }
-    }
-    g.centre = 0.5 * (lo + hi);
-    g.radius_m = 0.5 * (hi - lo).norm();
+    g.v_limit_mps = stretch_speed_mps(g);
+    bound_sweep(g);
     guards.push_back(std::move(g));
   }
   return guards;
+}
+
+double Onboard::stretch_speed_mps(const LaneExitGuard & g) const
+{
+  double v = trip_.v_max_mps;
+  for (double s = g.s_begin_m; s <= g.s_end_m + params_.length_m; s += kTableStepM) {
+    v = std::min(v, turn_speed_mps(s));
+  }
+  return v;
+}
+
+void Onboard::bound_sweep(LaneExitGuard & g)
+{
+  core::Vec2 lo{1e18, 1e18};
+  core::Vec2 hi{-1e18, -1e18};
+  for (const auto & b : g.sweep) {
+    for (const core::Vec2 & c : b.body.corners(b.x_m, b.y_m, b.theta_rad)) {
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+  }
+  g.centre = 0.5 * (lo + hi);
+  g.radius_m = 0.5 * (hi - lo).norm();
+}
+
+Onboard::LaneExitGuard Onboard::make_way_in_guard(const map::Itinerary::CrossroadPass & where) const
+{
+  const tiji::Corridor & corridor = setup_.corridor();
+  const double stop_s = stop_point_s(where);
+  tiji::LaneExit way;
+  way.cs_begin_m = std::clamp(rear_cs_for_front(stop_s), 0.0, corridor.length_m());
+  way.cs_end_m = std::clamp(corridor_s_of(where.exit_s_m + params_.rear_axle_offset_m), way.cs_begin_m,
+                            corridor.length_m());
+  LaneExitGuard g;
+  g.s_begin_m = itinerary_s_of(way.cs_begin_m);
+  g.s_end_m = itinerary_s_of(way.cs_end_m);
+  g.hold_front_s = stop_s;
+  g.hold_at_pass = where.node;
+  g.v_limit_mps = stretch_speed_mps(g);
+  g.sweep = tiji::bodies_along(corridor, way, kinematics::Footprint::from(car_params_), kTableStepM);
+  bound_sweep(g);
+  return g;
+}
+
+std::optional<std::uint32_t> Onboard::uncontrolled_in_way_in(const Pass & pass, double now_s,
+                                                             const std::optional<Leader> & lead)
+{
+  const auto g = way_in_guards_.find(pass.where.entry_s_m);
+  if (g == way_in_guards_.end()) {
+    return std::nullopt;
+  }
+  const std::optional<std::uint32_t> other = lane_exit_blocker(g->second, now_s, lead, true);
+  if (other && stood_with_us_s(*other, now_s) >= kStandoffS) {
+    return std::nullopt;
+  }
+  return other;
 }
 
 std::vector<kinematics::PlacedFootprint> Onboard::swept_beside(const tiji::LaneExit & exit,
@@ -445,25 +495,64 @@ std::vector<kinematics::PlacedFootprint> Onboard::swept_beside(const tiji::LaneE
       lanes.insert(adjacent.begin(), adjacent.end());
     }
   }
+  const auto & tg = city_.tg();
+  // The lanes a trip may drive before and after lane e (none past a dead end; no U-turns):
+  // a corridor's bend near a crossroad depends on the turn there. With the lane alone, the
+  // holds of two cars meeting at a narrow bend 18 m past Krems 411 were each inside the
+  // other's sweep as its trip drove it (N = 150, seed 1): both waited for good.
+  auto neighbours = [&](std::uint32_t e, bool before) {
+    const map::TgEdge & lane = tg.edge(e);
+    const map::TgNode & node = tg.node(before ? lane.from : lane.to);
+    std::vector<std::optional<std::uint32_t>> out{std::nullopt};
+    if (node.is_crossroad()) {
+      for (const std::uint32_t x : before ? node.in_edges : node.out_edges) {
+        const map::TgEdge & other = tg.edge(x);
+        if (other.street != lane.street || other.forward == lane.forward) {
+          out.emplace_back(x);
+        }
+      }
+    }
+    return out;
+  };
   std::vector<kinematics::PlacedFootprint> out;
   for (const std::uint32_t e : lanes) {
-    // The lane alone, as a car driving it builds its corridor (the fillets of a bend in the
-    // middle of a street do not depend on the route around it).
-    map::Route route;
-    route.nodes = {city_.tg().edge(e).from, city_.tg().edge(e).to};
-    route.edges = {e};
-    const map::Itinerary theirs(city_, route);
-    if (theirs.points().size() < 2) {
-      continue;
-    }
-    const tiji::Corridor c = vehicle_corridor(theirs, city_.stop_line_params());
-    const auto table = tiji::itinerary_s_along(c, theirs, kTableStepM);
-    for (const tiji::LaneExit & x : tiji::lane_exits(c, theirs, table, kTableStepM, body, kLaneExitTrackingM)) {
-      if ((c.position(0.5 * (x.cs_begin_m + x.cs_end_m)) - here).norm() > kLaneExitHoldBackM + 20.0) {
-        continue;
+    for (const auto & in : neighbours(e, true)) {
+      for (const auto & on : neighbours(e, false)) {
+        map::Route route;
+        if (in) {
+          route.edges.push_back(*in);
+        }
+        route.edges.push_back(e);
+        if (on) {
+          route.edges.push_back(*on);
+        }
+        route.nodes = {tg.edge(route.edges.front()).from};
+        for (const std::uint32_t x : route.edges) {
+          route.nodes.push_back(tg.edge(x).to);
+        }
+        const map::Itinerary theirs(city_, route);
+        if (theirs.points().size() < 2) {
+          continue;
+        }
+        // Lane e's span on this itinerary: only the sweeps of a car on e are beside us.
+        const auto stretch = std::find_if(theirs.lanes().begin(), theirs.lanes().end(),
+                                          [&](const auto & l) { return l.tg_edge == e; });
+        if (stretch == theirs.lanes().end()) {
+          continue;
+        }
+        const tiji::Corridor c = vehicle_corridor(theirs, city_.stop_line_params());
+        const auto table = tiji::itinerary_s_along(c, theirs, kTableStepM);
+        for (const tiji::LaneExit & x : tiji::lane_exits(c, theirs, table, kTableStepM, body, kLaneExitTrackingM)) {
+          const double mid_cs = 0.5 * (x.cs_begin_m + x.cs_end_m);
+          const double mid_s = table[std::min(table.size() - 1, static_cast<std::size_t>(mid_cs / kTableStepM))];
+          if (mid_s < stretch->begin_s_m || mid_s > stretch->end_s_m ||
+              (c.position(mid_cs) - here).norm() > kLaneExitHoldBackM + 20.0) {
+            continue;
+          }
+          const auto sweep = tiji::bodies_along(c, x, body, kTableStepM);
+          out.insert(out.end(), sweep.begin(), sweep.end());
+        }
       }
-      const auto sweep = tiji::bodies_along(c, x, body, kTableStepM);
-      out.insert(out.end(), sweep.begin(), sweep.end());
     }
   }
   return out;
@@ -567,7 +656,8 @@ std::vector<kinematics::PlacedFootprint> Onboard::predicted_bodies(const traffic
 }
 
 std::optional<std::uint32_t> Onboard::lane_exit_blocker(const LaneExitGuard & guard, double now_s,
-                                                        const std::optional<Leader> & lead)
+                                                        const std::optional<Leader> & lead,
+                                                        bool uncontrolled_only)
 {
   // How long we are there at most: to the stretch's end at its turn bound, slowed by half
   // again, plus a margin (a car that holds starts from standstill).
@@ -591,7 +681,8 @@ std::optional<std::uint32_t> Onboard::lane_exit_blocker(const LaneExitGuard & gu
   static const std::set<std::uint32_t> kNoLanes;
   const core::Vec2 heading{std::cos(car_.theta_rad), std::sin(car_.theta_rad)};
   for (const auto & [id, known] : picture_.vehicles()) {
-    if (id == trip_.vehicle_id || !known.on_road() || now_s - known.received_s > kBoxMemoryS) {
+    if (id == trip_.vehicle_id || !known.on_road() || now_s - known.received_s > kBoxMemoryS ||
+        (uncontrolled_only && !known.dynamic_obstacle())) {
       continue;
     }
     const wire::VehicleState & st = *known.state;
@@ -1217,12 +1308,40 @@ std::optional<std::uint32_t> Onboard::others_inside_or_coming(const Pass & pass,
 }
 
 bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead,
-                        std::optional<std::uint32_t> * gives_way_to) const
+                        std::optional<std::uint32_t> * gives_way_to, EntryRefusal * refusal)
 {
+  using Why = EntryRefusal::Why;
+  auto refuse = [&](Why why, double a_s = 0.0, double b_s = 0.0) {
+    if (refusal != nullptr) {
+      refusal->why = why;
+      refusal->a_s = a_s;
+      refusal->b_s = b_s;
+    }
+    return false;
+  };
   auto nobody_in_the_way = [&](double clear_s) {
     const std::optional<std::uint32_t> other = others_inside_or_coming(pass, now_s, clear_s, lead);
     if (gives_way_to != nullptr) {
       *gives_way_to = other;
+    }
+    if (other && refusal != nullptr) {
+      refusal->other = *other;
+      refuse(Why::GivesWay);
+    }
+    return !other;
+  };
+  // ... nor, for an agent, an uncontrolled car whose body swings into its way between the stop
+  // line and the region's exit by a route that does not take it into the region then (Krems
+  // 139: a right turn's swing over the lane beside, 1 m past the stop line; the agent set off
+  // into it, N = 100 seed 3). Agents give way to uncontrolled cars.
+  auto nobody_in_the_way_in = [&]() {
+    const std::optional<std::uint32_t> other = uncontrolled_in_way_in(pass, now_s, lead);
+    if (other && gives_way_to != nullptr) {
+      *gives_way_to = other;
+    }
+    if (other && refusal != nullptr) {
+      refusal->other = *other;
+      refuse(Why::GivesWay);
     }
     return !other;
   };
@@ -1230,30 +1349,33 @@ bool Onboard::may_enter(const Pass & pass, double now_s, const std::optional<Lea
   // Do not block the box: there must be room for the whole car beyond the exit.
   if (lead && lead->rear_s < pass.where.exit_s_m + params_.length_m + params_.min_gap_m &&
       lead->v_mps < 1.0) {
-    return false;
+    return refuse(Why::BoxBlocked);
   }
   if (trip_.dynamic_obstacle) {
     return nobody_in_the_way(clear_s);
   }
   if (!pass.slot) {
-    return false;
+    return refuse(Why::NoSlot);
   }
   const Slot & slot = *pass.slot;
   // A slot is only as good as its owner's hold on the crossroad: an owner whose lease lapsed
   // (crashed, or cut off) or that another has taken over from cannot vouch for it any more.
   if (!ownership_.owns(slot.owner, pass.where.node, now_s)) {
-    return false;
+    return refuse(Why::OwnerLapsed);
   }
   const double arrive_s = fastest_to_entry(pass).time_s;
   // Even at full acceleration (within the laws' approach envelope) the front must not reach
   // the region before the slot opens.
-  if (now_s + arrive_s < slot.t_entry_s || now_s > slot.t_entry_s + params_.entry_slack_s) {
-    return false;
+  if (now_s + arrive_s < slot.t_entry_s) {
+    return refuse(Why::TooEarly, now_s + arrive_s, slot.t_entry_s);
+  }
+  if (now_s > slot.t_entry_s + params_.entry_slack_s) {
+    return refuse(Why::TooLate, now_s, slot.t_entry_s + params_.entry_slack_s);
   }
   if (now_s + clear_s > slot.t_exit_s) {
-    return false;
+    return refuse(Why::CannotClear, now_s + clear_s, slot.t_exit_s);
   }
-  return nobody_in_the_way(clear_s);
+  return nobody_in_the_way(clear_s) && nobody_in_the_way_in();
 }
 
 void Onboard::release(Pass & pass, double now_s)
@@ -1322,6 +1444,7 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
   // behind its leader. Only a car that can no longer stop before the hold keeps going.
   std::set<std::uint32_t> held_at_passes;
   held_by_.reset();
+  entry_refusal_.reset();
   const double rear_axle_s = rear() + params_.rear_axle_offset_m;
   for (LaneExitGuard & g : lane_exit_guards_) {
     if (g.committed || g.s_end_m < rear_axle_s) {
@@ -1363,17 +1486,24 @@ double Onboard::speed_law(double now_s, double dt_s, const std::optional<Leader>
     const double stop_s = stop_point_s(pass->where);
     const bool deciding = room_to(stop_s) <= brake_m + v_ * dt_s + 2.0;
     const std::vector<Pass *> together = decided_with(*pass, dt_s);
+    EntryRefusal refusal;
+    refusal.stop_line_of = pass->where.node;
     const bool enter = deciding && std::all_of(together.begin(), together.end(), [&](const Pass * p) {
+      refusal.crossroad_id = p->where.node;
       if (held_at_passes.count(p->where.node) > 0) {
+        refusal.why = EntryRefusal::Why::HeldAtLaneExit;
         return false;
       }
       std::optional<std::uint32_t> gives_way_to;
-      const bool may = may_enter(*p, now_s, lead, &gives_way_to);
+      const bool may = may_enter(*p, now_s, lead, &gives_way_to, &refusal);
       if (gives_way_to && !held_by_) {
         held_by_ = HeldBy{*gives_way_to, p->where.node, stop_s};
       }
       return may;
     });
+    if (deciding && !enter) {
+      entry_refusal_ = refusal;
+    }
     if (enter) {
       for (Pass * p : together) {
         p->committed = true;

@@ -10,11 +10,32 @@
 
 #include "coopnav/map/city_map.hpp"
 #include "coopnav/priority/travel_time.hpp"
+#include "coopnav/scenario/scenario.hpp"
 #include "coopnav/vehicle/onboard.hpp"
 #include "wire_samples.hpp"
 
 namespace coopnav::vehicle::test
 {
+
+// A trip along these lanes (a route as a fleet run's protocol records it), departing at depart_s.
+inline scenario::Trip trip_along(const map::CityMap & city, std::uint32_t id,
+                                 const std::vector<std::uint32_t> & edges, double depart_s, bool dynamic)
+{
+  scenario::Trip t;
+  t.vehicle_id = id;
+  t.dynamic_obstacle = dynamic;
+  t.start_edge = edges.front();
+  t.goal_edge = edges.back();
+  t.route.nodes = {city.tg().edge(edges.front()).from};
+  for (const std::uint32_t e : edges) {
+    t.route.edges.push_back(e);
+    t.route.nodes.push_back(city.tg().edge(e).to);
+    t.route.cost_m += city.tg().edge(e).length_m;
+  }
+  t.depart_s = depart_s;
+  t.v_max_mps = 9.5;
+  return t;
+}
 
 // Owner 0 owns every crossroad of the car's itinerary for the whole test: cars take orders and slots only from the
 // crossroad's current owner.

@@ -8,7 +8,9 @@
 //  - dead end 374: an agent whose trip ends in the dead end drove into the loop of an agent
 //    turning round there (it does not loop itself, so it had no lane-exit guard);
 //  - the bend before crossroad 85: a car that spawned before a bend drove into the sweep of a
-//    car coming round it.
+//    car coming round it;
+//  - the bend past crossroad 411 (session 31): two cars meeting there each held inside the
+//    other's sweep.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -55,25 +57,6 @@ const map::CityMap * krems_each_crossroad_alone()
   return city.get();
 }
 
-scenario::Trip trip_along(const map::CityMap & city, std::uint32_t id, const std::vector<std::uint32_t> & edges,
-                          double depart_s, bool dynamic)
-{
-  scenario::Trip t;
-  t.vehicle_id = id;
-  t.dynamic_obstacle = dynamic;
-  t.start_edge = edges.front();
-  t.goal_edge = edges.back();
-  t.route.nodes = {city.tg().edge(edges.front()).from};
-  for (const std::uint32_t e : edges) {
-    t.route.edges.push_back(e);
-    t.route.nodes.push_back(city.tg().edge(e).to);
-    t.route.cost_m += city.tg().edge(e).length_m;
-  }
-  t.depart_s = depart_s;
-  t.v_max_mps = 9.5;
-  return t;
-}
-
 struct SceneRun
 {
   int overlaps{0};          ///< steps at which the two bodies touched
@@ -84,9 +67,11 @@ struct SceneRun
 };
 
 // a and b drive their trips for up to `horizon_s`; each hears the other every step, and the
-// crossroad owner (one for every crossroad of both, messages delivered at once) both.
+// crossroad owner (one for every crossroad of both, messages delivered at once) both. The
+// owner's slot tables reach `a` only from `a_slots_from_s` on (as if other cars at its
+// crossroads came first).
 SceneRun run_scene(const map::CityMap & city, const scenario::Trip & ta, const scenario::Trip & tb,
-                   double horizon_s)
+                   double horizon_s, double a_slots_from_s = 0.0)
 {
   const OnboardParams params;
   Onboard a(city, ta, params);
@@ -124,7 +109,9 @@ SceneRun run_scene(const map::CityMap & city, const scenario::Trip & ta, const s
       }
     }
     for (const auto & table : out.slots) {
-      a.on_slots(table, now);
+      if (now >= a_slots_from_s) {
+        a.on_slots(table, now);
+      }
       b.on_slots(table, now);
     }
     a.step(now, kDt);
@@ -254,6 +241,64 @@ TEST(KremsStandoffs, Bend85ACarSpawningBeforeABendWaitsForTheCarComingRoundIt)
     const scenario::Trip spawning = trip_along(*city, 48, {285, 300, 53}, later_s, false);
     const SceneRun run = run_scene(*city, coming, spawning, 120.0);
     std::printf("85, %.1f s later: both arrived %d, overlaps %d, closest %.2f m\n", later_s,
+                run.a_arrived && run.b_arrived, run.overlaps, run.min_gap_m);
+    EXPECT_TRUE(run.a_arrived && run.b_arrived);
+    EXPECT_EQ(run.overlaps, 0);
+  }
+}
+
+// Agent 46 of seed 3 (N = 100) comes to crossroad 139 on lane 422 and turns left onto lane
+// 49; dynamic obstacle 27 comes the other way on lane 48 and turns right onto lane 421, beside
+// 422, its body swinging over 422 just past the agent's stop line. The obstacle held for the
+// agent coming in, and went once the agent stood at its stop line, clear of the swing; the
+// agent's slot then opened and it set off into the swing: the two touched, in two runs of
+// four. The obstacle is past its own region of 139 by then, so the crossroad rule did not see
+// it; the agent now checks its way in from the stop line to the region's exit against
+// uncontrolled cars. Over departures and slots that come late (the owner's other cars):
+// both arrive, the bodies never touch (without the check, 16 of these 24 scenes touched).
+TEST(KremsStandoffs, Crossroad139AnAgentDoesNotSetOffIntoTheSwingOfAnUncontrolledCarsTurn)
+{
+  const map::CityMap * city = krems();
+  if (city == nullptr) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  for (double later_s = -6.0; later_s <= 4.0; later_s += 2.0) {
+    for (double slots_from_s = 10.0; slots_from_s <= 22.0; slots_from_s += 4.0) {
+      SCOPED_TRACE("the obstacle sets off " + std::to_string(later_s) + " s after the agent, whose slots "
+                   "come from t = " + std::to_string(slots_from_s) + " s");
+      const scenario::Trip agent = trip_along(*city, 46, {446, 428, 422, 49}, std::max(0.0, -later_s), false);
+      const scenario::Trip obstacle = trip_along(*city, 27, {162, 51, 48, 421}, std::max(0.0, later_s), true);
+      const SceneRun run = run_scene(*city, agent, obstacle, 150.0, slots_from_s);
+      std::printf("139 left turn, %.0f s later, slots from %.0f s: both arrived %d, overlaps %d, closest %.2f m\n",
+                  later_s, slots_from_s, run.a_arrived && run.b_arrived, run.overlaps, run.min_gap_m);
+      EXPECT_TRUE(run.a_arrived && run.b_arrived);
+      EXPECT_EQ(run.overlaps, 0);
+    }
+  }
+}
+
+// Agents 109 and 123 of N = 150, seed 1, on the street between Krems 289 and 411 in opposite
+// directions (109 on lane 758 towards 411, 123 on 759 from it, having turned there from 384):
+// a narrow bend where both bodies leave their lanes. Each held before its lane exit inside the
+// other's sweep and waited for the other from t = 70 s to the run's cut. A hold was chosen
+// clear of the sweeps of the lanes beside as a car on the lane alone drives them; 123's trip
+// turns onto 759 at 411, 18 m before the bend, and its corridor sweeps 109's hold. The holds
+// are now clear of the sweeps of every trip through the lane beside (each lane before and
+// after it). Over departures that bring them there together or apart: both arrive, the
+// bodies never touch (before: the two waited for good in 6 of these 17, 123 setting off 2-12 s
+// after 109).
+TEST(KremsStandoffs, Bend411TwoCarsMeetingAtANarrowBendDoNotWaitForEachOther)
+{
+  const map::CityMap * city = krems();
+  if (city == nullptr) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  for (double later_s = -12.0; later_s <= 20.0; later_s += 2.0) {
+    SCOPED_TRACE("123 sets off " + std::to_string(later_s) + " s after 109");
+    const scenario::Trip towards = trip_along(*city, 109, {758, 385}, std::max(0.0, -later_s), false);
+    const scenario::Trip from = trip_along(*city, 123, {384, 759, 760}, std::max(0.0, later_s), false);
+    const SceneRun run = run_scene(*city, towards, from, 150.0);
+    std::printf("411 bend, %.0f s later: both arrived %d, overlaps %d, closest %.2f m\n", later_s,
                 run.a_arrived && run.b_arrived, run.overlaps, run.min_gap_m);
     EXPECT_TRUE(run.a_arrived && run.b_arrived);
     EXPECT_EQ(run.overlaps, 0);

@@ -509,6 +509,50 @@ TEST(Onboard, NoEntryWhileTheOwnersLeaseHasLapsed)
   EXPECT_EQ(car.counters().slots, 2);
 }
 
+// A car held at a stop line says why (the vehicle process logs it when it lasts): no slot, an
+// owner whose lease lapsed, a slot that opens later than the car could be there.
+TEST(Onboard, SaysWhyItWaitsAtTheStopLine)
+{
+  using Why = Onboard::EntryRefusal::Why;
+  const OnboardParams params;
+  const auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, params);
+  const auto & first = car.itinerary().crossroads().front();
+  car.on_ownership(heartbeat(0, 1, 0.0, {first.node}, 1e9));
+  auto step_until = [&](double from_s, double to_s) {
+    for (double now = from_s; now < to_s - 1e-9; now += kDt) {
+      car.step(now, kDt);
+    }
+  };
+  step_until(0.0, 20.0);
+  ASSERT_NEAR(car.v_mps(), 0.0, 1e-9);
+  ASSERT_TRUE(car.entry_refusal());
+  EXPECT_EQ(car.entry_refusal()->why, Why::NoSlot);
+  EXPECT_EQ(car.entry_refusal()->stop_line_of, first.node);
+  EXPECT_EQ(car.entry_refusal()->crossroad_id, first.node);
+
+  auto later = assignment(first.node, trip.vehicle_id, 40.0, 55.0);
+  later.stamp_s = 20.0;
+  car.on_slots(later, 20.0);
+  step_until(20.0, 25.0);
+  ASSERT_TRUE(car.entry_refusal());
+  EXPECT_EQ(car.entry_refusal()->why, Why::TooEarly);
+  EXPECT_DOUBLE_EQ(car.entry_refusal()->b_s, 40.0);
+  EXPECT_LT(car.entry_refusal()->a_s, 30.0) << "the earliest the front could be in the region";
+
+  car.on_ownership(heartbeat(0, 2, 25.0, {first.node}, 1.0));
+  step_until(25.0, 30.0);
+  ASSERT_TRUE(car.entry_refusal());
+  EXPECT_EQ(car.entry_refusal()->why, Why::OwnerLapsed);
+
+  car.on_ownership(heartbeat(0, 3, 30.0, {first.node}, 1e9));
+  step_until(30.0, 50.0);
+  EXPECT_GT(car.s_m() + 0.5 * params.length_m, first.entry_s_m) << "in its slot, the car went";
+  if (car.entry_refusal()) {
+    EXPECT_NE(car.entry_refusal()->stop_line_of, first.node) << "(it may wait at the next one)";
+  }
+}
+
 // A car ahead that falls silent while driving (its process died) brakes to a stop within its
 // braking distance: we treat it as standing somewhere up to there, so we never pass the
 // point where it would have come to rest (before, its last pose was forgotten once passed).
@@ -701,6 +745,9 @@ struct TripRun
   /// |rear axle - itinerary (lane centre)| after every step on a street: farther than 20 m
   /// from every crossroad pass and from both ends, and not in a U-turn
   std::vector<double> street_offset_m;
+  /// |rear axle - corridor centreline| after every step in a crossroad (from its in-lane's end
+  /// to its out-lane's start, by the itinerary) that the trip does not turn round in
+  std::vector<double> crossroad_lateral_m;
   double trip_s{0.0};
   double free_flow_s{0.0};
   OnboardCounters counters;
@@ -735,8 +782,8 @@ TripRun drive_alone(const map::CityMap & city, scenario::Trip trip, double max_s
     last_s = car.s_m();
     run.max_abs_phi = std::max(run.max_abs_phi, std::abs(car.car_state().phi_rad));
     const double cs = car.corridor_s_m();
-    run.lateral_m.push_back(
-      std::abs(car.corridor().project(car.car_state().position(), cs - 2.0, cs + 2.0).lateral_m));
+    const double lateral = std::abs(car.corridor().project(car.car_state().position(), cs - 2.0, cs + 2.0).lateral_m);
+    run.lateral_m.push_back(lateral);
     const map::Itinerary & it = car.itinerary();
     const core::Vec2 axle = car.car_state().position();
     const double s_axle = it.project(axle, car.s_m() - 15.0, car.s_m() + 5.0);
@@ -748,6 +795,12 @@ TripRun drive_alone(const map::CityMap & city, scenario::Trip trip, double max_s
     const bool lane_exit = std::any_of(exits.begin(), exits.end(), [&](const auto & x) {
       return cs > x.cs_begin_m - 5.0 && cs < x.cs_end_m + 5.0;
     });
+    const bool in_crossroad = std::any_of(it.crossroads().begin(), it.crossroads().end(), [&](const auto & c) {
+      return s_axle > c.entry_s_m && s_axle < c.exit_s_m;
+    });
+    if (in_crossroad && !u_turn) {
+      run.crossroad_lateral_m.push_back(lateral);
+    }
     if (!near_crossroad && !u_turn && !lane_exit && s_axle > 20.0 && s_axle < it.length_m() - 20.0) {
       run.street_offset_m.push_back((it.position(s_axle) - axle).norm());
     }
@@ -809,10 +862,12 @@ TEST(OnboardCar, DrivesWholeTripsOnTheBuiltInCity)
 }
 
 // 40 trips on the real Krems map (routes up to 800 m, as the Krems fleet test): every car
-// arrives, every bound holds at every step, and on streets the car stays near its lane centre. Measured lateral deviation of the rear axle
-// from the corridor centreline over all steps: median 0.01 m, p95 0.13 m, p99 0.24 m, max
-// 2.3 m; the tail is at bends the corridor rounds tighter than the car can turn (short
-// pieces between corners), where the car swings wide and rejoins.
+// arrives, every bound holds at every step, and on streets the car stays near its lane
+// centre. Measured lateral deviation of the rear axle from the corridor centreline over all
+// steps: median 0.012 m, p95 0.12 m, p99 0.19 m, max 1.19 m (inside crossroads: p99 0.12 m,
+// max 0.19 m); the tail is at bends the corridor rounds tighter than the car can turn (short
+// pieces between corners), where the car swings wide and rejoins. Before crossroad turns got
+// at least the car's turning radius (session 31): p99 0.24 m, max 2.15 m, in crossroads 0.28 m.
 TEST(OnboardCar, DrivesWholeTripsOnKrems)
 {
   const std::string path = coopnav::testing::shared_map("krems.osm");
@@ -826,6 +881,7 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
   const auto fleet = scenario::make_trips(city, p);
   std::vector<double> lateral;
   std::vector<double> street_offset;
+  std::vector<double> in_crossroads;
   int steering = 0;
   for (const auto & trip : fleet) {
     SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
@@ -836,6 +892,7 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
     EXPECT_EQ(run.counters.stop_lines_run, 0) << "entered a crossroad region it had not decided to";
     lateral.insert(lateral.end(), run.lateral_m.begin(), run.lateral_m.end());
     street_offset.insert(street_offset.end(), run.street_offset_m.begin(), run.street_offset_m.end());
+    in_crossroads.insert(in_crossroads.end(), run.crossroad_lateral_m.begin(), run.crossroad_lateral_m.end());
     steering += run.max_abs_phi > 0.3 ? 1 : 0;
   }
   // Two trips of the 30-vehicle Krems fleet that start through a cluster of three crossroads
@@ -852,10 +909,17 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
     EXPECT_EQ(run.bound_violations, 0);
     EXPECT_EQ(run.counters.stop_lines_run, 0) << "entered a crossroad region it had not decided to";
   }
+  std::printf("rear axle from the corridor: median %.3f p95 %.3f p99 %.3f max %.3f m over %zu steps\n",
+              quantile(lateral, 0.5), quantile(lateral, 0.95), quantile(lateral, 0.99),
+              quantile(lateral, 1.0), lateral.size());
+  std::printf("in crossroads: median %.3f p99 %.3f max %.3f m over %zu steps\n", quantile(in_crossroads, 0.5),
+              quantile(in_crossroads, 0.99), quantile(in_crossroads, 1.0), in_crossroads.size());
   EXPECT_LT(quantile(lateral, 0.5), 0.05);
   EXPECT_LT(quantile(lateral, 0.95), 0.2);
   EXPECT_LT(quantile(lateral, 0.99), 0.3);
-  EXPECT_LT(quantile(lateral, 1.0), 3.0);
+  EXPECT_LT(quantile(lateral, 1.0), 1.6);
+  EXPECT_GT(in_crossroads.size(), 1000u);
+  EXPECT_LT(quantile(in_crossroads, 1.0), map::StopLineParams{}.clearance_m);
   // On streets the car keeps to its lane (3-3.5 m wide, the car 1.8 m) outside the lane exits
   // of rule 8 (bends sharper than the car turns inside its lane). Measured: median 0.012 m,
   // p99 0.50 m, max 1.20 m (with those bends: p99 0.98 m, max 2.6 m); before
@@ -868,6 +932,29 @@ TEST(OnboardCar, DrivesWholeTripsOnKrems)
   EXPECT_LT(quantile(street_offset, 0.99), 0.8);
   EXPECT_LT(quantile(street_offset, 1.0), 1.6);
   EXPECT_GE(steering, 30);
+}
+
+// Krems crossroad 301 (N = 100, seed 2, vehicle 59 from lane 650 onto 788): a 116-degree turn,
+// whose arc within the 2.5 m corner offset had a 2.8 m radius, tighter than the 4.1 m the car
+// can turn. The car swung wide of it by 1.5-1.7 m as it came out of the crossroad, where the
+// stop lines and clearing points keep clear of the corridor by 0.5 m only. A crossroad turn's arc now gets at
+// least the car's turning radius (map::driven_rounding, min_corner_radius_m): the car stays
+// within the stop lines' clearance of its corridor.
+TEST(OnboardCar, KremsSharpCrossroadTurnIsDrivenOnItsCorridor)
+{
+  const std::string path = coopnav::testing::shared_map("krems.osm");
+  if (path.empty()) {
+    GTEST_SKIP() << "shared map krems.osm not found under " << SHARED_MAPS_DIR;
+  }
+  const map::CityMap city = map::load_city(path);
+  const TripRun run = drive_alone(city, trip_along(city, 59, {649, 650, 788}, 0.0, false), 120.0);
+  ASSERT_TRUE(run.arrived);
+  EXPECT_EQ(run.bound_violations, 0);
+  ASSERT_FALSE(run.crossroad_lateral_m.empty());
+  const double worst = *std::max_element(run.lateral_m.begin(), run.lateral_m.end());
+  std::printf("crossroad 301: rear axle at most %.2f m from the corridor (%.2f m inside crossroads)\n", worst,
+              quantile(run.crossroad_lateral_m, 1.0));
+  EXPECT_LT(worst, map::StopLineParams{}.clearance_m);
 }
 
 // Krems crossroads 149 and 139 lie 1 m apart on a dogleg that the corridor cuts: the

@@ -277,6 +277,28 @@ public:
     double hold_s_m{0.0};                     ///< where our front holds [m of itinerary]
   };
   const std::optional<HeldBy> & held_by() const { return held_by_; }
+  /// Why the car did not go at the last step when it decided at a stop line and stayed: the
+  /// first crossroad decided with it that refused, and the figures that refused it.
+  struct EntryRefusal
+  {
+    enum class Why {
+      HeldAtLaneExit,  ///< a lane exit guard holds at this stop line
+      BoxBlocked,      ///< the car ahead stands less than a car length past the exit
+      NoSlot,
+      OwnerLapsed,     ///< the slot's owner does not hold the crossroad as far as we know
+      TooEarly,        ///< a_s: the earliest the front gets there; b_s: when the slot opens
+      TooLate,         ///< a_s: now; b_s: the last moment the slot may be entered
+      CannotClear,     ///< a_s: the earliest the car is out; b_s: when the slot ends
+      GivesWay,        ///< to `other`, inside or coming into the region
+    };
+    std::uint32_t stop_line_of{wire::kNone};  ///< the crossroad whose stop line holds us
+    std::uint32_t crossroad_id{wire::kNone};  ///< the one that refused
+    Why why{Why::NoSlot};
+    double a_s{0.0};
+    double b_s{0.0};
+    std::uint32_t other{wire::kNone};
+  };
+  const std::optional<EntryRefusal> & entry_refusal() const { return entry_refusal_; }
   /// The latest order refused because its sender did not own the crossroad as far as we knew
   /// (counted in orders_rejected), with what our ownership table held for that crossroad.
   struct RefusedOrder
@@ -462,15 +484,28 @@ private:
   double itinerary_s_of(double corridor_s_m) const;
   /// Its inverse: the corridor arc length where the corridor reaches itinerary arc length s.
   double corridor_s_of(double s_m) const;
-  /// `gives_way_to`, if given, is set to the car we give way to when that is why not.
+  /// `gives_way_to`, if given, is set to the car we give way to when that is why not;
+  /// `refusal`, if given, says why not (its crossroad fields are the caller's).
   bool may_enter(const Pass & pass, double now_s, const std::optional<Leader> & lead,
-                 std::optional<std::uint32_t> * gives_way_to = nullptr) const;
+                 std::optional<std::uint32_t> * gives_way_to = nullptr,
+                 EntryRefusal * refusal = nullptr);
   /// `open` and the passes after it whose stop points the car could no longer stop before
   /// once committed to `open` at its speed now, and the one after `open` if its stop point is
   /// less than a car length past `open`'s entry along the corridor: decided together.
   std::vector<Pass *> decided_with(Pass & open, double dt_s);
   /// The guards of the stretches where the corridor takes the body out of its lane.
   std::vector<LaneExitGuard> make_lane_exit_guards() const;
+  /// A guard of our way into a crossroad: the body from its stop point until it is out of the
+  /// region (uncontrolled_in_way_in).
+  LaneExitGuard make_way_in_guard(const map::Itinerary::CrossroadPass & where) const;
+  /// The uncontrolled car in or coming into our way into `pass` (its guard), if any, but for
+  /// one that has stood with us kStandoffS or more (others_inside_or_coming says why).
+  std::optional<std::uint32_t> uncontrolled_in_way_in(const Pass & pass, double now_s,
+                                                      const std::optional<Leader> & lead);
+  /// Sets the guard's bounding circle from its sweep.
+  static void bound_sweep(LaneExitGuard & guard);
+  /// Our speed bound over the guard's stretch (its curvature), for a car length past its end.
+  double stretch_speed_mps(const LaneExitGuard & guard) const;
   /// Bodies of cars driving the lanes beside ours (tg adjacency) over their own lane exits
   /// near `exit` (nominal: rear axle on their corridor's centreline).
   std::vector<kinematics::PlacedFootprint> swept_beside(const tiji::LaneExit & exit,
@@ -478,9 +513,11 @@ private:
   /// Nobody (but the cars of our own lanes) is in the guard's sweep or will come into it while
   /// we are there; a standing car counts as coming only if it goes first (a dynamic obstacle
   /// before an agent, else the lower id), so two cars that wait for each other agree who goes.
-  /// Returns the first car found in the way, or nothing if clear.
+  /// Returns the first car found in the way (an uncontrolled one only, if so asked), or
+  /// nothing if clear.
   std::optional<std::uint32_t> lane_exit_blocker(const LaneExitGuard & guard, double now_s,
-                                                 const std::optional<Leader> & lead);
+                                                 const std::optional<Leader> & lead,
+                                                 bool uncontrolled_only = false);
   /// Body poses of `known` along its corridor (or straight on, if its route is unknown) from
   /// where it is now over reach_m, or until it turns into one of `our_lanes`.
   std::vector<kinematics::PlacedFootprint> predicted_bodies(const traffic::KnownVehicle & known,
@@ -524,6 +561,8 @@ private:
   std::vector<double> itinerary_s_table_;  ///< itinerary_s_of() every kTableStepM of corridor
   std::vector<double> turn_speed_table_;  ///< turn_speed_mps() every kTableStepM of itinerary
   std::vector<LaneExitGuard> lane_exit_guards_;
+  /// By the pass's region entry [m of itinerary]: its way-in guard (make_way_in_guard).
+  std::map<double, LaneExitGuard> way_in_guards_;
   std::map<std::uint32_t, TheirItinerary> their_itineraries_;  ///< cache of predicted_bodies
   traffic::TrafficPicture picture_;
   traffic::OwnershipTable ownership_;
@@ -544,6 +583,7 @@ private:
   bool hold_departure_{false};
   std::optional<LateLeader> late_leader_;
   std::optional<HeldBy> held_by_;
+  std::optional<EntryRefusal> entry_refusal_;
   std::optional<RefusedOrder> refused_order_;
   std::optional<Unheard> unheard_;
   std::vector<wire::Release> releases_;
