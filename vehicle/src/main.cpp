@@ -300,7 +300,8 @@ int run_vehicle(const config::Config & cfg)
   // Who held us last, and where: logged when that changes (not each time the same car holds us
   // again at the same place, which it may do every other step while the two cars creep).
   std::tuple<std::uint32_t, std::uint32_t, long> held_by_logged{wire::kNone, wire::kNone, 0};
-  std::optional<double> refused_since;  // the car has stood at a stop line, not going in
+  bool refused = false;  // the car has stood at a stop line, not going in, since refused_since_s
+  double refused_since_s = 0.0;
   double refusal_logged_s = -1e300;
   RefusalLog refusals;
   double last_s = ticker.next();
@@ -484,15 +485,18 @@ int run_vehicle(const config::Config & cfg)
     // A car that stands at a stop line for long says why, now and then: the one line that tells
     // a car waiting for its turn from one that waits for a slot it can never meet.
     if (const auto & r = onboard.entry_refusal()) {
-      const double since = refused_since.value_or(now);
-      refused_since = since;
+      if (!refused) {
+        refused = true;
+        refused_since_s = now;
+      }
+      const double since = refused_since_s;
       if (now - since >= kLongRefusalS && now - refusal_logged_s >= kRefusalLogPeriodS) {
         refusal_logged_s = now;
         spdlog::info("t={:.1f} s: waits at the stop line of crossroad {} for {:.0f} s: {}", now,
                      r->stop_line_of, now - since, describe(*r));
       }
     } else {
-      refused_since.reset();
+      refused = false;
     }
     if (onboard.platooning().leader_id() != platoon_leader) {
       platoon_leader = onboard.platooning().leader_id();

@@ -205,6 +205,16 @@ double corridor_s_in(const std::vector<double> & table, double s_m)
   return (static_cast<double>(j - 1) + f) * kTableStepM;
 }
 
+// Its inverse: the itinerary arc length a corridor has reached at corridor arc length cs.
+double itinerary_s_in(const std::vector<double> & table, double corridor_s_m)
+{
+  const double x = std::max(0.0, corridor_s_m) / kTableStepM;
+  const auto i = std::min(static_cast<std::size_t>(x), table.size() - 1);
+  const std::size_t j = std::min(i + 1, table.size() - 1);
+  const double f = std::clamp(x - static_cast<double>(i), 0.0, 1.0);
+  return (1.0 - f) * table[i] + f * table[j];
+}
+
 }  // namespace
 
 tiji::Corridor vehicle_corridor(const map::Itinerary & itinerary, const map::StopLineParams & lines)
@@ -335,6 +345,7 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     return nullptr;
   };
   std::vector<LaneExitGuard> guards;
+  BesideExits beside_exits;  // by lane beside ours, made the first time a guard needs them
   for (const tiji::LaneExit & exit : tiji::lane_exits(corridor, itinerary_, itinerary_s_table_, kTableStepM,
                                                       body, kLaneExitTrackingM)) {
     LaneExitGuard g;
@@ -354,7 +365,7 @@ std::vector<Onboard::LaneExitGuard> Onboard::make_lane_exit_guards() const
     // Hold where our body is also clear of what the cars of the lanes beside sweep at their
     // own lane exits here (a narrow bend has room for one car: the two cars that meet there
     // must each wait outside the other's sweep, or both would wait for ever).
-    const std::vector<kinematics::PlacedFootprint> beside = swept_beside(exit, body);
+    const std::vector<kinematics::PlacedFootprint> beside = swept_beside(exit, body, beside_exits);
     // ... and of our own sweep where it comes back (a turn loop's way out runs beside, or
     // across, the lane it came in by): a car that follows another into a dead end waits where
     // the leader's loop does not reach (Krems 431, seed 5: it stood 4 m before its loop, in
@@ -481,8 +492,69 @@ std::optional<std::uint32_t> Onboard::uncontrolled_in_way_in(const Pass & pass, 
   return other;
 }
 
+std::vector<Onboard::BesideExit> Onboard::exits_on_lane(std::uint32_t e, const kinematics::Footprint & body) const
+{
+  const auto & tg = city_.tg();
+  // The lanes a trip may drive before and after lane e (none past a dead end; no U-turns nor
+  // turn loops, as trips are drawn): a corridor's bend near a crossroad depends on the turn
+  // there. With the lane alone, the holds of two cars meeting at a narrow bend 18 m past
+  // Krems 411 were each inside the other's sweep as its trip drove it (N = 150, seed 1): both
+  // waited for good.
+  auto neighbours = [&](bool before) {
+    const map::TgEdge & lane = tg.edge(e);
+    const map::TgNode & node = tg.node(before ? lane.from : lane.to);
+    std::vector<std::optional<std::uint32_t>> out{std::nullopt};
+    if (node.is_crossroad()) {
+      for (const std::uint32_t x : before ? node.in_edges : node.out_edges) {
+        if (before ? map::is_regular_turn(city_.gg(), tg, x, e) : map::is_regular_turn(city_.gg(), tg, e, x)) {
+          out.emplace_back(x);
+        }
+      }
+    }
+    return out;
+  };
+  std::vector<BesideExit> out;
+  for (const auto & in : neighbours(true)) {
+    for (const auto & on : neighbours(false)) {
+      map::Route route;
+      if (in) {
+        route.edges.push_back(*in);
+      }
+      route.edges.push_back(e);
+      if (on) {
+        route.edges.push_back(*on);
+      }
+      route.nodes = {tg.edge(route.edges.front()).from};
+      for (const std::uint32_t x : route.edges) {
+        route.nodes.push_back(tg.edge(x).to);
+      }
+      const map::Itinerary theirs(city_, route);
+      if (theirs.points().size() < 2) {
+        continue;
+      }
+      // Lane e's span on this itinerary: only the sweeps of a car on e are beside us.
+      const auto stretch = std::find_if(theirs.lanes().begin(), theirs.lanes().end(),
+                                        [&](const auto & l) { return l.tg_edge == e; });
+      if (stretch == theirs.lanes().end()) {
+        continue;
+      }
+      const tiji::Corridor c = vehicle_corridor(theirs, city_.stop_line_params());
+      const auto table = tiji::itinerary_s_along(c, theirs, kTableStepM);
+      for (const tiji::LaneExit & x : tiji::lane_exits(c, theirs, table, kTableStepM, body, kLaneExitTrackingM)) {
+        const double mid_cs = 0.5 * (x.cs_begin_m + x.cs_end_m);
+        const double mid_s = itinerary_s_in(table, mid_cs);
+        if (mid_s >= stretch->begin_s_m && mid_s <= stretch->end_s_m) {
+          out.push_back({c.position(mid_cs), tiji::bodies_along(c, x, body, kTableStepM)});
+        }
+      }
+    }
+  }
+  return out;
+}
+
 std::vector<kinematics::PlacedFootprint> Onboard::swept_beside(const tiji::LaneExit & exit,
-                                                               const kinematics::Footprint & body) const
+                                                               const kinematics::Footprint & body,
+                                                               BesideExits & known) const
 {
   const tiji::Corridor & corridor = setup_.corridor();
   const core::Vec2 here = corridor.position(0.5 * (exit.cs_begin_m + exit.cs_end_m));
@@ -495,63 +567,15 @@ std::vector<kinematics::PlacedFootprint> Onboard::swept_beside(const tiji::LaneE
       lanes.insert(adjacent.begin(), adjacent.end());
     }
   }
-  const auto & tg = city_.tg();
-  // The lanes a trip may drive before and after lane e (none past a dead end; no U-turns):
-  // a corridor's bend near a crossroad depends on the turn there. With the lane alone, the
-  // holds of two cars meeting at a narrow bend 18 m past Krems 411 were each inside the
-  // other's sweep as its trip drove it (N = 150, seed 1): both waited for good.
-  auto neighbours = [&](std::uint32_t e, bool before) {
-    const map::TgEdge & lane = tg.edge(e);
-    const map::TgNode & node = tg.node(before ? lane.from : lane.to);
-    std::vector<std::optional<std::uint32_t>> out{std::nullopt};
-    if (node.is_crossroad()) {
-      for (const std::uint32_t x : before ? node.in_edges : node.out_edges) {
-        const map::TgEdge & other = tg.edge(x);
-        if (other.street != lane.street || other.forward == lane.forward) {
-          out.emplace_back(x);
-        }
-      }
-    }
-    return out;
-  };
   std::vector<kinematics::PlacedFootprint> out;
   for (const std::uint32_t e : lanes) {
-    for (const auto & in : neighbours(e, true)) {
-      for (const auto & on : neighbours(e, false)) {
-        map::Route route;
-        if (in) {
-          route.edges.push_back(*in);
-        }
-        route.edges.push_back(e);
-        if (on) {
-          route.edges.push_back(*on);
-        }
-        route.nodes = {tg.edge(route.edges.front()).from};
-        for (const std::uint32_t x : route.edges) {
-          route.nodes.push_back(tg.edge(x).to);
-        }
-        const map::Itinerary theirs(city_, route);
-        if (theirs.points().size() < 2) {
-          continue;
-        }
-        // Lane e's span on this itinerary: only the sweeps of a car on e are beside us.
-        const auto stretch = std::find_if(theirs.lanes().begin(), theirs.lanes().end(),
-                                          [&](const auto & l) { return l.tg_edge == e; });
-        if (stretch == theirs.lanes().end()) {
-          continue;
-        }
-        const tiji::Corridor c = vehicle_corridor(theirs, city_.stop_line_params());
-        const auto table = tiji::itinerary_s_along(c, theirs, kTableStepM);
-        for (const tiji::LaneExit & x : tiji::lane_exits(c, theirs, table, kTableStepM, body, kLaneExitTrackingM)) {
-          const double mid_cs = 0.5 * (x.cs_begin_m + x.cs_end_m);
-          const double mid_s = table[std::min(table.size() - 1, static_cast<std::size_t>(mid_cs / kTableStepM))];
-          if (mid_s < stretch->begin_s_m || mid_s > stretch->end_s_m ||
-              (c.position(mid_cs) - here).norm() > kLaneExitHoldBackM + 20.0) {
-            continue;
-          }
-          const auto sweep = tiji::bodies_along(c, x, body, kTableStepM);
-          out.insert(out.end(), sweep.begin(), sweep.end());
-        }
+    auto it = known.find(e);
+    if (it == known.end()) {
+      it = known.emplace(e, exits_on_lane(e, body)).first;
+    }
+    for (const BesideExit & x : it->second) {
+      if ((x.middle - here).norm() <= kLaneExitHoldBackM + 20.0) {
+        out.insert(out.end(), x.sweep.begin(), x.sweep.end());
       }
     }
   }
@@ -775,12 +799,7 @@ double Onboard::corridor_s_of(double s_m) const { return corridor_s_in(itinerary
 
 double Onboard::itinerary_s_of(double corridor_s_m) const
 {
-  const auto & t = itinerary_s_table_;
-  const double x = std::max(0.0, corridor_s_m) / kTableStepM;
-  const auto i = std::min(static_cast<std::size_t>(x), t.size() - 1);
-  const std::size_t j = std::min(i + 1, t.size() - 1);
-  const double f = std::clamp(x - static_cast<double>(i), 0.0, 1.0);
-  return (1.0 - f) * t[i] + f * t[j];
+  return itinerary_s_in(itinerary_s_table_, corridor_s_m);
 }
 
 core::Vec2 Onboard::body_centre() const

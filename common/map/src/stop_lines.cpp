@@ -649,10 +649,9 @@ void solve_turn_round(const TopologicalGraph & tg, const std::vector<Path> & lan
   for (const std::uint32_t in : node.in_edges) {
     for (const std::uint32_t out : node.out_edges) {
       const TgEdge & ei = tg.edge(in);
-      const TgEdge & eo = tg.edge(out);
       const Path & li = lanes[in];
       const Path & lo = lanes[out];
-      if (ei.street != eo.street || ei.forward == eo.forward || li.pieces() < 3 || lo.pieces() < 3) {
+      if (!tg.is_u_turn(in, out) || li.pieces() < 3 || lo.pieces() < 3) {
         continue;
       }
       const Through t = polygon_through(in, out, li, lo);
@@ -724,6 +723,12 @@ bool turns_in_a_loop(const GeometricGraph & gg, const TopologicalGraph & tg, std
   return a.dot(b) < std::cos(2.0 * core::kPi / 3.0);
 }
 
+bool is_regular_turn(const GeometricGraph & gg, const TopologicalGraph & tg, std::uint32_t in,
+                     std::uint32_t out)
+{
+  return !tg.is_u_turn(in, out) && !turns_in_a_loop(gg, tg, in, out);
+}
+
 RoundingOptions driven_rounding(const StopLineParams & p)
 {
   RoundingOptions o;
@@ -768,11 +773,6 @@ std::vector<std::vector<Through>> paths_through_clusters(const GeometricGraph & 
                                                          const StopLineParams & p)
 {
   std::vector<std::vector<Through>> by_node(tg.num_nodes());
-  auto straight_or_turn = [&](std::uint32_t in, std::uint32_t out) {
-    const TgEdge & ei = tg.edge(in);
-    const TgEdge & eo = tg.edge(out);
-    return !(ei.street == eo.street && ei.forward != eo.forward) && !turns_in_a_loop(gg, tg, in, out);
-  };
   for (std::uint32_t m = 0; m < tg.num_edges(); ++m) {
     const TgEdge & em = tg.edge(m);
     const Path & lm = lanes[m];
@@ -781,12 +781,10 @@ std::vector<std::vector<Through>> paths_through_clusters(const GeometricGraph & 
     }
     for (const std::uint32_t in : tg.node(em.from).in_edges) {
       for (const std::uint32_t out : tg.node(em.to).out_edges) {
-        const TgEdge & ei = tg.edge(in);
-        const TgEdge & eo = tg.edge(out);
         const Path & li = lanes[in];
         const Path & lo = lanes[out];
-        if (li.pieces() < 3 || lo.pieces() < 3 || !straight_or_turn(in, m) || !straight_or_turn(m, out) ||
-            (ei.street == eo.street && ei.forward != eo.forward)) {
+        if (li.pieces() < 3 || lo.pieces() < 3 || !is_regular_turn(gg, tg, in, m) || !is_regular_turn(gg, tg, m, out) ||
+            tg.is_u_turn(in, out)) {
           continue;
         }
         PassSpan on_m{0.0, 0.0};
@@ -805,10 +803,10 @@ std::vector<std::vector<Through>> paths_through_clusters(const GeometricGraph & 
         // Both crossroads as the car's itinerary has them (the span over both is added by
         // driven_through), and the ones at the far ends of the in- and out-lane.
         std::vector<PassSpan> neighbours{{t.entry_s, on_m.entry_s_m}, {on_m.exit_s_m, t.exit_s}};
-        if (tg.node(ei.from).is_crossroad()) {
+        if (tg.node(tg.edge(in).from).is_crossroad()) {
           neighbours.push_back({t.path.s[1], t.path.s[1]});
         }
-        if (tg.node(eo.to).is_crossroad()) {
+        if (tg.node(tg.edge(out).to).is_crossroad()) {
           const double end = t.path.s[t.path.s.size() - 2];
           neighbours.push_back({end, end});
         }
@@ -844,9 +842,7 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
     std::vector<Through> paths;
     for (const std::uint32_t in : node.in_edges) {
       for (const std::uint32_t out : node.out_edges) {
-        const TgEdge & ei = tg.edge(in);
-        const TgEdge & eo = tg.edge(out);
-        if (!p.include_u_turns && ei.street == eo.street && ei.forward != eo.forward) {
+        if (!p.include_u_turns && tg.is_u_turn(in, out)) {
           continue;
         }
         const Path & li = lanes[in];
@@ -869,20 +865,17 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
     if (p.driven_lines) {
       const std::size_t polygons = paths.size();
       for (std::size_t i = 0; i < polygons; ++i) {
-        const TgEdge & ei = tg.edge(paths[i].in);
-        const TgEdge & eo = tg.edge(paths[i].out);
-        const bool u_turn = ei.street == eo.street && ei.forward != eo.forward;
-        if (u_turn || turns_in_a_loop(gg, tg, paths[i].in, paths[i].out)) {
+        if (!is_regular_turn(gg, tg, paths[i].in, paths[i].out)) {
           continue;
         }
         // The in-lane starts at the path's second point (after the extension), the out-lane
         // ends at its last but one.
         const Path & path = paths[i].path;
         std::vector<PassSpan> neighbours;
-        if (tg.node(ei.from).is_crossroad()) {
+        if (tg.node(tg.edge(paths[i].in).from).is_crossroad()) {
           neighbours.push_back({path.s[1], path.s[1]});
         }
-        if (tg.node(eo.to).is_crossroad()) {
+        if (tg.node(tg.edge(paths[i].out).to).is_crossroad()) {
           const double end = path.s[path.s.size() - 2];
           neighbours.push_back({end, end});
         }

@@ -74,14 +74,6 @@ core::Vec2 end_direction(const map::CityMap & city, std::uint32_t lane, bool at_
   return (b - a).normalized();
 }
 
-bool taken_by_trips(const map::CityMap & city, std::uint32_t in, std::uint32_t out)
-{
-  const auto & tg = city.tg();
-  const bool u_turn =
-    tg.edge(in).street == tg.edge(out).street && tg.edge(in).forward != tg.edge(out).forward;
-  return !u_turn && !map::turns_in_a_loop(city.gg(), tg, in, out);
-}
-
 // The straightest lane a trip takes before `lane` (before = true) or after it, if its far
 // end is a crossroad: the corridor near a crossroad depends on the ones next to it.
 std::optional<std::uint32_t> straight_on(const map::CityMap & city, std::uint32_t lane, bool before)
@@ -95,7 +87,7 @@ std::optional<std::uint32_t> straight_on(const map::CityMap & city, std::uint32_
   double best_dot = -2.0;
   const core::Vec2 here = end_direction(city, lane, !before);
   for (const std::uint32_t e : before ? tg.node(node).in_edges : tg.node(node).out_edges) {
-    if (!(before ? taken_by_trips(city, e, lane) : taken_by_trips(city, lane, e))) {
+    if (!(before ? map::is_regular_turn(city.gg(), tg, e, lane) : map::is_regular_turn(city.gg(), tg, lane, e))) {
       continue;
     }
     const double dot = end_direction(city, e, before).dot(here);
@@ -141,7 +133,7 @@ std::vector<DrivenPath> driven_paths(const map::CityMap & city, std::uint32_t v)
   std::vector<DrivenPath> out;
   for (const std::uint32_t in : tg.node(v).in_edges) {
     for (const std::uint32_t o : tg.node(v).out_edges) {
-      if (!taken_by_trips(city, in, o)) {
+      if (!map::is_regular_turn(city.gg(), tg, in, o)) {
         continue;
       }
       map::Route route;
@@ -187,8 +179,8 @@ std::vector<DrivenPath> paths_through_clusters(const map::CityMap & city, std::u
     }
     for (const std::uint32_t in : tg.node(em.from).in_edges) {
       for (const std::uint32_t o : tg.node(em.to).out_edges) {
-        const bool back = tg.edge(in).street == tg.edge(o).street && tg.edge(in).forward != tg.edge(o).forward;
-        if (!taken_by_trips(city, in, m) || !taken_by_trips(city, m, o) || back) {
+        const bool back = tg.is_u_turn(in, o);
+        if (!map::is_regular_turn(city.gg(), tg, in, m) || !map::is_regular_turn(city.gg(), tg, m, o) || back) {
           continue;
         }
         std::vector<std::uint32_t> edges{in, m, o};

@@ -506,10 +506,21 @@ private:
   static void bound_sweep(LaneExitGuard & guard);
   /// Our speed bound over the guard's stretch (its curvature), for a car length past its end.
   double stretch_speed_mps(const LaneExitGuard & guard) const;
+  /// A lane exit of a car on a lane beside ours: its sweep, and the sweep's middle.
+  struct BesideExit
+  {
+    core::Vec2 middle;
+    std::vector<kinematics::PlacedFootprint> sweep;
+  };
+  using BesideExits = std::map<std::uint32_t, std::vector<BesideExit>>;
+  /// The lane exits a car makes on lane `e` by every trip through it (nominal: rear axle on
+  /// its corridor's centreline).
+  std::vector<BesideExit> exits_on_lane(std::uint32_t e, const kinematics::Footprint & body) const;
   /// Bodies of cars driving the lanes beside ours (tg adjacency) over their own lane exits
-  /// near `exit` (nominal: rear axle on their corridor's centreline).
+  /// near `exit`; `known` holds the lanes' exits found so far (exits_on_lane).
   std::vector<kinematics::PlacedFootprint> swept_beside(const tiji::LaneExit & exit,
-                                                        const kinematics::Footprint & body) const;
+                                                        const kinematics::Footprint & body,
+                                                        BesideExits & known) const;
   /// Nobody (but the cars of our own lanes) is in the guard's sweep or will come into it while
   /// we are there; a standing car counts as coming only if it goes first (a dynamic obstacle
   /// before an agent, else the lower id), so two cars that wait for each other agree who goes.

@@ -162,6 +162,11 @@ std::vector<LaneCrossroadLimits> compute_crossroad_limits(const GeometricGraph &
 bool turns_in_a_loop(const GeometricGraph & gg, const TopologicalGraph & tg, std::uint32_t in,
                      std::uint32_t out);
 
+/// Lane `in` then lane `out` is neither a U-turn nor a turn loop: the turns trips are drawn
+/// through and the driven lines of the stop lines are solved for.
+bool is_regular_turn(const GeometricGraph & gg, const TopologicalGraph & tg, std::uint32_t in,
+                     std::uint32_t out);
+
 /// Off-tracking allowance around a connector of length `chord_m` turning by `turn_rad` (see
 /// compute_crossroad_limits; applied only with StopLineParams::off_tracking) [m].
 double turn_allowance_m(const StopLineParams & params, double chord_m, double turn_rad);

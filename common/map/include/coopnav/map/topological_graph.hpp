@@ -94,6 +94,11 @@ public:
   std::size_t num_dead_ends() const;
   /// Id of the node closest to `p` (linear scan); kInvalidId on an empty graph.
   std::uint32_t nearest_node(const core::Vec2 & p) const;
+  /// Whether lane `in` then lane `out` turns back along the street it came by.
+  bool is_u_turn(std::uint32_t in, std::uint32_t out) const
+  {
+    return edge(in).street == edge(out).street && edge(in).forward != edge(out).forward;
+  }
 
 private:
   std::vector<TgNode> nodes_;
