@@ -9,6 +9,8 @@
 #include <cmath>
 #include <thread>
 
+#include <unistd.h>
+
 #include "child_process.hpp"
 #include "coopnav/middleware/make_participant.hpp"
 #include "coopnav/middleware/partitioned.hpp"
@@ -231,7 +233,12 @@ TEST_P(MiddlewarePair, InjectedDropAndLatenessMatchConfiguration)
     std::this_thread::sleep_for(1ms);
   }
   const auto counters = r->stats().at("ack");
-  EXPECT_EQ(counters.received, static_cast<std::uint64_t>(kSamples)) << "transport lost samples on a reliable topic";
+  // More than sent is another writer heard on our topic: a test beside us whose domain's
+  // discovery reached ours (unique_domain_id says why they are 4 apart; seen once at 4 apart
+  // in CI with Fast DDS's lease at 30 s, cause not found). The domain and PID say which.
+  EXPECT_EQ(counters.received, static_cast<std::uint64_t>(kSamples))
+    << "transport lost (or another writer added) samples on a reliable topic; domain "
+    << coopnav::testing::unique_domain_id() << ", pid " << ::getpid();
   const double loss = 1.0 - static_cast<double>(got_at.size()) / kSamples;
   EXPECT_GE(loss, 0.25);
   EXPECT_LE(loss, 0.35);
