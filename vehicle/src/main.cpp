@@ -628,6 +628,14 @@ int run_vehicle(const config::Config & cfg)
                                                              ? onboard.sensor_layer()->escape_times_ms()
                                                              : std::vector<double>{}}}},
                       {"control_ticks_missed", ticker.missed()},
+                      {"control_misses", [&ticker] {
+                         // [sim s of the late tick, ticks skipped]: when, not only how many.
+                         auto a = nlohmann::json::array();
+                         for (const auto & m : ticker.misses()) {
+                           a.push_back({m.at_s, m.ticks});
+                         }
+                         return a;
+                       }()},
                       {"neighbourhood_changes", ep->states.changes()},
                       {"state_writers", ep->state_pub.writers()}};
   runtime::write_output(cfg, "vehicles/" + name + ".json", j);

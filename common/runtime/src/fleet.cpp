@@ -114,6 +114,9 @@ double SimTicker::next()
   if (now > next_s_ + period_s_) {
     const auto behind = static_cast<std::uint64_t>((now - next_s_) / period_s_);
     missed_ += behind;
+    if (misses_.size() < kMaxMissesKept) {
+      misses_.push_back({next_s_, behind});
+    }
     next_s_ += static_cast<double>(behind) * period_s_;
   }
   const auto wall = clock_.wall_at(next_s_);

@@ -2,9 +2,11 @@
 // a bad pin stops the process with one line naming the entry of fleet.trips.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "coopnav/runtime/fleet.hpp"
 
@@ -71,4 +73,19 @@ TEST(SimTicker, TicksAtItsPhaseOfThePeriod)
   }
   EXPECT_THROW(rt::SimTicker(clock, 20.0, 1.0), std::invalid_argument);
   EXPECT_THROW(rt::SimTicker(clock, 20.0, -0.1), std::invalid_argument);
+}
+
+TEST(SimTicker, RecordsWhenItFellBehind)
+{
+  // 20 Hz ticks at ten times wall speed are 5 ms apart: a 40 ms nap is 8 periods late.
+  const coopnav::core::SimClock clock(coopnav::core::SimClock::wall_now_unix_s(), 10.0);
+  rt::SimTicker ticker(clock, 20.0);
+  ticker.next();
+  EXPECT_TRUE(ticker.misses().empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  const double late_tick = ticker.next();
+  ASSERT_EQ(ticker.misses().size(), 1u);
+  EXPECT_GE(ticker.misses()[0].ticks, 6u);  // not 8 exactly: the nap may oversleep
+  EXPECT_EQ(ticker.misses()[0].ticks, ticker.missed());
+  EXPECT_LE(ticker.misses()[0].at_s, late_tick);
 }

@@ -44,17 +44,29 @@ std::uint32_t owner_id_count(const config::Config & cfg);
 class SimTicker
 {
 public:
+  /// One fall behind: at the tick due at `at_s` (sim s) the loop was `ticks` ticks late.
+  struct Miss
+  {
+    double at_s;
+    std::uint64_t ticks;
+  };
+
   /// \throws std::invalid_argument unless 0 <= phase < 1.
   SimTicker(const core::SimClock & clock, double rate_hz, double phase = 0.0);
   double next();
   double period_s() const { return period_s_; }
   std::uint64_t missed() const { return missed_; }
+  /// Every fall behind, in order (the first kMaxMissesKept): tells a fleet whose misses come
+  /// in bursts shared by many processes (the machine) from a loop that is slow on its own.
+  const std::vector<Miss> & misses() const { return misses_; }
+  static constexpr std::size_t kMaxMissesKept = 4096;
 
 private:
   const core::SimClock & clock_;
   double period_s_;
   double next_s_;
   std::uint64_t missed_{0};
+  std::vector<Miss> misses_;
 };
 
 /// Writes `j` to run.out_dir/<relative_path> (creating folders); no-op without out_dir.
