@@ -398,6 +398,7 @@ int run_infrastructure(const config::Config & cfg)
                       {"round_trips", c.round_trips_s.size()},
                       {"contacts_lost", c.contacts_lost},
                       {"control_ticks_missed", ticker.missed()},
+                      {"control_ticks_missed_before_start", ticker.missed_before_start()},
                       {"wall_making_writers", writers_spent.json()},
                       {"wall_deciding", step_spent.json()},
                       {"wall_publishing", publish_spent.json()},

@@ -628,6 +628,7 @@ int run_vehicle(const config::Config & cfg)
                                                              ? onboard.sensor_layer()->escape_times_ms()
                                                              : std::vector<double>{}}}},
                       {"control_ticks_missed", ticker.missed()},
+                      {"control_ticks_missed_before_start", ticker.missed_before_start()},
                       {"control_misses", [&ticker] {
                          // [sim s of the late tick, ticks skipped]: when, not only how many.
                          auto a = nlohmann::json::array();

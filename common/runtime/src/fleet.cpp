@@ -1,5 +1,6 @@
 #include "coopnav/runtime/fleet.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -113,7 +114,13 @@ double SimTicker::next()
   const double now = clock_.now_s();
   if (now > next_s_ + period_s_) {
     const auto behind = static_cast<std::uint64_t>((now - next_s_) / period_s_);
-    missed_ += behind;
+    // The skipped ticks are due at next_s_ + i * period_s_, i < behind; those before sim
+    // time 0 belong to the start-up.
+    const auto before_start =
+      next_s_ >= 0.0 ? std::uint64_t{0}
+                     : std::min(behind, static_cast<std::uint64_t>(std::ceil(-next_s_ / period_s_ - 1e-9)));
+    missed_before_start_ += before_start;
+    missed_ += behind - before_start;
     if (misses_.size() < kMaxMissesKept) {
       misses_.push_back({next_s_, behind});
     }

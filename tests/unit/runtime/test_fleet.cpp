@@ -88,4 +88,21 @@ TEST(SimTicker, RecordsWhenItFellBehind)
   EXPECT_GE(ticker.misses()[0].ticks, 6u);  // not 8 exactly: the nap may oversleep
   EXPECT_EQ(ticker.misses()[0].ticks, ticker.missed());
   EXPECT_LE(ticker.misses()[0].at_s, late_tick);
+  EXPECT_EQ(ticker.missed_before_start(), 0u);
+}
+
+TEST(SimTicker, CountsTheTicksSkippedBeforeSimTimeZeroApart)
+{
+  // Sim time 0 is 30 ms of wall time from now at ten times wall speed: t starts at -0.3 s.
+  // A 50 ms nap from t = -0.3 s (six 5 ms periods before 0, four after) straddles the start.
+  const coopnav::core::SimClock clock(coopnav::core::SimClock::wall_now_unix_s() + 0.03, 10.0);
+  rt::SimTicker ticker(clock, 20.0);
+  ticker.next();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ticker.next();
+  ASSERT_EQ(ticker.misses().size(), 1u);
+  EXPECT_EQ(ticker.missed() + ticker.missed_before_start(), ticker.misses()[0].ticks);
+  EXPECT_GE(ticker.missed_before_start(), 4u);  // the first tick may come a period late
+  EXPECT_LE(ticker.missed_before_start(), 6u);
+  EXPECT_GE(ticker.missed(), 1u);
 }

@@ -40,7 +40,9 @@ std::uint32_t owner_id_count(const config::Config & cfg);
 /// clock (or a stop request) and returns the simulation time then. Ticks fall at
 /// (k + phase) / rate_hz: every vehicle ticks at phase 0, all at once, and a process that
 /// must not queue behind them for the CPU ticks between (the owners). If the process falls
-/// behind, ticks are skipped rather than queued, and missed() counts them.
+/// behind, ticks are skipped rather than queued, and missed() counts them: those due from
+/// sim time 0 on, the run (deploy/fleet starts every process before the epoch, and ticks
+/// skipped while the fleet discovers itself are counted apart, missed_before_start()).
 class SimTicker
 {
 public:
@@ -56,6 +58,7 @@ public:
   double next();
   double period_s() const { return period_s_; }
   std::uint64_t missed() const { return missed_; }
+  std::uint64_t missed_before_start() const { return missed_before_start_; }
   /// Every fall behind, in order (the first kMaxMissesKept): tells a fleet whose misses come
   /// in bursts shared by many processes (the machine) from a loop that is slow on its own.
   const std::vector<Miss> & misses() const { return misses_; }
@@ -66,6 +69,7 @@ private:
   double period_s_;
   double next_s_;
   std::uint64_t missed_{0};
+  std::uint64_t missed_before_start_{0};
   std::vector<Miss> misses_;
 };
 
