@@ -38,6 +38,20 @@ constexpr double kRenewUnheardAfterS = 5.0;
 constexpr double kLongRefusalS = 10.0;
 constexpr double kRefusalLogPeriodS = 15.0;
 
+/// What a car waiting for a slot knows of the crossroad's owner: whether one holds it and
+/// whether its heartbeats list the car as heard (a car never ordered tells an owner that does
+/// not hear it from one that hears it and still sends no order).
+std::string owner_view(const vehicle::Onboard & onboard, std::uint32_t crossroad, double now)
+{
+  const auto owner = onboard.ownership().owner_of(crossroad, now);
+  if (!owner) {
+    return "no owner holds it as far as we know";
+  }
+  const auto heard = onboard.ownership().hears(*owner, onboard.id());
+  return fmt::format("owner {} {}", *owner,
+                     !heard ? "lists nobody as heard" : *heard ? "lists us as heard" : "does not list us as heard");
+}
+
 /// One line for the log: "crossroad 338 (decided with 337): its slot opens at t=40.60 s, ...".
 std::string describe(const vehicle::Onboard::EntryRefusal & r)
 {
@@ -492,8 +506,10 @@ int run_vehicle(const config::Config & cfg)
       const double since = refused_since_s;
       if (now - since >= kLongRefusalS && now - refusal_logged_s >= kRefusalLogPeriodS) {
         refusal_logged_s = now;
-        spdlog::info("t={:.1f} s: waits at the stop line of crossroad {} for {:.0f} s: {}", now,
-                     r->stop_line_of, now - since, describe(*r));
+        spdlog::info("t={:.1f} s: waits at the stop line of crossroad {} for {:.0f} s: {}{}", now,
+                     r->stop_line_of, now - since, describe(*r),
+                     r->why == vehicle::Onboard::EntryRefusal::Why::NoSlot
+                       ? " (" + owner_view(onboard, r->crossroad_id, now) + ")" : std::string());
       }
     } else {
       refused = false;

@@ -325,6 +325,8 @@ public:
   };
   std::optional<Unheard> unheard_by_owner(double now_s);
   const Platooning & platooning() const { return platooning_; }
+  /// Who holds which crossroad and whom each owner hears, from the owners' heartbeats.
+  const traffic::OwnershipTable & ownership() const { return ownership_; }
   const map::Itinerary & itinerary() const { return itinerary_; }
   double departure_s() const { return departure_s_; }
   double arrival_s() const { return arrival_s_; }
