@@ -86,8 +86,9 @@ struct Endpoints
   : participant(std::move(p)), state_pub(*participant), ack_pub(*participant),
     release_pub(*participant), platoon_msgs(*participant, heard), states(*participant, heard),
     routes(*participant, heard), orders(*participant, coordinated),
-    slots(*participant, coordinated), ownership(*participant)
+    slots(*participant, coordinated)
   {
+    ownership.emplace(*participant);
     route_pub.emplace(*participant, on_itinerary);
     platoon_pub.emplace(*participant, on_itinerary);
   }
@@ -106,7 +107,8 @@ struct Endpoints
   // crossroads on its itinerary (anew when it replans).
   mw::MovingSubscription<wire::CoordinationOrder> orders;
   mw::MovingSubscription<wire::SlotAssignment> slots;
-  mw::Subscription<wire::CrossroadOwnership> ownership;
+  // Made anew when no heartbeat claims the crossroad the car is about to reach (optional for that).
+  std::optional<mw::Subscription<wire::CrossroadOwnership>> ownership;
 };
 
 /// Logs orders refused because their sender did not own the crossroad as far as the car
@@ -323,6 +325,7 @@ int run_vehicle(const config::Config & cfg)
   double car_time_s = last_s;  // the sim time the car has been simulated to
   bool announced_departure = false;
   int writers_renewed = 0;
+  int ownership_readers_renewed = 0;
   double renewed_s = -1e300;
   int unheard_streak = 0;  // renewals since the owner last listed us
   bool dodging = false;
@@ -365,7 +368,7 @@ int run_vehicle(const config::Config & cfg)
       onboard.on_state(s, now);
     }
     // Heartbeats first: orders and slots are taken only from a crossroad's current owner.
-    for (const auto & h : ep->ownership.take()) {
+    for (const auto & h : ep->ownership->take()) {
       onboard.on_ownership(h);
     }
     for (const auto & o : ep->orders.take()) {
@@ -443,16 +446,27 @@ int run_vehicle(const config::Config & cfg)
       next_route_s = now + route_period;
       next_state_s = now;  // the state with the new version follows at once (owners match the two)
     }
-    const auto unheard = onboard.unheard_by_owner(now);
+    // In a fleet without owners nobody could claim a crossroad: nothing to repair.
+    const auto unheard = params.owners > 0 ? onboard.unheard_by_owner(now) : std::nullopt;
     if (!unheard) {
       unheard_streak = 0;
     } else if (now - unheard->since_s >= kRenewUnheardAfterS && now - renewed_s >= kRenewUnheardAfterS) {
       renewed_s = now;
-      const std::string why = fmt::format(
-        "owner {} has not heard us for {:.1f} s, {:.0f} m before the stop line of its crossroad {} "
-        "(its heartbeats do not list us)", unheard->owner, now - unheard->since_s, unheard->to_stop_m,
-        unheard->crossroad);
-      if (unheard_streak++ == 0) {
+      const bool ownerless = unheard->owner == wire::kNone;
+      const std::string why =
+        ownerless ? fmt::format("no heartbeat has claimed crossroad {} for {:.1f} s, {:.0f} m before its "
+                                "stop line (no owner known to order us)", unheard->crossroad,
+                                now - unheard->since_s, unheard->to_stop_m)
+                  : fmt::format("owner {} has not heard us for {:.1f} s, {:.0f} m before the stop line of "
+                                "its crossroad {} (its heartbeats do not list us)", unheard->owner,
+                                now - unheard->since_s, unheard->to_stop_m, unheard->crossroad);
+      if (unheard_streak++ == 0 && ownerless) {
+        // The ownership reader never matched that owner's writer: a new reader is matched from
+        // scratch, and the topic is latched, so the owner's last heartbeat comes with the match.
+        ++ownership_readers_renewed;
+        ep->ownership.emplace(*ep->participant);
+        spdlog::warn("t={:.1f} s: {}; ownership reader made anew", now, why);
+      } else if (unheard_streak == 1) {
         // An endpoint match that never came (a writer made while discovery was busy): new
         // writers are discovered from scratch; if that does not do, the participant rejoins.
         ++writers_renewed;
@@ -605,6 +619,7 @@ int run_vehicle(const config::Config & cfg)
                       {"crossings_decided_together", c.crossings_decided_together},
                       {"stop_lines_run", c.stop_lines_run},
                       {"writers_renewed", writers_renewed},
+                      {"ownership_readers_renewed", ownership_readers_renewed},
                       {"rejoins", ep.rejoins()},
                       {"crossroad_coordinations", c.crossroad_coordinations},
                       {"crossroads_ordered", c.crossroads_ordered},

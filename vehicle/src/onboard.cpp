@@ -2196,16 +2196,18 @@ std::optional<Onboard::Unheard> Onboard::unheard_by_owner(double now_s)
   // stop: the owner hears every tile within 150 m of its crossroads.
   constexpr double kHearingCheckM = 80.0;
   const Pass * pass = departed_ && !ended_ && !trip_.dynamic_obstacle ? next_open_pass() : nullptr;
-  std::optional<std::uint32_t> owner;
-  if (pass != nullptr && room_to(pass->where.stop_s_m) < kHearingCheckM) {
-    owner = ownership_.owner_of(pass->where.node, now_s);
-  }
-  if (!owner || ownership_.hears(*owner, id()) != false) {
-    unheard_.reset();  // heard, or nobody to be heard by (an ownerless crossroad holds us anyway)
+  if (pass == nullptr || room_to(pass->where.stop_s_m) >= kHearingCheckM) {
+    unheard_.reset();
     return std::nullopt;
   }
-  if (!unheard_ || unheard_->owner != *owner || unheard_->crossroad != pass->where.node) {
-    unheard_ = Unheard{*owner, pass->where.node, now_s, 0.0};
+  const auto owner = ownership_.owner_of(pass->where.node, now_s);
+  if (owner && ownership_.hears(*owner, id()) != false) {
+    unheard_.reset();  // heard (or the owner lists nobody: nothing to tell)
+    return std::nullopt;
+  }
+  const std::uint32_t who = owner ? *owner : wire::kNone;
+  if (!unheard_ || unheard_->owner != who || unheard_->crossroad != pass->where.node) {
+    unheard_ = Unheard{who, pass->where.node, now_s, 0.0};
   }
   unheard_->to_stop_m = room_to(pass->where.stop_s_m);
   return unheard_;

@@ -444,6 +444,35 @@ TEST(Onboard, KnowsWhenTheCrossroadsOwnerDoesNotHearIt)
   }
 }
 
+// A car near a crossroad that no heartbeat claims (its ownership reader never matched that
+// owner's writer) knows it too: owner kNone, so that its process makes that reader anew. The
+// claim arriving ends it.
+TEST(Onboard, KnowsWhenNoOwnerClaimsTheCrossroadAhead)
+{
+  const OnboardParams params;
+  const auto trip = trips(1, 0.0).front();
+  Onboard car(grid3(), trip, params);
+  const auto & first = car.itinerary().crossroads().front();
+  std::optional<Onboard::Unheard> seen;
+  for (int k = 0; k < static_cast<int>(20.0 / kDt); ++k) {
+    car.step(k * kDt, kDt);
+    if (const auto u = car.unheard_by_owner((k + 1) * kDt)) {
+      if (!seen) {
+        seen = u;
+      }
+      EXPECT_EQ(u->owner, coopnav::wire::kNone);
+      EXPECT_EQ(u->crossroad, first.node);
+      EXPECT_DOUBLE_EQ(u->since_s, seen->since_s);
+    }
+  }
+  ASSERT_TRUE(seen) << "a departed car before an unclaimed crossroad";
+  EXPECT_LT(seen->to_stop_m, 80.0);
+  auto claim = heartbeat(0, 1, 20.0, {first.node}, 1e9);
+  claim.heard = {trip.vehicle_id};
+  car.on_ownership(claim);
+  EXPECT_FALSE(car.unheard_by_owner(20.0)) << "claimed, and the owner hears us";
+}
+
 // A slot table older than the one taken (late or reordered), or one with an impossible slot,
 // changes nothing: the car enters in the slot of the newest sane table, never before.
 TEST(Onboard, StaleOrImpossibleSlotTablesAreIgnored)
