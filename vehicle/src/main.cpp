@@ -34,6 +34,9 @@ constexpr double kMaxCatchUpS = 30.0;
 // A car its crossroad's owner has not listed as heard for this long (sim s; heartbeats come
 // at 2 Hz) makes its state and route writers anew; still unheard as long again, it rejoins.
 constexpr double kRenewUnheardAfterS = 5.0;
+/// At most this often (sim s) a car makes its ownership reader anew while no heartbeat has
+/// claimed the crossroad ahead: matching a new reader takes seconds on a loaded machine.
+constexpr double kRenewOwnershipReaderAfterS = 20.0;
 /// A car refused entry at a stop line this long (sim s) logs why, at most once per period.
 constexpr double kLongRefusalS = 10.0;
 constexpr double kRefusalLogPeriodS = 15.0;
@@ -326,6 +329,7 @@ int run_vehicle(const config::Config & cfg)
   bool announced_departure = false;
   int writers_renewed = 0;
   int ownership_readers_renewed = 0;
+  double ownership_renewed_s = -1e300;
   double renewed_s = -1e300;
   int unheard_streak = 0;  // renewals since the owner last listed us
   bool dodging = false;
@@ -454,19 +458,24 @@ int run_vehicle(const config::Config & cfg)
       renewed_s = now;
       const bool ownerless = unheard->owner == wire::kNone;
       const std::string why =
-        ownerless ? fmt::format("no heartbeat has claimed crossroad {} for {:.1f} s, {:.0f} m before its "
-                                "stop line (no owner known to order us)", unheard->crossroad,
+        ownerless ? fmt::format("no heartbeat has ever claimed crossroad {} ({:.1f} s), {:.0f} m before "
+                                "its stop line (no owner known to order us)", unheard->crossroad,
                                 now - unheard->since_s, unheard->to_stop_m)
                   : fmt::format("owner {} has not heard us for {:.1f} s, {:.0f} m before the stop line of "
                                 "its crossroad {} (its heartbeats do not list us)", unheard->owner,
                                 now - unheard->since_s, unheard->to_stop_m, unheard->crossroad);
-      if (unheard_streak++ == 0 && ownerless) {
+      if (ownerless) {
         // The ownership reader never matched that owner's writer: a new reader is matched from
         // scratch, and the topic is latched, so the owner's last heartbeat comes with the match.
-        ++ownership_readers_renewed;
-        ep->ownership.emplace(*ep->participant);
-        spdlog::warn("t={:.1f} s: {}; ownership reader made anew", now, why);
-      } else if (unheard_streak == 1) {
+        // Never a rejoin: a new participant must discover the owners anew, and on a starved
+        // machine that takes longer than the renewal period (a storm of 121 rejoins at N = 150).
+        if (now - ownership_renewed_s >= kRenewOwnershipReaderAfterS) {
+          ownership_renewed_s = now;
+          ++ownership_readers_renewed;
+          ep->ownership.emplace(*ep->participant);
+          spdlog::warn("t={:.1f} s: {}; ownership reader made anew", now, why);
+        }
+      } else if (unheard_streak++ == 0) {
         // An endpoint match that never came (a writer made while discovery was busy): new
         // writers are discovered from scratch; if that does not do, the participant rejoins.
         ++writers_renewed;

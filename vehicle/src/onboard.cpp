@@ -2201,8 +2201,12 @@ std::optional<Onboard::Unheard> Onboard::unheard_by_owner(double now_s)
     return std::nullopt;
   }
   const auto owner = ownership_.owner_of(pass->where.node, now_s);
-  if (owner && ownership_.hears(*owner, id()) != false) {
-    unheard_.reset();  // heard (or the owner lists nobody: nothing to tell)
+  // Unowned counts only if no heartbeat ever claimed the crossroad: a lapsed claim is an owner
+  // that stalled or died (a standby takes over), not a reader that never matched its writer,
+  // and a car that rejoined keeps the claims it knew.
+  const bool never_claimed = !owner && !ownership_.claim_on(pass->where.node);
+  if (owner ? ownership_.hears(*owner, id()) != false : !never_claimed) {
+    unheard_.reset();  // heard (or the owner lists nobody: nothing to tell), or a lapsed claim
     return std::nullopt;
   }
   const std::uint32_t who = owner ? *owner : wire::kNone;

@@ -444,9 +444,9 @@ TEST(Onboard, KnowsWhenTheCrossroadsOwnerDoesNotHearIt)
   }
 }
 
-// A car near a crossroad that no heartbeat claims (its ownership reader never matched that
-// owner's writer) knows it too: owner kNone, so that its process makes that reader anew. The
-// claim arriving ends it.
+// A car near a crossroad that no heartbeat ever claimed (its ownership reader never matched
+// that owner's writer) knows it too: owner kNone, so that its process makes that reader anew.
+// The claim arriving ends it; a claim that lapsed is not reported.
 TEST(Onboard, KnowsWhenNoOwnerClaimsTheCrossroadAhead)
 {
   const OnboardParams params;
@@ -471,6 +471,14 @@ TEST(Onboard, KnowsWhenNoOwnerClaimsTheCrossroadAhead)
   claim.heard = {trip.vehicle_id};
   car.on_ownership(claim);
   EXPECT_FALSE(car.unheard_by_owner(20.0)) << "claimed, and the owner hears us";
+
+  // A claim that lapsed is an owner that stalled or died, not a reader that never matched.
+  Onboard lapsed(grid3(), trip, params);
+  lapsed.on_ownership(heartbeat(0, 1, 0.0, {first.node}, 1.0));
+  for (int k = 0; k < static_cast<int>(20.0 / kDt); ++k) {
+    lapsed.step(k * kDt, kDt);
+    EXPECT_FALSE(lapsed.unheard_by_owner((k + 1) * kDt)) << "t=" << (k + 1) * kDt;
+  }
 }
 
 // A slot table older than the one taken (late or reordered), or one with an impossible slot,
