@@ -110,7 +110,7 @@ struct Endpoints
   // crossroads on its itinerary (anew when it replans).
   mw::MovingSubscription<wire::CoordinationOrder> orders;
   mw::MovingSubscription<wire::SlotAssignment> slots;
-  // Made anew when no heartbeat claims the crossroad the car is about to reach (optional for that).
+  // Made anew when no heartbeat ever claimed the crossroad the car is about to reach (optional for that).
   std::optional<mw::Subscription<wire::CrossroadOwnership>> ownership;
 };
 
