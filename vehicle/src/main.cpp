@@ -34,25 +34,39 @@ constexpr double kMaxCatchUpS = 30.0;
 // A car its crossroad's owner has not listed as heard for this long (sim s; heartbeats come
 // at 2 Hz) makes its state and route writers anew; still unheard as long again, it rejoins.
 constexpr double kRenewUnheardAfterS = 5.0;
-/// At most this often (sim s) a car makes its ownership reader anew while no heartbeat has
-/// claimed the crossroad ahead: matching a new reader takes seconds on a loaded machine.
+/// At most this often (sim s) a car makes its ownership reader anew while no owner holds the
+/// crossroad ahead as far as it knows: matching a new reader takes seconds on a loaded machine.
 constexpr double kRenewOwnershipReaderAfterS = 20.0;
 /// A car refused entry at a stop line this long (sim s) logs why, at most once per period.
 constexpr double kLongRefusalS = 10.0;
 constexpr double kRefusalLogPeriodS = 15.0;
 
-/// What a car waiting for a slot knows of the crossroad's owner: whether one holds it and
-/// whether its heartbeats list the car as heard (a car never ordered tells an owner that does
-/// not hear it from one that hears it and still sends no order).
+/// What the car's ownership table holds for a crossroad: "no heartbeat named it yet", "the
+/// last claim, owner 0's, lapsed 2.10 s ago (...)" or "owner 1 holds it (...)".
+std::string describe_claim(const std::optional<traffic::OwnershipTable::Claim> & claim, double now)
+{
+  if (!claim) {
+    return "no heartbeat named it yet";
+  }
+  if (claim->expires_s < now) {
+    return fmt::format("the last claim, owner {}'s, lapsed {:.2f} s ago (heartbeat stamped t={:.2f} s)",
+                       claim->owner, now - claim->expires_s, claim->stamp_s);
+  }
+  return fmt::format("owner {} holds it (heartbeat stamped t={:.2f} s)", claim->owner, claim->stamp_s);
+}
+
+/// What a car waiting for a slot knows of the crossroad's owner: the claim, and whether the
+/// owner's heartbeats list the car as heard (a car never ordered tells an owner that does not
+/// hear it from one that hears it and still sends no order).
 std::string owner_view(const vehicle::Onboard & onboard, std::uint32_t crossroad, double now)
 {
-  const auto owner = onboard.ownership().owner_of(crossroad, now);
-  if (!owner) {
-    return "no owner holds it as far as we know";
+  const auto & table = onboard.ownership();
+  std::string view = describe_claim(table.claim_on(crossroad), now);
+  if (const auto owner = table.owner_of(crossroad, now)) {
+    const auto heard = table.hears(*owner, onboard.id());
+    view += !heard ? "; it lists nobody as heard" : *heard ? "; it lists us as heard" : "; it does not list us as heard";
   }
-  const auto heard = onboard.ownership().hears(*owner, onboard.id());
-  return fmt::format("owner {} {}", *owner,
-                     !heard ? "lists nobody as heard" : *heard ? "lists us as heard" : "does not list us as heard");
+  return view;
 }
 
 /// One line for the log: "crossroad 338 (decided with 337): its slot opens at t=40.60 s, ...".
@@ -110,7 +124,8 @@ struct Endpoints
   // crossroads on its itinerary (anew when it replans).
   mw::MovingSubscription<wire::CoordinationOrder> orders;
   mw::MovingSubscription<wire::SlotAssignment> slots;
-  // Made anew when no heartbeat ever claimed the crossroad the car is about to reach (optional for that).
+  // Made anew when no owner holds the crossroad the car is about to reach as far as it knows
+  // (optional for that).
   std::optional<mw::Subscription<wire::CrossroadOwnership>> ownership;
 };
 
@@ -127,14 +142,7 @@ public:
     if (r.t_s - logged_s < kEveryS) {
       return;
     }
-    std::string why = "no heartbeat named it yet";
-    if (r.claim && r.claim->expires_s < r.t_s) {
-      why = fmt::format("the last claim, owner {}'s, lapsed {:.2f} s ago (heartbeat stamped "
-                        "t={:.2f} s)", r.claim->owner, r.t_s - r.claim->expires_s, r.claim->stamp_s);
-    } else if (r.claim) {
-      why = fmt::format("owner {} holds it (heartbeat stamped t={:.2f} s)", r.claim->owner,
-                        r.claim->stamp_s);
-    }
+    const std::string why = describe_claim(r.claim, r.t_s);
     spdlog::warn("t={:.2f} s: refused order {} of owner {} for crossroad {}: {} ({} refused "
                  "there since the last such line)", r.t_s, r.order_seq, r.owner, r.crossroad, why,
                  since);
@@ -452,30 +460,32 @@ int run_vehicle(const config::Config & cfg)
     }
     // In a fleet without owners nobody could claim a crossroad: nothing to repair.
     const auto unheard = params.owners > 0 ? onboard.unheard_by_owner(now) : std::nullopt;
+    const double unheard_s = unheard ? now - unheard->since_s : 0.0;
     if (!unheard) {
       unheard_streak = 0;
-    } else if (now - unheard->since_s >= kRenewUnheardAfterS && now - renewed_s >= kRenewUnheardAfterS) {
+    } else if (unheard->owner == wire::kNone) {
+      // The ownership reader never matched that owner's writer, or lost it: a new reader is
+      // matched from scratch, and the topic is latched, so the owner's last heartbeat comes with
+      // the match. Never a rejoin: a new participant must discover the owners anew, and on a
+      // starved machine that takes longer than the renewal period (a storm of 121 rejoins at
+      // N = 150).
+      if (unheard_s >= kRenewUnheardAfterS && now - ownership_renewed_s >= kRenewOwnershipReaderAfterS) {
+        ownership_renewed_s = now;
+        ++ownership_readers_renewed;
+        ep->ownership.emplace(*ep->participant);
+        spdlog::warn("t={:.1f} s: no owner has held crossroad {} for {:.1f} s as far as we know ({}), "
+                     "{:.0f} m before its stop line: ownership reader made anew", now,
+                     unheard->crossroad, unheard_s,
+                     describe_claim(onboard.ownership().claim_on(unheard->crossroad), now),
+                     unheard->to_stop_m);
+      }
+    } else if (unheard_s >= kRenewUnheardAfterS && now - renewed_s >= kRenewUnheardAfterS) {
       renewed_s = now;
-      const bool ownerless = unheard->owner == wire::kNone;
       const std::string why =
-        ownerless ? fmt::format("no heartbeat has ever claimed crossroad {} ({:.1f} s), {:.0f} m before "
-                                "its stop line (no owner known to order us)", unheard->crossroad,
-                                now - unheard->since_s, unheard->to_stop_m)
-                  : fmt::format("owner {} has not heard us for {:.1f} s, {:.0f} m before the stop line of "
-                                "its crossroad {} (its heartbeats do not list us)", unheard->owner,
-                                now - unheard->since_s, unheard->to_stop_m, unheard->crossroad);
-      if (ownerless) {
-        // The ownership reader never matched that owner's writer: a new reader is matched from
-        // scratch, and the topic is latched, so the owner's last heartbeat comes with the match.
-        // Never a rejoin: a new participant must discover the owners anew, and on a starved
-        // machine that takes longer than the renewal period (a storm of 121 rejoins at N = 150).
-        if (now - ownership_renewed_s >= kRenewOwnershipReaderAfterS) {
-          ownership_renewed_s = now;
-          ++ownership_readers_renewed;
-          ep->ownership.emplace(*ep->participant);
-          spdlog::warn("t={:.1f} s: {}; ownership reader made anew", now, why);
-        }
-      } else if (unheard_streak++ == 0) {
+        fmt::format("owner {} has not heard us for {:.1f} s, {:.0f} m before the stop line of its "
+                    "crossroad {} (its heartbeats do not list us)", unheard->owner, unheard_s,
+                    unheard->to_stop_m, unheard->crossroad);
+      if (unheard_streak++ == 0) {
         // An endpoint match that never came (a writer made while discovery was busy): new
         // writers are discovered from scratch; if that does not do, the participant rejoins.
         ++writers_renewed;

@@ -2201,12 +2201,18 @@ std::optional<Onboard::Unheard> Onboard::unheard_by_owner(double now_s)
     return std::nullopt;
   }
   const auto owner = ownership_.owner_of(pass->where.node, now_s);
-  // Unowned counts only if no heartbeat ever claimed the crossroad: a lapsed claim is an owner
-  // that stalled or died (a standby takes over), not a reader that never matched its writer,
-  // and a car that rejoined keeps the claims it knew.
-  const bool never_claimed = !owner && !ownership_.claim_on(pass->where.node);
-  if (owner ? ownership_.hears(*owner, id()) != false : !never_claimed) {
-    unheard_.reset();  // heard (or the owner lists nobody: nothing to tell), or a lapsed claim
+  // Unowned counts if no heartbeat ever claimed the crossroad, or if its last claim lapsed
+  // kLostClaimLeases leases ago. A claim lapsed for a lease or two is an owner that stalled (on
+  // a starved machine, all the time) or died and is being taken over by a standby; lapsed that
+  // long, it is a reader that lost the owner's writer (N = 150, session 33: a car lost owner 0
+  // at its own rejoin and stood at the stop line for the rest of the run). A car that rejoined
+  // keeps the claims it knew, so that one only shows as lapsed.
+  constexpr double kLostClaimLeases = 5.0;
+  const auto claim = ownership_.claim_on(pass->where.node);
+  const bool unowned =
+    !owner && (!claim || now_s - claim->expires_s >= kLostClaimLeases * (claim->expires_s - claim->stamp_s));
+  if (owner ? ownership_.hears(*owner, id()) != false : !unowned) {
+    unheard_.reset();  // heard (or the owner lists nobody: nothing to tell), or a claim lapsed lately
     return std::nullopt;
   }
   const std::uint32_t who = owner ? *owner : wire::kNone;

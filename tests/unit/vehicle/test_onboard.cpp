@@ -446,7 +446,7 @@ TEST(Onboard, KnowsWhenTheCrossroadsOwnerDoesNotHearIt)
 
 // A car near a crossroad that no heartbeat ever claimed (its ownership reader never matched
 // that owner's writer) knows it too: owner kNone, so that its process makes that reader anew.
-// The claim arriving ends it; a claim that lapsed is not reported.
+// The claim arriving ends it; a claim that lapsed is reported only five leases on.
 TEST(Onboard, KnowsWhenNoOwnerClaimsTheCrossroadAhead)
 {
   const OnboardParams params;
@@ -472,13 +472,26 @@ TEST(Onboard, KnowsWhenNoOwnerClaimsTheCrossroadAhead)
   car.on_ownership(claim);
   EXPECT_FALSE(car.unheard_by_owner(20.0)) << "claimed, and the owner hears us";
 
-  // A claim that lapsed is an owner that stalled or died, not a reader that never matched.
+  // A claim that lapsed lately is an owner that stalled or a standby taking over; lapsed five
+  // leases ago, it is a reader that lost the owner's writer, reported like no claim at all.
+  constexpr double kLease = 4.0;
+  ASSERT_LT(seen->since_s, 5.0 * kLease) << "near the stop line before the claim counts as lost";
   Onboard lapsed(grid3(), trip, params);
-  lapsed.on_ownership(heartbeat(0, 1, 0.0, {first.node}, 1.0));
-  for (int k = 0; k < static_cast<int>(20.0 / kDt); ++k) {
+  auto last = heartbeat(0, 1, 0.0, {first.node}, kLease);  // lapses at t = 4 s
+  last.heard = {trip.vehicle_id};
+  lapsed.on_ownership(last);
+  std::optional<double> reported_s;
+  for (int k = 0; k < static_cast<int>(30.0 / kDt); ++k) {
     lapsed.step(k * kDt, kDt);
-    EXPECT_FALSE(lapsed.unheard_by_owner((k + 1) * kDt)) << "t=" << (k + 1) * kDt;
+    const double now = (k + 1) * kDt;
+    if (const auto u = lapsed.unheard_by_owner(now); u && !reported_s) {
+      reported_s = now;
+      EXPECT_EQ(u->owner, coopnav::wire::kNone);
+      EXPECT_EQ(u->crossroad, first.node);
+    }
   }
+  ASSERT_TRUE(reported_s) << "a claim lapsed 26 s ago";
+  EXPECT_NEAR(*reported_s, kLease + 5.0 * kLease, kDt + 1e-9) << "five leases after it lapsed";
 }
 
 // A slot table older than the one taken (late or reordered), or one with an impossible slot,

@@ -315,10 +315,11 @@ public:
   /// kHearingCheckM of its stop line and that owner's heartbeats do not list the car among
   /// those it hears: it cannot order us, and without an order we wait at the stop line for
   /// good (a Krems CI run: a late-started car stood there for the rest of the run). Also
-  /// when no heartbeat ever claimed that crossroad (owner wire::kNone): a car whose ownership
-  /// reader never matched one owner's writer waits just as long (N = 150, session 33: it heard
-  /// one owner of two). A claim that lapsed is not reported. Watched after each step; nullopt
-  /// while the owner hears us, or no such crossroad is near.
+  /// when no heartbeat ever claimed that crossroad, or its last claim lapsed five leases ago
+  /// (owner wire::kNone): a car whose ownership reader never matched one owner's writer, or
+  /// lost it, waits just as long (N = 150, session 33: it heard one owner of two). A claim that
+  /// lapsed lately (an owner that stalled, a standby taking over) is not reported. Watched
+  /// after each step; nullopt while the owner hears us, or no such crossroad is near.
   struct Unheard
   {
     std::uint32_t owner{0};  ///< wire::kNone: no owner known
