@@ -34,8 +34,9 @@ constexpr double kMaxCatchUpS = 30.0;
 // A car its crossroad's owner has not listed as heard for this long (sim s; heartbeats come
 // at 2 Hz) makes its state and route writers anew; still unheard as long again, it rejoins.
 constexpr double kRenewUnheardAfterS = 5.0;
-/// At most this often (sim s) a car makes its ownership reader anew while no owner holds the
-/// crossroad ahead as far as it knows: matching a new reader takes seconds on a loaded machine.
+/// At most this often (sim s) a car makes its ownership reader anew, then rejoins, while no
+/// owner holds the crossroad ahead as far as it knows: matching a new reader takes seconds on
+/// a loaded machine, discovering the domain anew longer.
 constexpr double kRenewOwnershipReaderAfterS = 20.0;
 /// A car refused entry at a stop line this long (sim s) logs why, at most once per period.
 constexpr double kLongRefusalS = 10.0;
@@ -340,6 +341,7 @@ int run_vehicle(const config::Config & cfg)
   double ownership_renewed_s = -1e300;
   double renewed_s = -1e300;
   int unheard_streak = 0;  // renewals since the owner last listed us
+  int ownerless_streak = 0;  // repairs since an owner last held the crossroad ahead
   bool dodging = false;
   std::uint32_t route_seq = onboard.route_seq();
   int result = runtime::kExitFailure;
@@ -461,23 +463,34 @@ int run_vehicle(const config::Config & cfg)
     // In a fleet without owners nobody could claim a crossroad: nothing to repair.
     const auto unheard = params.owners > 0 ? onboard.unheard_by_owner(now) : std::nullopt;
     const double unheard_s = unheard ? now - unheard->since_s : 0.0;
+    if (!unheard || unheard->owner != wire::kNone) {
+      ownerless_streak = 0;
+    }
     if (!unheard) {
       unheard_streak = 0;
     } else if (unheard->owner == wire::kNone) {
-      // The ownership reader never matched that owner's writer, or lost it: a new reader is
+      // The ownership reader never matched that owner's writer, or lost it. A new reader is
       // matched from scratch, and the topic is latched, so the owner's last heartbeat comes with
-      // the match. Never a rejoin: a new participant must discover the owners anew, and on a
-      // starved machine that takes longer than the renewal period (a storm of 121 rejoins at
-      // N = 150).
+      // the match. If the owner still is not heard one period later, the two participants have
+      // lost each other (N = 150 on the starved machine: a car and an owner stopped hearing
+      // each other at t = 21 s, neither stalled, and 14 new readers did not bring the owner
+      // back): the car rejoins the domain. Both at most once a period: a new participant must
+      // discover the owners anew, which takes long on a starved machine (rejoining every 5 s,
+      // a first version of this repair rejoined 121 times by t = 35 s in an N = 150 run).
       if (unheard_s >= kRenewUnheardAfterS && now - ownership_renewed_s >= kRenewOwnershipReaderAfterS) {
         ownership_renewed_s = now;
-        ++ownership_readers_renewed;
-        ep->ownership.emplace(*ep->participant);
-        spdlog::warn("t={:.1f} s: no owner has held crossroad {} for {:.1f} s as far as we know ({}), "
-                     "{:.0f} m before its stop line: ownership reader made anew", now,
-                     unheard->crossroad, unheard_s,
-                     describe_claim(onboard.ownership().claim_on(unheard->crossroad), now),
-                     unheard->to_stop_m);
+        const std::string why = fmt::format(
+          "no owner has held crossroad {} for {:.1f} s as far as we know ({}), {:.0f} m before its "
+          "stop line", unheard->crossroad, unheard_s,
+          describe_claim(onboard.ownership().claim_on(unheard->crossroad), now), unheard->to_stop_m);
+        if (ownerless_streak++ == 0) {
+          ++ownership_readers_renewed;
+          ep->ownership.emplace(*ep->participant);
+          spdlog::warn("t={:.1f} s: {}: ownership reader made anew", now, why);
+        } else {
+          ep.rejoin(now, why);
+          announce_anew(now);
+        }
       }
     } else if (unheard_s >= kRenewUnheardAfterS && now - renewed_s >= kRenewUnheardAfterS) {
       renewed_s = now;
