@@ -14,6 +14,7 @@ PACKAGES=(
   libboost-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libboost-program-options-dev
   python3 python3-matplotlib procps iproute2 openssl
+  gdb  # the stacks of a process that hangs (deploy/fleet, before its SIGKILL)
   chromium fonts-dejavu-core
 )
 

@@ -249,23 +249,13 @@ class ObserverWatch:
             return
         self.stacks_taken = True
         path = self.out / "observer-stacks.txt"
-        gdb = shutil.which("gdb")
-        if gdb is None:
+        if shutil.which("gdb") is None:
             log(f"  the observer's trace has not grown for {stalled:.0f} s while vehicles run; "
                 "gdb is not installed, so no stacks")
             return
         log(f"  the observer's trace has not grown for {stalled:.0f} s while vehicles run: its "
             f"threads' stacks go to {path}")
-        with open(path, "w") as f:
-            try:
-                subprocess.run([gdb, "-p", str(observer[0]), "-batch", "-ex", "thread apply all bt"],
-                               stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, timeout=60)
-            except subprocess.TimeoutExpired:
-                f.write("gdb did not finish within 60 s\n")
-        try:
-            os.kill(observer[0], signal.SIGCONT)  # a gdb cut short can leave it stopped
-        except OSError:
-            pass
+        fleetlib.write_stacks(observer[0], path)
 
 
 def run_one(args, vendor, n, scale, out):

@@ -7,6 +7,7 @@ that none is left behind.
 import json
 import os
 import re
+import shutil
 import signal
 import statistics
 import subprocess
@@ -18,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import securitylib  # noqa: E402
 
 STOP_GRACE_S = 10.0
+MAX_STACKS = 4  # gdb takes seconds per process; the first few hung ones tell enough
 
 
 class ConfigError(Exception):
@@ -92,6 +94,25 @@ def stop_pids(pids, grace=5.0):
     return mine
 
 
+def write_stacks(pid, path):
+    """Every thread's stack of a running process into `path`, with gdb; False (nothing
+    written) if gdb is not installed. The process runs on once gdb detaches."""
+    gdb = shutil.which("gdb")
+    if gdb is None:
+        return False
+    with open(path, "w") as f:
+        try:
+            subprocess.run([gdb, "-p", str(pid), "-batch", "-ex", "thread apply all bt"],
+                           stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, timeout=60)
+        except subprocess.TimeoutExpired:
+            f.write("gdb did not finish within 60 s\n")
+    try:
+        os.kill(pid, signal.SIGCONT)  # a gdb cut short can leave it stopped
+    except OSError:
+        pass
+    return True
+
+
 def lower_priority(niceness):
     """Run in a child between fork and exec: nice `niceness`, for its session's autogroup too.
 
@@ -119,6 +140,7 @@ class Fleet:
         self.out = out
         self.children = {}  # name -> Popen
         self.logs = []
+        self.stacks_taken = 0  # processes that did not stop on SIGTERM
         (out / "logs").mkdir(parents=True, exist_ok=True)
         self.pid_file = open(out / "pids", "w")
 
@@ -137,19 +159,33 @@ class Fleet:
         return [n for n, p in self.children.items() if n.startswith(prefix) and p.poll() is None]
 
     def stop(self, names):
-        procs = [self.children[n] for n in names if self.children[n].poll() is None]
-        for p in procs:
+        procs = [(n, self.children[n]) for n in names if self.children[n].poll() is None]
+        for _, p in procs:
             try:
                 os.kill(p.pid, signal.SIGTERM)
             except ProcessLookupError:
                 pass
         deadline = time.monotonic() + STOP_GRACE_S
-        for p in procs:
+        for name, p in procs:
             try:
                 p.wait(timeout=max(0.1, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
+                self.take_stacks(name, p.pid)
                 os.kill(p.pid, signal.SIGKILL)
                 p.wait()
+
+    def take_stacks(self, name, pid):
+        """A process that does not stop on SIGTERM hangs: its main loop would have seen the
+        request within one control tick (session 34: an N = 150 vehicle's log ended 10 minutes
+        before the end of the run, and SIGKILL left no clue). Its threads' stacks go to
+        logs/NAME-stacks.txt, with gdb if installed, for the first MAX_STACKS such processes."""
+        self.stacks_taken += 1
+        if self.stacks_taken > MAX_STACKS or shutil.which("gdb") is None:
+            return
+        path = self.out / "logs" / f"{name}-stacks.txt"
+        print(f"  {name} (pid {pid}) did not stop within {STOP_GRACE_S:.0f} s of SIGTERM: its "
+              f"threads' stacks go to {path}, then SIGKILL", file=sys.stderr)
+        write_stacks(pid, path)
 
     def stop_all(self):
         self.stop(list(self.children))

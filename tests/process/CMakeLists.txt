@@ -49,6 +49,11 @@ set_tests_properties(Fleet.KremsObstacles.mixed PROPERTIES
 add_test(NAME Fleet.VehiclePriority COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_priority.py)
 set_tests_properties(Fleet.VehiclePriority PROPERTIES ENVIRONMENT "${PROC_ENV}" TIMEOUT 60 LABELS "process")
 
+# A child that ignores SIGTERM is SIGKILLed after the grace, its threads' stacks taken first.
+add_test(NAME Fleet.HungChildIsKilledWithItsStacks COMMAND ${Python3_EXECUTABLE} ${PROC_DIR}/test_hung_child.py)
+set_tests_properties(Fleet.HungChildIsKilledWithItsStacks PROPERTIES
+  ENVIRONMENT "${PROC_ENV}" TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS "process")
+
 # Sim time 0 comes fleet.start_allowance_s after the first start (sized from N when 0), and
 # fleet.timeout_s counts from sim time 0.
 add_test(NAME Fleet.StartAllowance
