@@ -446,11 +446,14 @@ def start_allowance_s(cfg, vendors=None):
     them to discover one another before any car moves (secure participants also run a PKI-DH
     handshake with each peer first). Discovery is all-to-all: every participant's builtin
     writers are matched with a reader in every other participant, 3 N (N - 1) reliable pairs,
-    so its share grows with N^2. N^2 / 200 s is measured, not derived: at N = 100 on 2 cores a
+    so its share grows with N^2. N^2 / 120 s is measured, not derived: at N = 100 on 2 cores a
     start at 9 s left 54-89 % of the first 80-200 s of orders unanswered, and one at 60 s 2.5 %
-    (docs/PERFORMANCE.md, "Sim time 0 after discovery"); at N <= 20 it adds at most 2 s.
+    (docs/PERFORMANCE.md, "Sim time 0 after discovery"); that one (N^2 / 200) still missed 1.4 %
+    of the control ticks, nearly all in the first 12 s of sim time, and 90 s missed 0.04 %: the
+    vehicles' loops fall behind for about 80 s from the first start (session 34). At N <= 20
+    it adds at most 3.3 s.
     A fleet with Cyclone DDS processes (`vendors`, fleet_vendors; dds.vendor when not given)
-    gets twice the N^2 share: at N = 100 Cyclone with 59 s left 42-59 % of the orders
+    gets N^2 / 100 (twice Fast DDS's share before session 34): at N = 100 Cyclone with 59 s left 42-59 % of the orders
     unanswered and collided 3 times in each of two runs; with 120 s and 109 s neither run
     collided, one answered every order, the other still left 69 % unanswered between sim
     time 20 and 80 s (sessions 24-25: not only discovery bounds Cyclone at N = 100)."""
@@ -460,7 +463,7 @@ def start_allowance_s(cfg, vendors=None):
         vendors = fleet_vendors(cfg, {})
     n = cfg["fleet.vehicles"]
     processes = n + cfg["fleet.infrastructure"] + cfg["fleet.standby_owners"] + 1
-    per_pair_s = 1.0 / 100.0 if "cyclonedds" in vendors else 1.0 / 200.0
+    per_pair_s = 1.0 / 100.0 if "cyclonedds" in vendors else 1.0 / 120.0
     return (2.0 + processes * cfg["fleet.start_spacing_s"] + 0.02 * n + n * n * per_pair_s +
             (2.0 if cfg["security.enabled"] else 0.0))
 

@@ -26,7 +26,7 @@ def main():
     sized = {n: fleetlib.start_allowance_s(config(f"fleet.vehicles={n}", "dds.vendor=fastdds"))
              for n in (6, 20, 100, 250)}
     print(f"allowance sized from N (Fast DDS): {sized}")
-    f.check(sized[6] < 4.0 and sized[20] < 6.0, "small fleets start within a few seconds")
+    f.check(sized[6] < 4.0 and sized[20] < 8.0, "small fleets start within a few seconds")
     # Discovery's work grows with N^2; from 100 to 250 vehicles the allowance must grow faster than N.
     f.check(sized[250] / sized[100] > 250 / 100, "the allowance grows faster than N")
     f.check(fleetlib.start_allowance_s(config("fleet.vehicles=250", "fleet.start_allowance_s=7.5")) == 7.5,
@@ -34,7 +34,9 @@ def main():
     for vendor in ("cyclonedds", "mixed"):
         small = fleetlib.start_allowance_s(config("fleet.vehicles=20", f"dds.vendor={vendor}"))
         with_cyclone = fleetlib.start_allowance_s(config("fleet.vehicles=100", f"dds.vendor={vendor}"))
-        f.check(small < 8.0 and with_cyclone > 1.5 * sized[100],
+        # Cyclone's N^2 share (N^2 / 100) is what sessions 24-25 measured; Fast DDS's grew to
+        # N^2 / 120 in session 34, so the margin is smaller than the twice it was.
+        f.check(small < 9.0 and with_cyclone > 1.15 * sized[100],
                 f"a fleet with Cyclone DDS ({vendor}) gets longer for discovery: "
                 f"{small:.1f} s at N = 20, {with_cyclone:.1f} s at N = 100")
     secure = fleetlib.start_allowance_s(config("fleet.vehicles=6", "security.enabled=true"))
