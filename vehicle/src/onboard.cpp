@@ -2204,9 +2204,10 @@ std::optional<Onboard::Unheard> Onboard::unheard_by_owner(double now_s)
   // Unowned counts if no heartbeat ever claimed the crossroad, or if its last claim lapsed
   // kLostClaimLeases leases ago. A claim lapsed for a lease or two is an owner that stalled (on
   // a starved machine, all the time) or died and is being taken over by a standby; lapsed that
-  // long, it is a reader that lost the owner's writer (N = 150, session 33: a car lost owner 0
-  // at its own rejoin and stood at the stop line for the rest of the run). A car that rejoined
-  // keeps the claims it knew, so that one only shows as lapsed.
+  // long, the car has lost the owner: its reader lost the owner's writer, or the two
+  // participants lost each other (N = 150, sessions 33-34: cars stood at their stop lines for
+  // the rest of the run). A car that rejoined keeps the claims it knew, so that one only shows
+  // as lapsed.
   constexpr double kLostClaimLeases = 5.0;
   const auto claim = ownership_.claim_on(pass->where.node);
   const bool unowned =
