@@ -249,13 +249,12 @@ class ObserverWatch:
             return
         self.stacks_taken = True
         path = self.out / "observer-stacks.txt"
-        if shutil.which("gdb") is None:
+        if fleetlib.write_stacks(observer[0], path):
+            log(f"  the observer's trace has not grown for {stalled:.0f} s while vehicles run: its "
+                f"threads' stacks are in {path}")
+        else:
             log(f"  the observer's trace has not grown for {stalled:.0f} s while vehicles run; "
                 "gdb is not installed, so no stacks")
-            return
-        log(f"  the observer's trace has not grown for {stalled:.0f} s while vehicles run: its "
-            f"threads' stacks go to {path}")
-        fleetlib.write_stacks(observer[0], path)
 
 
 def run_one(args, vendor, n, scale, out):

@@ -180,12 +180,12 @@ class Fleet:
         before the end of the run, and SIGKILL left no clue). Its threads' stacks go to
         logs/NAME-stacks.txt, with gdb if installed, for the first MAX_STACKS such processes."""
         self.stacks_taken += 1
-        if self.stacks_taken > MAX_STACKS or shutil.which("gdb") is None:
+        if self.stacks_taken > MAX_STACKS:
             return
         path = self.out / "logs" / f"{name}-stacks.txt"
-        print(f"  {name} (pid {pid}) did not stop within {STOP_GRACE_S:.0f} s of SIGTERM: its "
-              f"threads' stacks go to {path}, then SIGKILL", file=sys.stderr)
-        write_stacks(pid, path)
+        if write_stacks(pid, path):
+            print(f"  {name} (pid {pid}) did not stop within {STOP_GRACE_S:.0f} s of SIGTERM: its "
+                  f"threads' stacks are in {path}; SIGKILL", file=sys.stderr)
 
     def stop_all(self):
         self.stop(list(self.children))
@@ -453,8 +453,8 @@ def start_allowance_s(cfg, vendors=None):
     vehicles' loops fall behind for about 80 s from the first start (session 34). At N <= 20
     it adds at most 3.3 s.
     A fleet with Cyclone DDS processes (`vendors`, fleet_vendors; dds.vendor when not given)
-    gets N^2 / 100 (twice Fast DDS's share before session 34): at N = 100 Cyclone with 59 s left 42-59 % of the orders
-    unanswered and collided 3 times in each of two runs; with 120 s and 109 s neither run
+    gets N^2 / 100 (twice Fast DDS's share before session 34): at N = 100 Cyclone with 59 s
+    left 42-59 % of the orders unanswered and collided 3 times in each of two runs; with 120 s and 109 s neither run
     collided, one answered every order, the other still left 69 % unanswered between sim
     time 20 and 80 s (sessions 24-25: not only discovery bounds Cyclone at N = 100)."""
     if cfg["fleet.start_allowance_s"] > 0:

@@ -37,15 +37,13 @@ def main():
         f.check(polite.returncode == -15, f"the other stops on SIGTERM (exit {polite.returncode})")
         f.check(not (logs / "polite-stacks.txt").exists(), "no stacks for the child that stopped")
         if shutil.which("gdb") is None:
+            f.finish()
             print(f"SKIPPED: gdb is not installed, so no stacks to check (the kill after {STOP_GRACE_S:.0f} s was checked)")
-            return 1 if f.items else 77
+            return 77
         stacks = logs / "hung-stacks.txt"
         text = stacks.read_text() if stacks.exists() else ""
         f.check("#0 " in text, f"the hung child's stacks are in {stacks.name} ({len(text)} bytes)")
-    if f.items:
-        print(f"FAILED: {len(f.items)} check(s)")
-        return 1
-    print("passed")
+    f.finish()
     return 0
 
 
