@@ -7,8 +7,8 @@ reports per run:
 
   N, vendor (with the Fast DDS discovery the fleet used: server or multicast), status,
   processes, real-time factor (and control deadline misses), coordination round trip (order
-  sent -> last ACK: median of the owners' medians, and the largest owner p99; sim time,
-  quantised by the owners' control tick), deliveries per second (every topic, every reader),
+  sent -> last ACK: median of the owners' medians, and the largest owner p99; sim time, the
+  last ACK stamped when it arrives), deliveries per second (every topic, every reader),
   PSS peak (sum over the fleet, sampled every --sample-s), CPU seconds (user + system of the
   fleet and its driver) and CPU % of the machine's cores, collisions, arrivals, wall time;
   in the CSV also observer_stall_max_s, the longest time the observer's trace did not grow
@@ -441,7 +441,7 @@ def write_outputs(args, rows, best, started, with_plot=False):
         "RTF every vehicle = the same over every vehicle's ticks from sim time 0 to its arrival or the run's end "
         "(meaningful when many cars never arrive); "
         "round trip = order sent -> last ACK at the owner, median of the owners' medians / largest "
-        "owner p99, in sim time at the owners' control tick; deliveries/s = samples delivered to "
+        "owner p99, in sim time, the last ACK stamped when it woke the owner (before session 35 at the owners' next 20 Hz tick, so a multiple of 50 ms); deliveries/s = samples delivered to "
         "readers, every topic, / wall time; PSS = peak of the fleet's summed PSS (sampled every "
         f"{args.sample_s} s); CPU = user + system of the fleet and its driver over the whole run "
         "(start-up included).",

@@ -32,10 +32,11 @@ constexpr double kRejoinDiscoveryS = 5.0;  // sim s
 /// after standing still (runtime::Rejoining says why).
 struct Endpoints
 {
-  Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & heard)
+  Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & heard, std::shared_ptr<mw::Wakeup> ack_arrived)
   : participant(std::move(p)), order_pub(*participant), slot_pub(*participant),
     ownership_pub(*participant), states(*participant, heard), routes(*participant, heard),
-    acks(*participant), releases(*participant), ownership(*participant)
+    acks(*participant, mw::EndpointOptions{{}, std::move(ack_arrived)}), releases(*participant),
+    ownership(*participant)
   {
   }
 
@@ -47,6 +48,7 @@ struct Endpoints
   mw::Publisher<wire::CrossroadOwnership> ownership_pub;
   mw::Subscription<wire::VehicleState> states;
   mw::Subscription<wire::RouteAnnouncement> routes;
+  // An ACK wakes the loop, which notes when it came (the round trip), not at the next tick.
   mw::Subscription<wire::CoordinationAck> acks;
   mw::Subscription<wire::Release> releases;
   // Every owner hears the others: a standby to take over silent owners' crossroads, all of
@@ -179,8 +181,9 @@ int run_infrastructure(const config::Config & cfg)
     spdlog::info("locality: reads {} tiles of {} m around its crossroads", near_mine.size(),
                  loc->tiling.tile_m());
   }
+  const auto ack_arrived = std::make_shared<mw::Wakeup>();
   runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
-    return std::make_unique<Endpoints>(std::move(p), heard);
+    return std::make_unique<Endpoints>(std::move(p), heard, ack_arrived);
   });
   const auto coordination_partition = [&](std::uint32_t crossroad) {
     return runtime::crossroad_partition(loc, *fleet.city, crossroad);
@@ -243,7 +246,16 @@ int run_infrastructure(const config::Config & cfg)
   double joined_s = clock.now_s();
   double hear_all_after_s = 2.0 * lease_s;
   while (!runtime::stop_requested()) {
-    const double now = ticker.next();
+    const auto tick = ticker.next_or(*ack_arrived);
+    if (!tick) {
+      // Between ticks, stamped when it came: the round trip is no longer rounded up to the
+      // tick. The decision waits for the tick (step), which sees every crossroad.
+      for (const auto & a : ep->acks.take()) {
+        owner.on_ack(a, clock.now_s());
+      }
+      continue;
+    }
+    const double now = *tick;
     const auto pass_start = std::chrono::steady_clock::now();
     if (const auto stood_wall_s = ep.rejoin_if_stalled(now)) {
       joined_s = clock.now_s();  // `now` is the tick due before the stall

@@ -178,6 +178,34 @@ TEST_P(MiddlewarePair, MovingSubscriptionHearsItsNewTilesAndNoLongerItsOldOnes)
   EXPECT_EQ(pub.writers(), 1u);
 }
 
+// The vendor's receive thread wakes a waiting loop for each sample, and not without one: a
+// car answers an order, and an owner notes an ACK, between their ticks. Through a moving
+// subscription too (a car's orders), whose new reader gets the same wakeup.
+TEST_P(MiddlewarePair, AWakeupFiresForEverySampleAndOnlyThen)
+{
+  auto w = make(GetParam().writer, "writer");
+  auto r = make(GetParam().reader, "reader");
+  auto wakeup = std::make_shared<mw::Wakeup>();
+  mw::MovingSubscription<wire::CoordinationAck> sub(*r, {"tile_0_0"}, 300ms, wakeup);
+  mw::Publisher<wire::CoordinationAck> pub(*w, mw::EndpointOptions{{"tile_1_0"}});
+  ASSERT_TRUE(sub.set_partitions({"tile_1_0"}));
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (pub.matched_readers() < 1 || sub.matched_writers() < 1) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no match";
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_FALSE(wakeup->wait_until(std::chrono::steady_clock::now() + 100ms)) << "woken without a sample";
+  for (std::uint32_t k = 1; k <= 3; ++k) {
+    wire::CoordinationAck m;
+    wire::testing::fill(k, m);
+    ASSERT_TRUE(pub.publish(m));
+    ASSERT_TRUE(wakeup->wait_until(std::chrono::steady_clock::now() + 5s)) << "sample " << k;
+    const auto got = sub.take();
+    ASSERT_EQ(got.size(), 1u) << "sample " << k;
+    EXPECT_EQ(got[0].vehicle_id, k);
+  }
+}
+
 TEST_P(MiddlewarePair, InvalidSamplesAreRefusedAndCounted)
 {
   auto w = make(GetParam().writer, "writer");

@@ -100,10 +100,13 @@ std::string describe(const vehicle::Onboard::EntryRefusal & r)
 struct Endpoints
 {
   Endpoints(mw::ParticipantPtr p, const mw::EndpointOptions & on_itinerary,
-            const std::vector<std::string> & heard, const std::vector<std::string> & coordinated)
+            const std::vector<std::string> & heard, const std::vector<std::string> & coordinated,
+            std::shared_ptr<mw::Wakeup> order_arrived)
   : participant(std::move(p)), state_pub(*participant), ack_pub(*participant),
     release_pub(*participant), platoon_msgs(*participant, heard), states(*participant, heard),
-    routes(*participant, heard), orders(*participant, coordinated),
+    routes(*participant, heard),
+    orders(*participant, coordinated, mw::MovingSubscription<wire::CoordinationOrder>::kHandover,
+           std::move(order_arrived)),
     slots(*participant, coordinated)
   {
     ownership.emplace(*participant);
@@ -122,7 +125,8 @@ struct Endpoints
   mw::MovingSubscription<wire::VehicleState> states;
   mw::MovingSubscription<wire::RouteAnnouncement> routes;
   // Orders and slot tables travel in the tiles of their crossroads; the car reads those of the
-  // crossroads on its itinerary (anew when it replans).
+  // crossroads on its itinerary (anew when it replans). An order wakes the loop: it is
+  // answered at once, not at the next tick.
   mw::MovingSubscription<wire::CoordinationOrder> orders;
   mw::MovingSubscription<wire::SlotAssignment> slots;
   // Made anew when no owner holds the crossroad the car is about to reach as far as it knows
@@ -282,8 +286,9 @@ int run_vehicle(const config::Config & cfg)
   }
   const auto heard = [&] { return hood ? hood->partitions() : std::vector<std::string>{}; };
   const auto coordinated = [&] { return runtime::crossroad_partitions(loc, *fleet.city, itinerary); };
+  const auto order_arrived = std::make_shared<mw::Wakeup>();
   runtime::Rejoining<Endpoints> ep(participant_config, std::move(participant), [&](mw::ParticipantPtr p) {
-    return std::make_unique<Endpoints>(std::move(p), on_itinerary, heard(), coordinated());
+    return std::make_unique<Endpoints>(std::move(p), on_itinerary, heard(), coordinated(), order_arrived);
   });
   // Discovery runs from here on. The deploy script sets sim time 0 once every process has had
   // time to start and discover the others; a process that made its endpoints only after that
@@ -353,8 +358,32 @@ int run_vehicle(const config::Config & cfg)
     next_route_s = now + route_period;
     next_state_s = now;
   };
+  // Heartbeats first: orders are taken only from a crossroad's current owner. `now` is the sim
+  // time of the car's state, which the ACK reports.
+  const auto answer_orders = [&](double now) {
+    for (const auto & h : ep->ownership->take()) {
+      onboard.on_ownership(h);
+    }
+    for (const auto & o : ep->orders.take()) {
+      if (auto ack = onboard.on_order(o, now)) {
+        ep->ack_pub.publish(*ack);
+        spdlog::debug("order {} of crossroad {} from owner {}: ACK", o.order_seq, o.crossroad_id,
+                      o.owner_id);
+      } else if (const auto & r = onboard.refused_order();
+                 r && r->t_s == now && r->order_seq == o.order_seq && r->owner == o.owner_id) {
+        refusals.add(*r);
+      }
+    }
+  };
   while (!runtime::stop_requested()) {
-    const double now = ticker.next();
+    const auto tick = ticker.next_or(*order_arrived);
+    if (!tick) {
+      // Between ticks: polled at the tick, the answer waited up to a period (50 ms at 20 Hz),
+      // which was most of the coordination round trip.
+      answer_orders(car_time_s);
+      continue;
+    }
+    const double now = *tick;
     if (ep.rejoin_if_stalled(clock.now_s())) {
       announce_anew(clock.now_s());
     }
@@ -381,20 +410,7 @@ int run_vehicle(const config::Config & cfg)
     for (const auto & s : ep->states.take()) {
       onboard.on_state(s, now);
     }
-    // Heartbeats first: orders and slots are taken only from a crossroad's current owner.
-    for (const auto & h : ep->ownership->take()) {
-      onboard.on_ownership(h);
-    }
-    for (const auto & o : ep->orders.take()) {
-      if (auto ack = onboard.on_order(o, now)) {
-        ep->ack_pub.publish(*ack);
-        spdlog::debug("order {} of crossroad {} from owner {}: ACK", o.order_seq, o.crossroad_id,
-                      o.owner_id);
-      } else if (const auto & r = onboard.refused_order();
-                 r && r->t_s == now && r->order_seq == o.order_seq && r->owner == o.owner_id) {
-        refusals.add(*r);
-      }
-    }
+    answer_orders(now);  // before the slot tables, which are taken from the owners too
     for (const auto & a : ep->slots.take()) {
       onboard.on_slots(a, now);
     }

@@ -5,6 +5,7 @@
 #include <dds/dds.h>
 
 #include <map>
+#include <memory>
 #include <string>
 
 #include "../src/backends.hpp"
@@ -95,13 +96,21 @@ private:
   dds_entity_t writer_;
 };
 
+/// Tells a waiting main loop that a sample arrived (EndpointOptions::wakeup); called on a
+/// Cyclone thread with the reader's Wakeup as `arg`, it takes nothing.
+void notify_wakeup(dds_entity_t /*reader*/, void* arg) { static_cast<Wakeup*>(arg)->notify(); }
+
 template <class T>
 class CycloneReader final : public RawReader
 {
 public:
-  CycloneReader(dds_entity_t subscriber, dds_entity_t reader) : subscriber_(subscriber), reader_(reader) {}
+  CycloneReader(dds_entity_t subscriber, dds_entity_t reader, std::shared_ptr<Wakeup> wakeup)
+  : subscriber_(subscriber), reader_(reader), wakeup_(std::move(wakeup))
+  {
+  }
   ~CycloneReader() override
   {
+    // Before wakeup_ goes: dds_delete waits for a listener call in progress.
     dds_delete(reader_);
     dds_delete(subscriber_);
   }
@@ -154,6 +163,7 @@ private:
   using VendorT = typename wire::cyclonedds::VendorType<T>::Type;
   dds_entity_t subscriber_;
   dds_entity_t reader_;
+  std::shared_ptr<Wakeup> wakeup_;  ///< the listener's argument
 };
 
 class CycloneParticipant final : public Participant
@@ -257,12 +267,20 @@ private:
     const dds_entity_t sub = dds_create_subscriber(participant_, sq, nullptr);
     dds_delete_qos(sq);
     CycloneQos rq(spec.qos);
-    const dds_entity_t reader = sub < 0 ? sub : dds_create_reader(sub, topic, rq.get(), nullptr);
+    dds_listener_t* listener = nullptr;
+    if (opts.wakeup) {
+      listener = dds_create_listener(opts.wakeup.get());
+      dds_lset_data_available(listener, notify_wakeup);
+    }
+    const dds_entity_t reader = sub < 0 ? sub : dds_create_reader(sub, topic, rq.get(), listener);
+    if (listener != nullptr) {
+      dds_delete_listener(listener);  // the reader keeps a copy
+    }
     if (reader < 0) {
       throw MiddlewareError(std::string("cyclonedds: cannot create reader on ") + spec.name + ": " +
                             error_text(reader));
     }
-    return std::make_unique<CycloneReader<T>>(sub, reader);
+    return std::make_unique<CycloneReader<T>>(sub, reader, opts.wakeup);
   }
 
   dds_entity_t domain_{0};

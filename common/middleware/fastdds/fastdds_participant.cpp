@@ -9,6 +9,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
@@ -17,6 +18,7 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
 #include <mutex>
 
 #include "../src/backends.hpp"
@@ -100,16 +102,30 @@ private:
   VendorT vendor_sample_;
 };
 
+/// Tells a waiting main loop that a sample arrived (EndpointOptions::wakeup); called on Fast
+/// DDS's receive thread, it takes nothing.
+class WakingListener final : public dds::DataReaderListener
+{
+public:
+  explicit WakingListener(std::shared_ptr<Wakeup> wakeup) : wakeup_(std::move(wakeup)) {}
+  void on_data_available(dds::DataReader* /*reader*/) override { wakeup_->notify(); }
+
+private:
+  std::shared_ptr<Wakeup> wakeup_;
+};
+
 template <class T>
 class FastReader final : public RawReader
 {
 public:
-  FastReader(dds::DomainParticipant* participant, dds::Subscriber* sub, dds::DataReader* reader)
-  : participant_(participant), sub_(sub), reader_(reader)
+  FastReader(dds::DomainParticipant* participant, dds::Subscriber* sub, dds::DataReader* reader,
+             std::unique_ptr<WakingListener> listener)
+  : participant_(participant), sub_(sub), reader_(reader), listener_(std::move(listener))
   {
   }
   ~FastReader() override
   {
+    // Before the listener goes: no callback runs once the reader is deleted.
     sub_->delete_datareader(reader_);
     participant_->delete_subscriber(sub_);
   }
@@ -148,6 +164,7 @@ private:
   dds::DomainParticipant* participant_;
   dds::Subscriber* sub_;
   dds::DataReader* reader_;
+  std::unique_ptr<WakingListener> listener_;
   VendorT vendor_sample_;
 };
 
@@ -274,11 +291,15 @@ private:
     dds::Subscriber* sub = participant_->create_subscriber(sq);
     dds::DataReaderQos rq = dds::DATAREADER_QOS_DEFAULT;
     apply_common(spec.qos, rq);
-    dds::DataReader* reader = sub != nullptr ? sub->create_datareader(topic, rq) : nullptr;
+    auto listener = opts.wakeup ? std::make_unique<WakingListener>(opts.wakeup) : nullptr;
+    dds::DataReader* reader =
+      sub == nullptr ? nullptr
+      : listener     ? sub->create_datareader(topic, rq, listener.get(), dds::StatusMask::data_available())
+                     : sub->create_datareader(topic, rq);
     if (reader == nullptr) {
       throw MiddlewareError(std::string("fastdds: cannot create reader on ") + spec.name);
     }
-    return std::make_unique<FastReader<T>>(participant_, sub, reader);
+    return std::make_unique<FastReader<T>>(participant_, sub, reader, std::move(listener));
   }
 
   dds::DomainParticipant* participant_{nullptr};

@@ -109,7 +109,7 @@ SimTicker::SimTicker(const core::SimClock & clock, double rate_hz, double phase)
   }
 }
 
-double SimTicker::next()
+std::chrono::steady_clock::time_point SimTicker::catch_up()
 {
   const double now = clock_.now_s();
   if (now > next_s_ + period_s_) {
@@ -126,10 +126,32 @@ double SimTicker::next()
     }
     next_s_ += static_cast<double>(behind) * period_s_;
   }
-  const auto wall = clock_.wall_at(next_s_);
-  const auto wait = wall - std::chrono::system_clock::now();
-  sleep_until(std::chrono::steady_clock::now() +
-              std::chrono::duration_cast<std::chrono::steady_clock::duration>(wait));
+  const auto wait = clock_.wall_at(next_s_) - std::chrono::system_clock::now();
+  return std::chrono::steady_clock::now() +
+         std::chrono::duration_cast<std::chrono::steady_clock::duration>(wait);
+}
+
+double SimTicker::next()
+{
+  sleep_until(catch_up());
+  const double t = next_s_;
+  next_s_ += period_s_;
+  return t;
+}
+
+std::optional<double> SimTicker::next_or(mw::Wakeup & wakeup)
+{
+  const auto due = catch_up();
+  // In slices, like sleep_until, so that a stop request is seen within 20 ms.
+  while (!stop_requested()) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= due) {
+      break;
+    }
+    if (wakeup.wait_until(std::min(due, now + std::chrono::milliseconds(20)))) {
+      return std::nullopt;
+    }
+  }
   const double t = next_s_;
   next_s_ += period_s_;
   return t;

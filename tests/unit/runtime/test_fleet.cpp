@@ -91,6 +91,34 @@ TEST(SimTicker, RecordsWhenItFellBehind)
   EXPECT_EQ(ticker.missed_before_start(), 0u);
 }
 
+// A sample that calls for an answer (an order, an ACK) ends the wait for the tick at once,
+// and the tick stays due: the loop answers between its ticks without losing one.
+TEST(SimTicker, AWakeupEndsTheWaitAndTheTickStaysDue)
+{
+  const coopnav::core::SimClock clock(coopnav::core::SimClock::wall_now_unix_s(), 1.0);
+  rt::SimTicker ticker(clock, 2.0);  // 500 ms periods: room for a loaded machine
+  coopnav::mw::Wakeup wakeup;
+  const double before = ticker.next();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::thread sender([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    wakeup.notify();
+  });
+  const auto woken = ticker.next_or(wakeup);
+  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sender.join();
+  EXPECT_FALSE(woken.has_value());
+  EXPECT_LT(waited_s, 0.4);  // not the rest of the period
+  EXPECT_GE(waited_s, 0.009);
+  // A notify while nobody waits is kept for the next wait.
+  wakeup.notify();
+  EXPECT_FALSE(ticker.next_or(wakeup).has_value());
+  const auto tick = ticker.next_or(wakeup);
+  ASSERT_TRUE(tick.has_value());
+  EXPECT_NEAR(*tick - before, 0.5, 1e-9);
+  EXPECT_GE(clock.now_s(), *tick - 1e-3);
+}
+
 TEST(SimTicker, CountsTheTicksSkippedBeforeSimTimeZeroApart)
 {
   // Sim time 0 is 30 ms of wall time from now at ten times wall speed: t starts at -0.3 s.

@@ -6,10 +6,12 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "coopnav/middleware/topics.hpp"
 #include "coopnav/middleware/vendor.hpp"
+#include "coopnav/middleware/wakeup.hpp"
 
 namespace coopnav::mw
 {
@@ -17,9 +19,17 @@ namespace coopnav::mw
 /// Per-endpoint options beyond the topic's QoS.
 struct EndpointOptions
 {
+  EndpointOptions() = default;
+  EndpointOptions(std::vector<std::string> partitions_in, std::shared_ptr<Wakeup> wakeup_in = nullptr)
+  : partitions(std::move(partitions_in)), wakeup(std::move(wakeup_in))
+  {
+  }
+
   /// DDS partitions of this endpoint (empty = the default partition). Vehicles use them to
   /// hear only their neighbourhood (see docs/ARCHITECTURE.md "Who hears whom").
   std::vector<std::string> partitions;
+  /// Readers only: notified from the vendor's thread whenever a sample arrives (null = none).
+  std::shared_ptr<Wakeup> wakeup;
 };
 
 /// Reader-side status, cumulative since creation.
@@ -98,7 +108,8 @@ inline void add(TrafficStats& into, const TrafficStats& more)
 /// One DDS domain participant of one vendor.
 ///
 /// Thread-safety: not thread-safe; a process uses its participant from one thread (the
-/// main loop polls readers). Endpoints must not outlive their participant.
+/// main loop polls readers, and a reader's wakeup only tells it when to). Endpoints must not
+/// outlive their participant.
 class Participant
 {
 public:

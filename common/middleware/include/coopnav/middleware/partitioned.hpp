@@ -81,9 +81,13 @@ template <class T>
 class MovingSubscription
 {
 public:
+  static constexpr std::chrono::seconds kHandover{3};
+
+  /// `wakeup` goes to each of its readers (EndpointOptions::wakeup).
   MovingSubscription(Participant& participant, std::vector<std::string> partitions,
-                     std::chrono::steady_clock::duration handover = std::chrono::seconds(3))
-  : participant_(participant), handover_(handover)
+                     std::chrono::steady_clock::duration handover = kHandover,
+                     std::shared_ptr<Wakeup> wakeup = nullptr)
+  : participant_(participant), handover_(handover), wakeup_(std::move(wakeup))
   {
     set_partitions(std::move(partitions));
   }
@@ -96,7 +100,7 @@ public:
     if (current_ && partitions == partitions_) {
       return false;
     }
-    auto next = std::make_unique<Subscription<T>>(participant_, EndpointOptions{partitions});
+    auto next = std::make_unique<Subscription<T>>(participant_, EndpointOptions{partitions, wakeup_});
     if (current_) {
       retiring_.push_back({std::move(current_), std::chrono::steady_clock::now() + handover_});
     }
@@ -136,6 +140,7 @@ private:
   };
   Participant& participant_;
   std::chrono::steady_clock::duration handover_;
+  std::shared_ptr<Wakeup> wakeup_;
   std::vector<std::string> partitions_;
   std::unique_ptr<Subscription<T>> current_;
   std::vector<Retiring> retiring_;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "coopnav/config/config.hpp"
 #include "coopnav/core/sim_clock.hpp"
 #include "coopnav/map/city_map.hpp"
+#include "coopnav/middleware/wakeup.hpp"
 #include "coopnav/scenario/obstacles.hpp"
 #include "coopnav/scenario/scenario.hpp"
 
@@ -56,6 +58,9 @@ public:
   /// \throws std::invalid_argument unless 0 <= phase < 1.
   SimTicker(const core::SimClock & clock, double rate_hz, double phase = 0.0);
   double next();
+  /// next(), but returns nullopt as soon as `wakeup` fires before the tick: the loop answers
+  /// what woke it and waits again (the tick stays due, and misses are counted as in next()).
+  std::optional<double> next_or(mw::Wakeup & wakeup);
   double period_s() const { return period_s_; }
   std::uint64_t missed() const { return missed_; }
   std::uint64_t missed_before_start() const { return missed_before_start_; }
@@ -65,6 +70,9 @@ public:
   static constexpr std::size_t kMaxMissesKept = 4096;
 
 private:
+  /// Skips (and counts) the ticks the loop is too late for; the wall instant of the one due.
+  std::chrono::steady_clock::time_point catch_up();
+
   const core::SimClock & clock_;
   double period_s_;
   double next_s_;
