@@ -38,6 +38,18 @@ constexpr double kRenewUnheardAfterS = 5.0;
 /// owner holds the crossroad ahead as far as it knows: matching a new reader takes seconds on
 /// a loaded machine, discovering the domain anew longer.
 constexpr double kRenewOwnershipReaderAfterS = 20.0;
+/// A repair that did not help is repeated after twice the wait of the one before, up to this
+/// (sim s): each one after the first rejoins, and a new participant discovers the domain anew,
+/// which under Cyclone DDS at N = 100 takes longer than 20 s (93 s for 100 idle participants,
+/// docs/PERFORMANCE.md). Rejoining every 20 s, 56 of 100 Cyclone cars rejoined 687 times in
+/// 260 s and never heard an owner, and discovering their new participants kept both cores busy.
+constexpr double kLongestRepairWaitS = 160.0;
+/// The wait before the next repair of a streak of `done` repairs, the first `first_s` after the
+/// first one.
+double repair_wait_s(double first_s, int done)
+{
+  return done <= 1 ? first_s : std::min(kLongestRepairWaitS, first_s * std::ldexp(1.0, std::min(done - 1, 10)));
+}
 /// A car refused entry at a stop line this long (sim s) logs why, at most once per period.
 constexpr double kLongRefusalS = 10.0;
 constexpr double kRefusalLogPeriodS = 15.0;
@@ -490,10 +502,12 @@ int run_vehicle(const config::Config & cfg)
       // the match. If the owner still is not heard one period later, the two participants have
       // lost each other (N = 150 on the starved machine: a car and an owner stopped hearing
       // each other at t = 21 s, neither stalled, and 14 new readers did not bring the owner
-      // back): the car rejoins the domain. Both at most once a period: a new participant must
-      // discover the owners anew, which takes long on a starved machine (rejoining every 5 s,
-      // a first version of this repair rejoined 121 times by t = 35 s in an N = 150 run).
-      if (unheard_s >= kRenewUnheardAfterS && now - ownership_renewed_s >= kRenewOwnershipReaderAfterS) {
+      // back): the car rejoins the domain. At most once a period, each time after twice the
+      // wait before (repair_wait_s): a new participant must discover the owners anew, which
+      // takes long on a starved machine (rejoining every 5 s, a first version of this repair
+      // rejoined 121 times by t = 35 s in an N = 150 run).
+      if (unheard_s >= kRenewUnheardAfterS &&
+          now - ownership_renewed_s >= repair_wait_s(kRenewOwnershipReaderAfterS, ownerless_streak)) {
         ownership_renewed_s = now;
         const std::string why = fmt::format(
           "no owner has held crossroad {} for {:.1f} s as far as we know ({}), {:.0f} m before its "
@@ -508,7 +522,8 @@ int run_vehicle(const config::Config & cfg)
           announce_anew(now);
         }
       }
-    } else if (unheard_s >= kRenewUnheardAfterS && now - renewed_s >= kRenewUnheardAfterS) {
+    } else if (unheard_s >= kRenewUnheardAfterS &&
+               now - renewed_s >= repair_wait_s(kRenewUnheardAfterS, unheard_streak)) {
       renewed_s = now;
       const std::string why =
         fmt::format("owner {} has not heard us for {:.1f} s, {:.0f} m before the stop line of its "
