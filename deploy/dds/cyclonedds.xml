@@ -20,5 +20,13 @@
         <Peer address="127.0.0.1"/>
       </Peers>
     </Discovery>
+    <!-- Reliable writers' periodic heartbeats every 500 ms, not 100 ms: with unicast discovery
+         each is one datagram per matched reader, and at 101 participants the builtin writers'
+         heartbeats overflowed the receive buffers (900 k drops) until the last participant
+         matched 76 s after the start; 500 ms: 17 s, 67 k drops; 1 s was no better
+         (tests/benchmark/discovery.py, docs/PERFORMANCE.md session 35). -->
+    <Internal>
+      <HeartbeatInterval minsched="200ms">500ms</HeartbeatInterval>
+    </Internal>
   </Domain>
 </CycloneDDS>
