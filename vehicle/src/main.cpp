@@ -40,9 +40,10 @@ constexpr double kRenewUnheardAfterS = 5.0;
 constexpr double kRenewOwnershipReaderAfterS = 20.0;
 /// A repair that did not help is repeated after twice the wait of the one before, up to this
 /// (sim s): each one after the first rejoins, and a new participant discovers the domain anew,
-/// which under Cyclone DDS at N = 100 takes longer than 20 s (93 s for 100 idle participants,
-/// docs/PERFORMANCE.md). Rejoining every 20 s, 56 of 100 Cyclone cars rejoined 687 times in
-/// 260 s and never heard an owner, and discovering their new participants kept both cores busy.
+/// which under Cyclone DDS at N = 100 took longer than 20 s (76 s for 100 idle participants
+/// with Cyclone's default heartbeats, 17 s with deploy/dds/cyclonedds.xml's; docs/PERFORMANCE.md,
+/// session 35). Rejoining every 20 s, 56 of 100 Cyclone cars rejoined 687 times in 260 s and
+/// never heard an owner, and discovering their new participants kept both cores busy.
 constexpr double kLongestRepairWaitS = 160.0;
 /// The wait before the next repair of a streak of `done` repairs, the first `first_s` after the
 /// first one.
