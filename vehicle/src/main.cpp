@@ -49,7 +49,7 @@ constexpr double kLongestRepairWaitS = 160.0;
 /// first one.
 double repair_wait_s(double first_s, int done)
 {
-  return done <= 1 ? first_s : std::min(kLongestRepairWaitS, first_s * std::ldexp(1.0, std::min(done - 1, 10)));
+  return done <= 1 ? first_s : std::min(kLongestRepairWaitS, first_s * std::exp2(done - 1));
 }
 /// A car refused entry at a stop line this long (sim s) logs why, at most once per period.
 constexpr double kLongRefusalS = 10.0;

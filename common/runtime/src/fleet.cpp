@@ -141,16 +141,8 @@ double SimTicker::next()
 
 std::optional<double> SimTicker::next_or(mw::Wakeup & wakeup)
 {
-  const auto due = catch_up();
-  // In slices, like sleep_until, so that a stop request is seen within 20 ms.
-  while (!stop_requested()) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now >= due) {
-      break;
-    }
-    if (wakeup.wait_until(std::min(due, now + std::chrono::milliseconds(20)))) {
-      return std::nullopt;
-    }
+  if (sleep_until(catch_up(), wakeup)) {
+    return std::nullopt;
   }
   const double t = next_s_;
   next_s_ += period_s_;

@@ -47,15 +47,23 @@ bool stop_requested() { return g_stop.load(); }
 
 void sleep_until(std::chrono::steady_clock::time_point wall_deadline)
 {
+  mw::Wakeup never;
+  sleep_until(wall_deadline, never);
+}
+
+bool sleep_until(std::chrono::steady_clock::time_point wall_deadline, mw::Wakeup & wakeup)
+{
   // Short slices so a stop request is seen within 20 ms.
   while (!stop_requested()) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= wall_deadline) {
-      return;
+      return false;
     }
-    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(wall_deadline - now,
-                                                                               std::chrono::milliseconds(20)));
+    if (wakeup.wait_until(std::min(wall_deadline, now + std::chrono::milliseconds(20)))) {
+      return true;
+    }
   }
+  return false;
 }
 
 int run_process(const std::string& name, CLI::App& app, int argc, char** argv, const ProcessBody& body)

@@ -12,6 +12,7 @@
 #include "coopnav/config/config.hpp"
 #include "coopnav/core/sim_clock.hpp"
 #include "coopnav/middleware/make_participant.hpp"
+#include "coopnav/middleware/wakeup.hpp"
 
 namespace coopnav::runtime
 {
@@ -46,6 +47,8 @@ int run_process(const std::string& name, CLI::App& app, int argc, char** argv, c
 bool stop_requested();
 /// Sleeps until `wall_deadline` or until a stop is requested, whichever first.
 void sleep_until(std::chrono::steady_clock::time_point wall_deadline);
+/// The same, but true as soon as `wakeup` fires first.
+bool sleep_until(std::chrono::steady_clock::time_point wall_deadline, mw::Wakeup & wakeup);
 
 /// The fleet clock from fleet.epoch_unix_s (0 = now) and fleet.time_scale.
 core::SimClock make_clock(const config::Config& cfg);
