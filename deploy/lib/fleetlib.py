@@ -659,6 +659,8 @@ def summarize(cfg, out, codes, epoch, t_start, t_end, timed_out, interrupted):
                                       set(obs.get("vehicle_ids_seen", []))) if obs else None,
         # Cars ahead first found inside the follower's stopping distance (heard late or cut in).
         "leaders_found_late": sum(v.get("leaders_found_late", 0) for v in vehicles),
+        # Cars we stopped hearing while an owner still heard them, kept where they stood.
+        "silent_cars_kept": sum(v.get("silent_cars_kept", 0) for v in vehicles),
         # Crossroad regions a front entered without a decision to (a stop law that could not hold).
         "stop_lines_run": sum(v.get("stop_lines_run", 0) for v in vehicles),
         # Cars near a crossroad whose owner did not list them as heard: writers made anew.
@@ -756,6 +758,7 @@ def print_table(s, out):
         ("dynamic obstacles arrived", f"{s['arrived_dynamic']}/{s['dynamic_obstacles']}"),
         ("collisions", s["collisions"]),
         ("cars ahead found inside the stopping distance", s["leaders_found_late"]),
+        ("silent cars kept where they stood (an owner heard them)", s["silent_cars_kept"]),
         ("crossroad regions entered undecided (stop line run)", s["stop_lines_run"]),
         ("writers renewed (unheard by an owner) / participants rejoined",
          f"{s['writers_renewed']} / {s['rejoins']}"),

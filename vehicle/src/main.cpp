@@ -692,6 +692,7 @@ int run_vehicle(const config::Config & cfg)
                       {"platoon_coordinations", c.platoon_coordinations},
                       {"platoon_merges", c.platoon_merges},
                       {"leaders_found_late", c.leaders_found_late},
+                      {"silent_cars_kept", c.silent_cars_kept},
                       {"lane_exits", c.lane_exits},
                       {"lane_exit_waits", c.lane_exit_waits},
                       {"lane_exit_holds_unclear", c.lane_exit_holds_unclear},

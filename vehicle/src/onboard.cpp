@@ -31,6 +31,13 @@ constexpr double kDodgerLateralM = 2.3;
 // Vehicles are forgotten only after their END, or after this long without a state (a car
 // that fell silent stays an obstacle where it was last seen until then).
 constexpr double kForgetAfterS = 30.0;
+// A car last heard standing that an owner still hears is alive: we are the ones not hearing
+// it (a reader or participant of ours made anew and not matched yet). It stays where it
+// stood, up to this long after its last state: past the longest wait between two repairs of
+// our hearing (kLongestRepairWaitS, 160 s, vehicle/src/main.cpp), plus a discovery. A Cyclone
+// car that rejoined did not hear the car standing ahead of it for 88 s, forgot it at 30 s and
+// crept into it (Krems N = 100, session 35).
+constexpr double kForgetHeardStandingAfterS = 200.0;
 // A vehicle not heard from for this long is no longer assumed to be in a crossroad box. As
 // long as it is remembered at all: a car that died in the box is still there (it was 5 s,
 // and a car crossed the box through the wreck of a killed one 9 s after it fell silent).
@@ -2080,8 +2087,17 @@ void Onboard::step(double now_s, double dt_s)
   if (ended_) {
     return;
   }
-  picture_.forget_stale(now_s, kForgetAfterS);
-  for (auto * records : {&standing_since_, &appeared_s_}) {
+  picture_.forget_stale(now_s, kForgetAfterS, [&](std::uint32_t id, const traffic::KnownVehicle & v) {
+    const bool keep = v.state->v_mps < kStandingStillMps &&
+                      now_s - v.received_s <= kForgetHeardStandingAfterS &&
+                      ownership_.heard_by_an_owner(id, now_s);
+    if (keep && kept_silent_[id] != v.received_s) {
+      kept_silent_[id] = v.received_s;
+      ++counters_.silent_cars_kept;
+    }
+    return keep;
+  });
+  for (auto * records : {&standing_since_, &appeared_s_, &kept_silent_}) {
     for (auto it = records->begin(); it != records->end();) {
       it = picture_.find(it->first) ? std::next(it) : records->erase(it);
     }

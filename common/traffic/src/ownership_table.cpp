@@ -15,10 +15,11 @@ OwnershipTable::Heard OwnershipTable::update(const wire::CrossroadOwnership & he
     return Heard::Stale;
   }
   last_seq_[heartbeat.owner_id] = heartbeat.seq;
-  auto & heard = heard_[heartbeat.owner_id];
-  heard = heartbeat.heard;
-  std::sort(heard.begin(), heard.end());  // an owner lists them ascending; not trusted to
   const double expires_s = heartbeat.stamp_s + std::max(0.0, heartbeat.lease_s);
+  auto & heard = heard_[heartbeat.owner_id];
+  heard = Hearing{heartbeat.heard, expires_s};
+  // An owner lists them ascending; not trusted to.
+  std::sort(heard.vehicles.begin(), heard.vehicles.end());
   for (auto it = claims_.begin(); it != claims_.end();) {
     const bool named = std::find(heartbeat.crossroads.begin(), heartbeat.crossroads.end(),
                                  it->first) != heartbeat.crossroads.end();
@@ -40,7 +41,15 @@ std::optional<bool> OwnershipTable::hears(std::uint32_t owner, std::uint32_t veh
   if (it == heard_.end()) {
     return std::nullopt;
   }
-  return std::binary_search(it->second.begin(), it->second.end(), vehicle);
+  return std::binary_search(it->second.vehicles.begin(), it->second.vehicles.end(), vehicle);
+}
+
+bool OwnershipTable::heard_by_an_owner(std::uint32_t vehicle, double now_s) const
+{
+  return std::any_of(heard_.begin(), heard_.end(), [&](const auto & owner) {
+    const Hearing & h = owner.second;
+    return now_s <= h.expires_s && std::binary_search(h.vehicles.begin(), h.vehicles.end(), vehicle);
+  });
 }
 
 std::optional<OwnershipTable::Claim> OwnershipTable::claim_on(std::uint32_t crossroad) const

@@ -63,14 +63,14 @@ bool TrafficPicture::update(const wire::RouteAnnouncement & route)
   return true;
 }
 
-void TrafficPicture::forget_stale(double now_s, double max_age_s)
+void TrafficPicture::forget_stale(double now_s, double max_age_s, const KeepSilent & keep)
 {
   for (auto it = vehicles_.begin(); it != vehicles_.end();) {
     KnownVehicle & v = it->second;
     const bool ended = v.state && v.state->state == wire::LayerState::STATE_END;
     // A silent vehicle loses its state but keeps its route: routes are latched and arrive
     // once, so a vehicle heard again (back in our tiles) must still be known with its route.
-    if (v.state && now_s - v.received_s > max_age_s) {
+    if (v.state && now_s - v.received_s > max_age_s && !(keep && keep(it->first, v))) {
       v.state.reset();
     }
     it = ended || (!v.state && !v.route) ? vehicles_.erase(it) : std::next(it);

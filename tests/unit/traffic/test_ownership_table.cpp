@@ -88,6 +88,28 @@ TEST(OwnershipTable, AVehicleIsHeardWhileTheOwnersLatestHeartbeatListsIt)
   EXPECT_EQ(t.hears(1, 5), false) << "a stale heartbeat's list is not taken";
 }
 
+TEST(OwnershipTable, AVehicleIsHeardByAnOwnerWhileThatHeartbeatsLeaseHolds)
+{
+  OwnershipTable t;
+  EXPECT_FALSE(t.heard_by_an_owner(3, 10.0)) << "no heartbeat yet";
+  auto h = heartbeat(1, 1, 10.0, {3}, 2.0);
+  h.heard = {5, 3};
+  t.update(h);
+  auto other = heartbeat(2, 1, 10.0, {4}, 10.0);
+  other.heard = {8};
+  t.update(other);
+  EXPECT_TRUE(t.heard_by_an_owner(3, 12.0));
+  EXPECT_TRUE(t.heard_by_an_owner(5, 11.0));
+  EXPECT_FALSE(t.heard_by_an_owner(4, 11.0)) << "listed by nobody";
+  EXPECT_FALSE(t.heard_by_an_owner(3, 12.1)) << "owner 1's lease lapsed: its list is old news";
+  EXPECT_TRUE(t.heard_by_an_owner(8, 19.0)) << "owner 2's lease still holds";
+  auto later = heartbeat(1, 2, 12.0, {3}, 2.0);
+  later.heard = {5};
+  t.update(later);
+  EXPECT_FALSE(t.heard_by_an_owner(3, 12.5)) << "no longer listed";
+  EXPECT_TRUE(t.heard_by_an_owner(5, 12.5));
+}
+
 TEST(OwnershipTable, ANewerClaimOfAnotherOwnerTakesOver)
 {
   OwnershipTable t;

@@ -125,6 +125,25 @@ TEST(TrafficPicture, ForgetStaleDropsEndedAndSilentVehicles)
   EXPECT_NE(pic.find(5), nullptr);
 }
 
+TEST(TrafficPicture, ForgetStaleKeepsTheSilentVehiclesItIsToldTo)
+{
+  TrafficPicture pic;
+  pic.update(state(1, 1, 0.0, 0.0, 0.0), 0.0);
+  pic.update(state(2, 1, 0.0, 0.0, 0.0), 0.0);
+  pic.update(state(3, 1, 9.5, 0.0, 0.0), 9.5);
+  std::vector<std::uint32_t> asked;
+  pic.forget_stale(10.0, 1.5, [&](std::uint32_t id, const KnownVehicle & v) {
+    asked.push_back(id);
+    EXPECT_TRUE(v.state.has_value());
+    return id == 2;
+  });
+  EXPECT_EQ(asked, (std::vector<std::uint32_t>{1, 2})) << "asked only about the silent ones";
+  EXPECT_EQ(pic.find(1), nullptr);
+  ASSERT_NE(pic.find(2), nullptr);
+  EXPECT_TRUE(pic.find(2)->on_road()) << "kept with its state";
+  EXPECT_NE(pic.find(3), nullptr);
+}
+
 TEST(TrafficPicture, ASilentVehicleKeepsItsRouteForWhenItIsHeardAgain)
 {
   // An owner stops hearing a car while it drives through tiles far from its crossroads; the

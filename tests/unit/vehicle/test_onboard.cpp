@@ -640,6 +640,64 @@ TEST(Onboard, ASilentCarAheadStaysAnObstacleWhereItWouldHaveStopped)
   EXPECT_GT(checked, 0);
 }
 
+// A car standing ahead that we stop hearing while an owner still lists it as heard is alive
+// (our reader or participant is the one that lost it): it stays where it stood past the 30 s
+// after which a silent car is forgotten, until no owner hears it any longer. Without the
+// owner's word it is forgotten at 30 s, as a wreck is, and the car drives on through.
+TEST(Onboard, ACarStandingAheadThatAnOwnerStillHearsIsNotForgotten)
+{
+  const OnboardParams params;
+  int checked = 0;
+  for (const auto & trip : trips(1, 0.0)) {
+    Onboard probe(grid3(), trip, params);
+    if (probe.itinerary().crossroads().front().entry_s_m < 90.0) {
+      continue;  // room for both cars before the first stop line
+    }
+    SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
+    std::vector<std::uint32_t> crossroads;
+    for (const auto & pass : probe.itinerary().crossroads()) {
+      crossroads.push_back(pass.node);
+    }
+    const double standing_s = probe.s_m() + 40.0;
+    constexpr double kSilentAfterS = 2.0;
+    // Runs the follower for until_s; the owner lists vehicle 99 as heard until vouched_until_s.
+    const auto run = [&](double vouched_until_s, double until_s) {
+      Onboard car(grid3(), trip, params);
+      std::uint64_t seq = 0;
+      double front_max = -1e9;
+      for (int k = 0; k < static_cast<int>(until_s / kDt); ++k) {
+        const double now = k * kDt;
+        if (k % 10 == 0) {  // 2 Hz, lease 2 s
+          auto h = testing::heartbeat(0, ++seq, now, crossroads, 2.0);
+          if (now < vouched_until_s) {
+            h.heard = {99};
+          }
+          car.on_ownership(h);
+        }
+        if (now <= kSilentAfterS && k % 2 == 0) {
+          car.on_state(agent_99_at(car.itinerary(), standing_s, 0.0, now,
+                                   static_cast<std::uint64_t>(k + 1)), now);
+        }
+        car.step(now, kDt);
+        front_max = std::max(front_max, car.s_m() + 0.5 * params.length_m);
+      }
+      return std::pair{front_max, car.counters().silent_cars_kept};
+    };
+    const double rear_99 = standing_s - 0.5 * params.length_m;
+    const auto [kept_front, kept] = run(1e9, 70.0);
+    EXPECT_LT(kept_front, rear_99) << "it stayed behind the car an owner still heard";
+    EXPECT_EQ(kept, 1);
+    const auto [released_front, released] = run(50.0, 70.0);
+    EXPECT_GT(released_front, standing_s) << "once no owner heard it, it was forgotten";
+    EXPECT_EQ(released, 1);
+    const auto [unvouched_front, unvouched] = run(0.0, 50.0);
+    EXPECT_GT(unvouched_front, standing_s) << "unheard by every owner, it was forgotten at 30 s";
+    EXPECT_EQ(unvouched, 0);
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
 TEST(Onboard, ACarAheadFirstHeardInsideTheStoppingDistanceIsCountedOnce)
 {
   const OnboardParams params;

@@ -98,6 +98,9 @@ struct OnboardCounters
   /// at full braking plus the minimum gap: heard too late (a state writer or reader not yet
   /// matched after a tile change, lost states) or cut in at a crossroad. Each is logged.
   int leaders_found_late{0};
+  /// Cars last heard standing that we stopped hearing while an owner still heard them: kept
+  /// where they stood past the 30 s after which a silent car is forgotten (once per silence).
+  int silent_cars_kept{0};
   int platoon_coordinations{0};    ///< platoons joined as a follower (accepted joins)
   int platoon_merges{0};           ///< joins that brought our own followers along
   double platoon_time_s{0.0};      ///< total time as a platoon follower
@@ -594,6 +597,7 @@ private:
     double until_s{0.0};
   };
   std::map<std::uint32_t, double> standing_since_;  ///< stamp from which each car stands still
+  std::map<std::uint32_t, double> kept_silent_;  ///< received_s of the silence each was kept over
   std::map<std::uint32_t, Stand> set_off_;  ///< the last stand of each car that set off lately
   std::optional<double> waiting_since_s_;  ///< since when we stand still (after departure)
   std::uint32_t last_leader_id_{wire::kNone};

@@ -70,11 +70,21 @@ public:
   /// heartbeat of that owner arrived yet.
   std::optional<bool> hears(std::uint32_t owner, std::uint32_t vehicle) const;
 
+  /// True when the latest heartbeat of some owner, within its lease at `now_s`, lists
+  /// `vehicle` among those it hears: the vehicle is alive, whether or not we hear it.
+  bool heard_by_an_owner(std::uint32_t vehicle, double now_s) const;
+
 private:
+  struct Hearing
+  {
+    std::vector<std::uint32_t> vehicles;  // ascending
+    double expires_s{0.0};                // the heartbeat's stamp + lease
+  };
+
   std::uint32_t owners_;
   std::map<std::uint32_t, Claim> claims_;            // by crossroad
   std::map<std::uint32_t, std::uint64_t> last_seq_;  // by owner
-  std::map<std::uint32_t, std::vector<std::uint32_t>> heard_;  // by owner, ascending
+  std::map<std::uint32_t, Hearing> heard_;            // by owner
 };
 
 }  // namespace coopnav::traffic

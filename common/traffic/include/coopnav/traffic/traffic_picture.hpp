@@ -2,6 +2,7 @@
 #define COOPNAV__TRAFFIC__TRAFFIC_PICTURE_HPP_
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <vector>
@@ -74,9 +75,10 @@ public:
   bool update(const wire::VehicleState & state, double now_s);
   bool update(const wire::RouteAnnouncement & route);
   /// Forgets the state of vehicles not heard for more than max_age_s (they are presumed gone
-  /// from where they were; their route is kept for when they are heard again) and drops
-  /// vehicles that ended.
-  void forget_stale(double now_s, double max_age_s);
+  /// from where they were; their route is kept for when they are heard again), except those
+  /// `keep` (if given) still vouches for, and drops vehicles that ended.
+  using KeepSilent = std::function<bool(std::uint32_t id, const KnownVehicle & v)>;
+  void forget_stale(double now_s, double max_age_s, const KeepSilent & keep = {});
 
   const KnownVehicle * find(std::uint32_t id) const;
   const std::map<std::uint32_t, KnownVehicle> & vehicles() const { return vehicles_; }
