@@ -452,18 +452,22 @@ def start_allowance_s(cfg, vendors=None):
     of the control ticks, nearly all in the first 12 s of sim time, and 90 s missed 0.04 %: the
     vehicles' loops fall behind for about 80 s from the first start (session 34). At N <= 20
     it adds at most 3.3 s.
-    A fleet with Cyclone DDS processes (`vendors`, fleet_vendors; dds.vendor when not given)
-    gets N^2 / 100 (twice Fast DDS's share before session 34): at N = 100 Cyclone with 59 s
-    left 42-59 % of the orders unanswered and collided 3 times in each of two runs; with 120 s and 109 s neither run
-    collided, one answered every order, the other still left 69 % unanswered between sim
-    time 20 and 80 s (sessions 24-25: not only discovery bounds Cyclone at N = 100)."""
+    A fleet of Cyclone DDS processes gets the same since session 36: from session 24 on, a fleet
+    with any Cyclone process got N^2 / 100 (109 s at N = 100), for a discovery of 100
+    participants that took about 90 s. Its reliable heartbeats every 500 ms
+    (deploy/dds/cyclonedds.xml, session 35) brought that to 17 s, and Krems N = 100 in real time
+    with 92.5 s ran ok on seeds 1 and 2 (RTF 1.0, 0.008 and 0.028 % of the ticks missed, no
+    collision). A fleet of both vendors (`vendors`, fleet_vendors; dds.vendor when not given)
+    keeps N^2 / 100: the mixed N = 100 fleet is marginal in real time either way (session 36,
+    seed 1: with 109 s one run of two ok; the one run with 92.5 s failed, its cars had not heard
+    their owners by sim time 18 s, and it collided 7 times; docs/PERFORMANCE.md)."""
     if cfg["fleet.start_allowance_s"] > 0:
         return cfg["fleet.start_allowance_s"]
     if vendors is None:
         vendors = fleet_vendors(cfg, {})
     n = cfg["fleet.vehicles"]
     processes = n + cfg["fleet.infrastructure"] + cfg["fleet.standby_owners"] + 1
-    per_pair_s = 1.0 / 100.0 if "cyclonedds" in vendors else 1.0 / 120.0
+    per_pair_s = 1.0 / 100.0 if len(vendors) > 1 else 1.0 / 120.0
     return (2.0 + processes * cfg["fleet.start_spacing_s"] + 0.02 * n + n * n * per_pair_s +
             (2.0 if cfg["security.enabled"] else 0.0))
 

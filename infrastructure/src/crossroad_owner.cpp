@@ -97,6 +97,7 @@ void CrossroadOwner::on_ack(const wire::CoordinationAck & ack, double now_s)
     ++counters_.acks;
     if (c.pending->acks.size() == c.pending->vehicles.size()) {
       counters_.round_trips_s.push_back(now_s - c.pending->sent_s);
+      counters_.round_trip_last_ack_from.push_back(ack.vehicle_id);
     }
   }
 }

@@ -408,6 +408,8 @@ int run_infrastructure(const config::Config & cfg)
                       {"round_trip_s_median", percentile(c.round_trips_s, 0.5)},
                       {"round_trip_s_p99", percentile(c.round_trips_s, 0.99)},
                       {"round_trips", c.round_trips_s.size()},
+                      {"round_trips_s_each", c.round_trips_s},
+                      {"round_trip_last_ack_from", c.round_trip_last_ack_from},
                       {"contacts_lost", c.contacts_lost},
                       {"control_ticks_missed", ticker.missed()},
                       {"control_ticks_missed_before_start", ticker.missed_before_start()},

@@ -31,14 +31,17 @@ def main():
     f.check(sized[250] / sized[100] > 250 / 100, "the allowance grows faster than N")
     f.check(fleetlib.start_allowance_s(config("fleet.vehicles=250", "fleet.start_allowance_s=7.5")) == 7.5,
             "a set fleet.start_allowance_s is taken as it is")
-    for vendor in ("cyclonedds", "mixed"):
-        small = fleetlib.start_allowance_s(config("fleet.vehicles=20", f"dds.vendor={vendor}"))
-        with_cyclone = fleetlib.start_allowance_s(config("fleet.vehicles=100", f"dds.vendor={vendor}"))
-        # Cyclone's N^2 share (N^2 / 100) is what sessions 24-25 measured; Fast DDS's grew to
-        # N^2 / 120 in session 34, so the margin is smaller than the twice it was.
-        f.check(small < 9.0 and with_cyclone > 1.15 * sized[100],
-                f"a fleet with Cyclone DDS ({vendor}) gets longer for discovery: "
-                f"{small:.1f} s at N = 20, {with_cyclone:.1f} s at N = 100")
+    # Since its heartbeats every 500 ms (session 35) Cyclone discovers 100 participants in 17 s,
+    # not 90 s: the allowance measured for Fast DDS does for it (session 36). A fleet of both
+    # vendors still needs N^2 / 100 (109 s at N = 100).
+    cyclone = {n: fleetlib.start_allowance_s(config(f"fleet.vehicles={n}", "dds.vendor=cyclonedds"))
+               for n in (20, 100)}
+    f.check(cyclone == {20: sized[20], 100: sized[100]},
+            f"a Cyclone DDS fleet gets Fast DDS's allowance ({cyclone})")
+    small = fleetlib.start_allowance_s(config("fleet.vehicles=20", "dds.vendor=mixed"))
+    mixed = fleetlib.start_allowance_s(config("fleet.vehicles=100", "dds.vendor=mixed"))
+    f.check(small < 9.0 and mixed > 1.15 * sized[100],
+            f"a fleet of both vendors gets longer for discovery: {small:.1f} s at N = 20, {mixed:.1f} s at N = 100")
     secure = fleetlib.start_allowance_s(config("fleet.vehicles=6", "security.enabled=true"))
     f.check(secure > sized[6], "secure participants get time for their handshakes")
 

@@ -2236,7 +2236,8 @@ std::optional<Onboard::Unheard> Onboard::unheard_by_owner(double now_s)
   if (!unheard_ || unheard_->owner != who || unheard_->crossroad != pass->where.node) {
     unheard_ = Unheard{who, pass->where.node, now_s, 0.0};
   }
-  unheard_->to_stop_m = room_to(pass->where.stop_s_m);
+  // A car standing at its stop line (room_to a hair below 0) is logged 0 m before it, not -0 m.
+  unheard_->to_stop_m = std::max(0.0, room_to(pass->where.stop_s_m));
   return unheard_;
 }
 

@@ -221,6 +221,7 @@ TEST_F(OwnerTwoAgents, ForeignOrStaleAcksAreRejectedOrIgnored)
   EXPECT_EQ(owner.counters().acks, 2u);
   ASSERT_EQ(owner.counters().round_trips_s.size(), 1u);
   EXPECT_NEAR(owner.counters().round_trips_s[0], 0.3, kTol);
+  EXPECT_EQ(owner.counters().round_trip_last_ack_from, std::vector<std::uint32_t>{2}) << "the slow end";
 }
 
 TEST_F(OwnerTwoAgents, AllAcksGiveTwoDisjointSlots)

@@ -53,6 +53,8 @@ struct OwnerCounters
   /// later one (CrossroadOwner::step).
   std::uint64_t revoked{0};
   std::vector<double> round_trips_s;  ///< order sent -> last ACK, per complete round
+  /// The vehicle whose ACK completed each round of round_trips_s (the slow end of it).
+  std::vector<std::uint32_t> round_trip_last_ack_from;
   /// Vehicles near or in one of our crossroads whose states stopped (see Contact).
   std::uint64_t contacts_lost{0};
 };

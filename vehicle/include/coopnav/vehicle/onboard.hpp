@@ -328,7 +328,7 @@ public:
     std::uint32_t owner{0};  ///< wire::kNone: no owner known
     std::uint32_t crossroad{0};
     double since_s{0.0};    ///< unheard since (sim s)
-    double to_stop_m{0.0};  ///< from our front bumper to the stop line now
+    double to_stop_m{0.0};  ///< from our front bumper to the stop line now, >= 0
   };
   std::optional<Unheard> unheard_by_owner(double now_s);
   const Platooning & platooning() const { return platooning_; }
