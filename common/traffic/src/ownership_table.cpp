@@ -20,10 +20,14 @@ OwnershipTable::Heard OwnershipTable::update(const wire::CrossroadOwnership & he
   heard = Hearing{heartbeat.heard, expires_s};
   // An owner lists them ascending; not trusted to.
   std::sort(heard.vehicles.begin(), heard.vehicles.end());
+  // Sorted once: every car takes two heartbeats a second per owner, each naming a few hundred
+  // crossroads, and a linear search per claim was 0.3 % of a 100-car fleet's CPU (session 36).
+  std::vector<std::uint32_t> named = heartbeat.crossroads;
+  std::sort(named.begin(), named.end());
   for (auto it = claims_.begin(); it != claims_.end();) {
-    const bool named = std::find(heartbeat.crossroads.begin(), heartbeat.crossroads.end(),
-                                 it->first) != heartbeat.crossroads.end();
-    it = (it->second.owner == heartbeat.owner_id && !named) ? claims_.erase(it) : std::next(it);
+    const bool withdrawn = it->second.owner == heartbeat.owner_id &&
+                           !std::binary_search(named.begin(), named.end(), it->first);
+    it = withdrawn ? claims_.erase(it) : std::next(it);
   }
   for (const auto crossroad : heartbeat.crossroads) {
     auto [it, fresh] = claims_.try_emplace(crossroad, Claim{heartbeat.owner_id, heartbeat.stamp_s, expires_s});
