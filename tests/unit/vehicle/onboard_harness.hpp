@@ -37,15 +37,21 @@ inline scenario::Trip trip_along(const map::CityMap & city, std::uint32_t id,
   return t;
 }
 
-// Owner 0 owns every crossroad of the car's itinerary for the whole test: cars take orders and slots only from the
-// crossroad's current owner.
-inline void own_all(Onboard & car, std::uint32_t owner = 0)
+// The crossroads the car's itinerary passes, in driving order.
+inline std::vector<std::uint32_t> crossroads_passed(const Onboard & car)
 {
   std::vector<std::uint32_t> crossroads;
   for (const auto & pass : car.itinerary().crossroads()) {
     crossroads.push_back(pass.node);
   }
-  car.on_ownership(coopnav::testing::heartbeat(owner, 1, 0.0, crossroads, 1e9));
+  return crossroads;
+}
+
+// Owner 0 owns every crossroad of the car's itinerary for the whole test: cars take orders and slots only from the
+// crossroad's current owner.
+inline void own_all(Onboard & car, std::uint32_t owner = 0)
+{
+  car.on_ownership(coopnav::testing::heartbeat(owner, 1, 0.0, crossroads_passed(car), 1e9));
 }
 
 // Owner 0 owns every crossroad of the city: for a car that may change its route.

@@ -654,10 +654,7 @@ TEST(Onboard, ACarStandingAheadThatAnOwnerStillHearsIsNotForgotten)
       continue;  // room for both cars before the first stop line
     }
     SCOPED_TRACE("vehicle " + std::to_string(trip.vehicle_id));
-    std::vector<std::uint32_t> crossroads;
-    for (const auto & pass : probe.itinerary().crossroads()) {
-      crossroads.push_back(pass.node);
-    }
+    const auto crossroads = crossroads_passed(probe);
     const double standing_s = probe.s_m() + 40.0;
     constexpr double kSilentAfterS = 2.0;
     // Runs the follower for until_s; the owner lists vehicle 99 as heard until vouched_until_s.

@@ -34,10 +34,7 @@ Drive drive_with_owner(const map::CityMap & city, scenario::Trip trip, double ma
 {
   trip.depart_s = 0.0;
   Onboard car(city, trip, OnboardParams{});
-  std::vector<std::uint32_t> crossroads;
-  for (const auto & pass : car.itinerary().crossroads()) {
-    crossroads.push_back(pass.node);
-  }
+  const auto crossroads = crossroads_passed(car);
   infrastructure::CrossroadOwner owner(0, crossroads, infrastructure::OwnerParams{});
   own_all(car);
   for (int k = 0; k < static_cast<int>(max_s / kDt) && !car.ended(); ++k) {
